@@ -26,6 +26,7 @@ from mplearn.cli._nivf import nivf_app
 from mplearn.cli._seds import seds_app
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
+                  rich_markup_mode="markdown",
                   help="Learn movement primitives from demonstrations.")
 app.add_typer(data_app, name="data")
 app.add_typer(dmp_app, name="dmp")
