@@ -114,7 +114,7 @@ def test_measures():
 @pytest.mark.parametrize("kwargs, points, needle", [
     ({}, [[-1, 0], [np.nan, 0.2], [0, 0]], "NaN"),
     ({}, [[-1, 0], [0, 0]], "n_points >= 3"),
-    ({}, [[-1, 0], [-1, 0], [0, 0]], "repeat"),
+    ({}, [[-1, 0], [-1, 0], [0, 0]], "the start and the via point 1 are the same point"),
     ({"n_epochs": 0}, TASK, "n_epochs"),
     ({"noise": -0.1}, TASK, "noise"),
     ({"noise": float("nan")}, TASK, "noise"),

@@ -127,8 +127,12 @@ def _points(points) -> np.ndarray:
                          f"got shape {points.shape}")
     if not np.all(np.isfinite(points)):
         raise ValueError("points (start, via points, goal) contain NaN or infinite values")
-    if np.any(np.linalg.norm(np.diff(points, axis=0), axis=1) == 0):
-        raise ValueError("points must not repeat a point twice in a row (a stroke of length 0)")
+    repeated = np.flatnonzero(np.linalg.norm(np.diff(points, axis=0), axis=1) == 0)
+    if repeated.size:
+        names = ["start"] + [f"via point {i}" for i in range(1, len(points) - 1)] + ["goal"]
+        i = int(repeated[0])
+        raise ValueError(f"the {names[i]} and the {names[i + 1]} are the same point {points[i].tolist()} "
+                         "(a stroke of length 0)")
     return points
 
 
