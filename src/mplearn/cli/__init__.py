@@ -23,6 +23,7 @@ from mplearn.cli._decompose import decompose
 from mplearn.cli._demo import demo
 from mplearn.cli._dmp import dmp_app
 from mplearn.cli._nivf import nivf_app
+from mplearn.cli._robot import robot_app
 from mplearn.cli._seds import seds_app
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
@@ -33,6 +34,7 @@ app.add_typer(dmp_app, name="dmp")
 app.add_typer(nivf_app, name="nivf")
 app.add_typer(seds_app, name="seds")
 app.add_typer(bench_app, name="bench")
+app.add_typer(robot_app, name="robot")
 app.command("demo")(demo)
 app.command("decompose")(decompose)
 app.command("coarticulate")(coarticulate)
