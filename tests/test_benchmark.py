@@ -275,7 +275,7 @@ def test_gmr_regression_equals_the_gmr_package():
     assert np.allclose(ours, gmm.predict(np.array([0, 1]), x), atol=1e-8)
 
 
-@pytest.mark.parametrize("name", ["gmr", "clfdm", "promp", "dmp2", "elm"])
+@pytest.mark.parametrize("name", ["gmr", "clfdm", "promp", "dmp2", "elm", "tpgmm"])
 def test_participants_run_a_push_without_failing(name):
     from mplearn.data import load
     from mplearn.data._lasa import lasa_dt

@@ -12,6 +12,10 @@ relative to the target (LASA: goal at the origin), velocities mm/s.
             correction of a control Lyapunov function, the paper's WSAQF energy with
             L = 3 asymmetric components learned to minimise violations of the
             demonstrations (:class:`mplearn.baselines.CLFDM`).
+``tpgmm``   TP-GMM (Calinon et al. 2013) with start and goal frames: the product of the
+            frames' Gaussians, moved with each draw's start and (moving) target, gives a
+            reference by GMR on the phase that a spring-damper with variable stiffness
+            and damping tracks (:class:`mplearn.baselines.TPGMM`).
 ``promp``   ProMP (Paraschos et al. 2013) with ``movement_primitives``: the weight
             distribution is conditioned on each draw's start and goal; a feedback
             controller tracks the conditioned mean, which is shifted with the target.
@@ -23,7 +27,7 @@ import numpy as np
 
 from mplearn.benchmark._participants import SteppingModule, VectorFieldModule
 
-__all__ = ["linear", "elm", "gmr", "clfdm", "promp"]
+__all__ = ["linear", "elm", "gmr", "clfdm", "tpgmm", "promp"]
 
 
 def _stack(demos, every: int = 1):
@@ -112,6 +116,46 @@ def clfdm(demos, *, dt, random_state=None):
 
 
 clfdm.check_available = lambda: __import__("gmr")
+
+
+# ---------------------------------------------------------------------- tpgmm
+class TPGMMModule(SteppingModule):
+    """TP-GMM's virtual spring-damper (see :class:`mplearn.baselines.TPGMM`).
+
+    At each step the goal frame sits at the current target and the start frame at the
+    draw's start; with the reference ``x^`` at the phase ``s = min(t / T, 1)``,
+    ``x'' = K^P (x^ - x) + K^V (x^' - x')`` is integrated (semi-implicit Euler) and the new
+    velocity returned. Done when ``t >= T`` and ``||v|| < tolerance``.
+    """
+
+    def __init__(self, model, tolerance: float = 1.0):
+        self.model, self.tolerance = model, float(tolerance)
+
+    def start(self, x0, target, dt):
+        x0 = np.array(x0, dtype=float)
+        return {"x0": x0, "v": np.zeros_like(x0), "step": 0}
+
+    def step(self, state, x, target, t, dt):
+        T = self.model.duration_
+        s = np.minimum(np.array([t, t + dt]) / T, 1.0)
+        reference, stiffness, damping = self.model.reference(state["x0"], target, s)
+        velocity = (reference[1] - reference[0]) / dt
+        error = reference[0] - np.asarray(x, dtype=float)
+        a = (np.einsum("nij,nj->ni", stiffness[0], error)
+             + np.einsum("nij,nj->ni", damping[0], velocity - state["v"]))
+        v = state["v"] + dt * a
+        state["v"], state["step"] = v, state["step"] + 1
+        done = np.zeros(len(v), dtype=bool)
+        if t >= T and state["step"] > 40:
+            done = np.linalg.norm(v, axis=1) < self.tolerance
+            v = np.where(done[:, None], 0.0, v)
+        return v, done
+
+
+def tpgmm(demos, *, dt, random_state=None):
+    """TP-GMM with 5 components in start and goal frames, EM-fitted (Calinon et al. 2013)."""
+    from mplearn.baselines import TPGMM
+    return TPGMMModule(TPGMM(n_components=5, random_state=random_state).fit(demos))
 
 
 # ---------------------------------------------------------------------- promp

@@ -114,6 +114,7 @@ BUILTIN_PARTICIPANTS: dict[str, _Entry] = {
     "seds": _Entry("mplearn.benchmark._adapters:seds", "SEDS (Khansari-Zadeh & Billard 2011)"),
     "dmp": _Entry("mplearn.benchmark._adapters:dmp", "DMP, Ijspeert et al. 2013 transformation system (Eq. 2.3)"),
     "dmp2": _Entry("mplearn.benchmark._adapters:dmp2", "DMP2, Park et al. 2008 transformation system (Eq. 2.5)"),
+    "tpgmm": _Entry("mplearn.benchmark._baselines:tpgmm", "TP-GMM (Calinon et al. 2013): start and goal frames, variable-stiffness spring-damper"),
     "promp": _Entry("mplearn.benchmark._baselines:promp", "ProMP (Paraschos et al. 2013) via movement_primitives"),
     "gmr": _Entry("mplearn.benchmark._baselines:gmr", "GMR dynamical system (gmr package), no stability guarantee"),
     "clfdm": _Entry("mplearn.benchmark._baselines:clfdm", "CLF-DM (Khansari-Zadeh & Billard 2014): GMR + control Lyapunov correction"),

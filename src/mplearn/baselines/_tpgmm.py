@@ -1,0 +1,173 @@
+"""Task-parameterised Gaussian mixture model (TP-GMM; Calinon et al. 2013, Calinon 2016).
+
+The participant of Sec. 4.3 that "implements a virtual spring damper system with
+variable stiffness and damping". Each demonstration is observed from ``P = 2`` frames,
+at its start and at its goal (translations ``b_j``, axes of the world, ``A_j = I``), as
+``xi^(j) = [s, x - b_j]`` with the phase ``s = (t - t_0) / T`` in ``[0, 1]``. One mixture
+of ``K`` components with per-frame means ``mu_k^(j)`` and covariances ``Sigma_k^(j)`` is
+fitted by EM, the responsibilities sharing all frames:
+
+    gamma_kn ∝ pi_k prod_j N(xi_n^(j) | mu_k^(j), Sigma_k^(j)).
+
+For new task parameters (start ``x_0``, goal ``g``) the frames' Gaussians are moved
+there and multiplied (Calinon 2016, Eq. 4-5)
+
+    Sigma_k = (sum_j Sigma_k^(j)^-1)^-1,   mu_k = Sigma_k sum_j Sigma_k^(j)^-1 (mu_k^(j) + [0; b_j]),
+
+and Gaussian mixture regression on the phase gives the reference ``x^(s)`` and its
+covariance ``Sigma^x(s)``. A spring-damper tracks the reference with a stiffness that
+is high where the demonstrations agree (small covariance) and low where they vary:
+``x'' = K^P (x^ - x) + K^V (x^' - x')``, ``K^P = V diag(k) V^T`` from the eigenvectors of
+``Sigma^x(s)^-1`` with eigenvalues mapped onto ``[k_min, k_max]``, critically damped
+``K^V = V diag(2 sqrt(k)) V^T``.
+
+Shapes: ``n`` samples or draws, ``K`` components, ``P`` frames, ``D = 1 + d``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mplearn.baselines._gmr import _logsumexp, log_gaussian, precision_cholesky
+from mplearn.trajectory import as_trajectories
+
+__all__ = ["TPGMM"]
+
+
+class TPGMM:
+    """TP-GMM with start and goal frames, EM-fitted, reproduced by GMR on the phase.
+
+    Parameters
+    ----------
+    n_components : int, default 5
+        ``K``.
+    n_iter : int, default 100
+        Most EM iterations (stops earlier when the log-likelihood gains less than
+        ``tol`` per sample).
+    tol : float, default 1e-6
+    reg : float, default 1e-4
+        Added to the covariances' diagonal, relative to each coordinate's variance.
+    stiffness : (float, float), default (20, 400)
+        ``(k_min, k_max)`` in 1/s^2 for the spring-damper.
+    n_phases : int, default 100
+        Samples of each demonstration used for fitting (equally spaced in time).
+    random_state : int, Generator or None
+        Seeds the initialisation (k-means++ seeding of the phase-position data).
+
+    Attributes
+    ----------
+    priors_ : ndarray, shape (K,)
+    means_ : ndarray, shape (P, K, D)
+    covariances_ : ndarray, shape (P, K, D, D)
+    duration_ : float
+        Mean demonstration duration (s): the reproduction's length.
+    n_iter_ : int
+    """
+
+    def __init__(self, n_components: int = 5, *, n_iter: int = 100, tol: float = 1e-6, reg: float = 1e-4,
+                 stiffness=(20.0, 400.0), n_phases: int = 100, random_state=None):
+        self.n_components = n_components
+        self.n_iter = n_iter
+        self.tol = tol
+        self.reg = reg
+        self.stiffness = stiffness
+        self.n_phases = n_phases
+        self.random_state = random_state
+
+    def _frame_data(self, demos) -> np.ndarray:
+        """``xi^(j)`` of every sample, shape (P, n, D)."""
+        s = np.linspace(0.0, 1.0, self.n_phases)
+        frames = [[], []]
+        for demo in demos:
+            x = np.column_stack([np.interp(demo.t[0] + s * demo.duration, demo.t, demo.x[:, j])
+                                 for j in range(demo.n_dims)])
+            for j, origin in enumerate((demo.start, demo.goal)):
+                frames[j].append(np.column_stack([s, x - origin]))
+        return np.array([np.vstack(f) for f in frames])
+
+    def fit(self, demos) -> "TPGMM":
+        """EM on the demonstrations seen from their start and goal frames."""
+        K = self.n_components
+        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
+            raise ValueError(f"n_components must be an integer >= 1, got {K!r}")
+        low, high = self.stiffness
+        if not 0 < low <= high:
+            raise ValueError(f"stiffness must be (k_min, k_max) with 0 < k_min <= k_max, got {self.stiffness}")
+        demos = as_trajectories(demos)
+        xi = self._frame_data(demos)                                  # (P, n, D)
+        P, n, D = xi.shape
+        if n < K * D:
+            raise ValueError(f"{n} samples are too few for {K} components in {D} dimensions")
+        rng = np.random.default_rng(self.random_state)
+        ridge = self.reg * np.var(xi, axis=1)[:, None, None, :] * np.eye(D)   # (P, 1, D, D)
+        # Initial responsibilities: equal phase bins, the usual TP-GMM start (Calinon 2016).
+        edges = np.quantile(xi[0, :, 0] + 1e-9 * rng.standard_normal(n), np.linspace(0, 1, K + 1))
+        labels = np.clip(np.searchsorted(edges, xi[0, :, 0], side="right") - 1, 0, K - 1)
+        gamma = np.eye(K)[labels].T                                   # (K, n)
+        previous = -np.inf
+        for self.n_iter_ in range(1, int(self.n_iter) + 1):
+            weight = gamma.sum(axis=1) + 1e-12                        # M-step
+            priors = weight / n
+            means = np.einsum("kn,pnd->pkd", gamma, xi) / weight[None, :, None]
+            e = xi[:, None, :, :] - means[:, :, None, :]              # (P, K, n, D)
+            covariances = (np.einsum("kn,pkni,pknj->pkij", gamma, e, e) / weight[None, :, None, None]
+                           + ridge)
+            log_p = np.log(priors)[:, None] + sum(                    # E-step
+                log_gaussian(xi[j], means[j], precision_cholesky(covariances[j]))[0] for j in range(P))
+            total = _logsumexp(log_p, 0)
+            gamma = np.exp(log_p - total[None])
+            likelihood = float(np.mean(total))
+            if likelihood - previous < self.tol:
+                break
+            previous = likelihood
+        self.priors_, self.means_, self.covariances_ = priors, means, covariances
+        self.duration_ = float(np.mean([demo.duration for demo in demos]))
+        self.n_dims_ = D - 1
+        return self
+
+    def _product(self, starts, goals):
+        """Product of the frames' Gaussians for each draw: means (n, K, D), covariances (K, D, D)."""
+        precisions = np.linalg.inv(self.covariances_)                # (P, K, D, D)
+        covariance = np.linalg.inv(precisions.sum(axis=0))           # independent of b: A_j = I
+        offsets = np.stack([np.column_stack([np.zeros(len(b)), b]) for b in (starts, goals)])  # (P, n, D)
+        moved = self.means_[:, None] + offsets[:, :, None, :]        # (P, n, K, D)
+        weighted = np.einsum("pkij,pnkj->nki", precisions, moved)
+        return np.einsum("kij,nkj->nki", covariance, weighted), covariance
+
+    def reference(self, starts, goals, s):
+        """GMR of the product mixture on the phase: the reference and its stiffness.
+
+        Parameters
+        ----------
+        starts, goals : array-like, shape (n, d)
+            Task parameters of each draw.
+        s : array-like, shape (m,)
+            Phases in ``[0, 1]``.
+
+        Returns
+        -------
+        x : ndarray, shape (m, n, d)
+            Reference positions.
+        stiffness, damping : ndarray, shape (m, n, d, d)
+            ``K^P`` and ``K^V`` (1/s^2, 1/s) along the reference.
+        """
+        if not hasattr(self, "means_"):
+            raise ValueError("this TPGMM is not fitted yet; call fit(demos) first")
+        starts, goals = np.atleast_2d(starts).astype(float), np.atleast_2d(goals).astype(float)
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        mu, sigma = self._product(starts, goals)                     # (n, K, D), (K, D, D)
+        var_t = sigma[:, 0, 0]                                       # (K,)
+        gain = sigma[:, 1:, 0] / var_t[:, None]                      # (K, d)
+        conditional = sigma[:, 1:, 1:] - np.einsum("ki,kj->kij", gain, sigma[:, 0, 1:])
+        log_h = (np.log(self.priors_)[None, None] - 0.5 * np.log(var_t)[None, None]
+                 - 0.5 * (s[:, None, None] - mu[None, :, :, 0]) ** 2 / var_t[None, None])   # (m, n, K)
+        h = np.exp(log_h - _logsumexp(log_h, 2)[..., None])
+        local = mu[None, :, :, 1:] + gain[None, None] * (s[:, None, None, None] - mu[None, :, :, :1])
+        x = np.einsum("mnk,mnkd->mnd", h, local)
+        covariance = np.einsum("mnk,kij->mnij", h, conditional)
+        values, vectors = np.linalg.eigh(np.linalg.inv(covariance))  # precisions, ascending
+        low, high = self.stiffness
+        k = low + (high - low) * values / values[..., -1:]
+        stiffness = np.einsum("...ij,...j,...kj->...ik", vectors, k, vectors)
+        damping = np.einsum("...ij,...j,...kj->...ik", vectors, 2.0 * np.sqrt(k), vectors)
+        return x, stiffness, damping
