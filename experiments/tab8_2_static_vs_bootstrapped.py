@@ -10,6 +10,10 @@ mjm51 under identical decomposition settings at several tolerances (precision 40
 adds a whole-word PMSE (Eq. 7.2 over the joined reproduction against the original
 demonstration, both resampled at 1000 equal arc-length points), so that the comparison
 does not hinge on one tolerance or on the per-segment PMSE.
+
+A third table repeats the 10 trials with the primitives' read-outs fitted to the chunks'
+positions instead of their forcing terms (``fit_target="trajectory"``, see
+:class:`mplearn.dmp.DMP`).
 Run with ``OPENBLAS_NUM_THREADS=1``.
 """
 
@@ -66,6 +70,18 @@ def main():
                 f"{mean_std([r.n_via_points for r in results])} |")
     ratio = np.mean(pmse) / statics[40].pmse
     sweep = same_settings(hello, results)
+    started = time.perf_counter()
+    by_positions = trials(hello, ITERATIONS, fit_target="trajectory")
+    wall_positions = time.perf_counter() - started
+    fits = []
+    for label, runs, seconds in (("forcing term (Eq. 8.2-8.5, thesis)", results, wall),
+                                 ("trajectory (positions, run-out included)", by_positions, wall_positions)):
+        values = [r.pmse for r in runs]
+        fits.append(f"| {label} | {mean_std(values)} | **{np.mean(values) / statics[40].pmse:.2f}** | "
+                    f"{mean_std([r.n_via_points for r in runs])} | {mean_std([len(r.library) for r in runs])} | "
+                    f"{np.mean([r.seconds for r in runs]):.0f} ({seconds:.0f} wall) |")
+    per_seed = "; ".join(f"{a.seed}: {a.pmse / statics[40].pmse:.2f} / {b.pmse / statics[40].pmse:.2f}"
+                         for a, b in zip(results, by_positions))
     lines = [
         "# Tab. 8.2: static mjm51 set against the bootstrapped library (`Hello`)",
         "",
@@ -127,6 +143,35 @@ def main():
         "",
         "Per trial (seed: PMSE, via points, library size, seconds): " + "; ".join(
             f"{r.seed}: {r.pmse:.3f}, {r.n_via_points}, {len(r.library)}, {r.seconds:.0f}" for r in results),
+        "",
+        "## Fit target of the primitives",
+        "",
+        "The same 10 trials with each primitive's read-out fitted to the forcing term (above) or to "
+        "the chunk's positions through the rollouts of the features (`fit_target=\"trajectory\"`, "
+        "over the movement and the run-out of 0.5 durations that defines the primitive's path; "
+        "OS-ELM refinement accumulates the same rows). p = 40, ratio against mjm51 at p = 40.",
+        "",
+        "| read-out fitted to | PMSE [mm²] | learned / static | #via points | #primitives | s per trial |",
+        "|---|---|---|---|---|---|",
+        *fits,
+        "",
+        f"Per seed, learned / static PMSE (forcing / trajectory): {per_seed}.",
+        "",
+        "The trajectory fit fits single chunks somewhat more closely (probe on the chunks of "
+        "iterations 5-30 of seed 0, each fitted alone: largest path error median 0.037 against "
+        "0.050 chord lengths, at most 2.8 against 7.5; without the run-out rows it is worse than "
+        "the forcing fit, median 0.087, and bootstrapping with it gave 1.87 and 2.62 for seeds 0 "
+        "and 1), yet it does not lower the word's PMSE. Our reading, not isolated by an "
+        "experiment: a pair chunk is two placed primitives meeting at a corner, and it is the "
+        "smoothing of that corner by the primitive (the co-articulation of Sec. 8.2.1) that "
+        "brings a learned primitive closer to the handwriting than the pair it came from; a "
+        "closer fit keeps more of the corner. Consistent with it, a closer forcing fit (probe: "
+        "lambda = 1e-14 instead of 1e-10, seeds 0-1) gave learned / static 1.80 with 16 via "
+        "points. Under the other tolerance readings (probes, seeds 0-1, both libraries "
+        "decomposed alike) the fit target does not decide either: max-error stop rule 0.79 "
+        "(forcing) and 0.82 (trajectory) with 25.5 and 27 via points against mjm51's 25; "
+        "one-sided excursions split at one thickness (`deviation=1`) 1.39 and 1.15 with 24 and "
+        "26.5 via points against 25.",
     ]
     write("tab8_2_static_vs_bootstrapped", lines)
 

@@ -155,8 +155,23 @@ def test_bad_demonstrations_are_refused(X, message):
 @pytest.mark.parametrize("params, message", [
     ({"theta": 1.2}, "theta"), ({"life": 0}, "life"), ({"iterations": -1}, "iterations"),
     ({"error_margin": 0.0}, "error_margin"), ({"n_hidden": 1}, "n_hidden"),
+    ({"fit_target": "positions"}, "fit_target"),
 ])
 def test_impossible_parameters_are_refused(params, message):
     iterations = params.pop("iterations", 1)
     with pytest.raises(ValueError, match=message):
         bootstrap(TOY, iterations=iterations, **params)
+
+
+def test_trajectory_fit_target_reaches_every_learned_primitive(tmp_path):
+    result = bootstrap(TOY, iterations=3, random_state=0, fit_target="trajectory")
+    assert result.params["fit_target"] == "trajectory"
+    learned = [id for id in result.library.ids if id != STRAIGHT]
+    assert learned
+    for id in learned:
+        dmp = result.library.dmps[id]
+        assert (dmp.fit_target, dmp.fit_settle) == ("trajectory", 0.5)  # the settle of dmp_path
+        np.testing.assert_allclose(dmp_path(dmp), result.library.primitives[id].path, atol=1e-9)
+    result.library.save(tmp_path / "library.npz")
+    loaded = BootstrapLibrary.load(tmp_path / "library.npz")
+    assert all(loaded.dmps[id].fit_target == "trajectory" for id in learned)

@@ -175,6 +175,48 @@ def test_partial_fit_equals_a_batch_fit_on_all_demos(worm):
     assert online.n_seen_ == 7
 
 
+def test_trajectory_fit_reproduces_a_curved_demo_better_and_refines_like_a_batch_fit():
+    angle = load("lasa:Angle")
+    demo = angle[0]
+    # low stiffness (K = 20, as for the primitives of Ch. 8): forcing errors integrate into
+    # path errors; the trajectory fit minimises the rollout error itself
+    forcing = DMP("park", "elm", stiffness=20.0, random_state=0).fit(demo)
+    trajectory = DMP("park", "elm", stiffness=20.0, random_state=0, fit_target="trajectory").fit(demo)
+    assert trajectory.rmse(demo) < 0.7 * forcing.rmse(demo)  # measured 0.051 against 0.093 mm
+    # the rows are exact: the rollout is u_free + G W, so the fitted residual is the rollout error
+    from mplearn.dmp._dmp import trajectory_rows, uniform_positions
+    t, x = uniform_positions(demo)
+    s = trajectory._phase(t - t[0], demo.duration)
+    G, target = trajectory_rows(trajectory._states(s), s, demo.start - demo.goal, x - demo.goal,
+                                demo.duration, demo.duration / (demo.n_steps - 1), 20.0, trajectory.damping_)
+    copy = trajectory.reproduce(demo)[0].x
+    np.testing.assert_allclose(copy - x, G @ trajectory.coef_ - target, atol=1e-9)
+    # settle rows: the rollout also rests at the goal after the duration
+    settled = DMP("park", "elm", stiffness=20.0, random_state=0, fit_target="trajectory",
+                  fit_settle=0.5).fit(demo)
+    ends = [np.linalg.norm(m.open_loop(run_time=1.5 * m.duration_)[1][-1] - demo.goal)
+            for m in (trajectory, settled)]
+    assert ends[1] < 0.1 * ends[0]  # measured 0.03 against 1.3 mm
+    # OS-ELM refinement with trajectory rows equals the batch fit on all demos
+    kw = dict(stiffness=20.0, random_state=0, spatial_transform="translation", fit_target="trajectory")
+    batch = DMP("park", "elm", **kw).fit(angle[:4])
+    online = DMP("park", "elm", **kw).fit(angle[:2]).partial_fit(angle[2:4])
+    np.testing.assert_allclose(online.coef_, batch.coef_, rtol=1e-6, atol=1e-6 * np.abs(batch.coef_).max())
+    np.testing.assert_allclose(online.demo_coef_, batch.demo_coef_, atol=1e-9 * np.abs(batch.demo_coef_).max())
+
+
+@pytest.mark.parametrize("system", ["park", "ijspeert"])
+def test_trajectory_fit_of_both_systems_is_saved_and_refined_after_loading(tmp_path, worm, system):
+    model = DMP(system, "elm", random_state=0, fit_target="trajectory", fit_settle=0.25).fit(worm[:3])
+    assert model.rmse(worm[:3]) < 0.03 * shape_extent(worm)
+    model.save(tmp_path / "m.npz")
+    loaded = DMP.load(tmp_path / "m.npz")
+    assert (loaded.fit_target, loaded.fit_settle) == ("trajectory", 0.25)
+    loaded.partial_fit(worm[3:])
+    model.partial_fit(worm[3:])
+    np.testing.assert_allclose(loaded.coef_, model.coef_, rtol=1e-9, atol=1e-12)
+
+
 def test_gaussian_basis_is_normalised_with_centres_from_one_to_zero():
     basis = gaussian_basis(10, "linear")
     np.testing.assert_allclose(basis.centers, np.linspace(1, 0, 10))
@@ -209,6 +251,9 @@ def test_load_rejects_foreign_and_corrupt_files(tmp_path):
     ({"n_basis": 1}, "n_basis must be an integer >= 2"),
     ({"epsilon": -1.0}, "epsilon must be a positive"),
     ({"spatial_transform": "affine"}, "spatial_transform"),
+    ({"fit_target": "positions"}, "fit_target must be one of"),
+    ({"forcing": "gbf", "regression": "lwr", "fit_target": "trajectory"}, "needs regression='ridge'"),
+    ({"fit_settle": -0.5}, "fit_settle must be"),
 ])
 def test_bad_hyperparameters_fail_at_fit(kwargs, needle):
     with pytest.raises(ValueError, match=needle):

@@ -133,6 +133,11 @@ class Bootstrapper:
     n_points : int, default 100
         ``T_norm``: points of the R^2 comparison (and of the decomposition's matching).
     criterion : str, default "pmse"
+    fit_target : {"forcing", "trajectory"}, default "forcing"
+        What each primitive's read-out is fitted to (:class:`~mplearn.dmp.DMP`): the
+        forcing term of Eq. (8.2)-(8.5), as in the thesis, or the chunk's positions
+        through the rollouts of the features, over the duration and the run-out of
+        :func:`dmp_path` (``fit_settle`` = 0.5). Both refine by OS-ELM.
     random_state : int, Generator or None
         Seeds the ELM hidden layer of every new DMP.
 
@@ -152,7 +157,8 @@ class Bootstrapper:
                  error_margin: float = 0.025, reach: int = 2, n_hidden: int = 15,
                  regularization: float = 1e-10, input_scaling: float = 1.0, bias_scaling: float = 1.0,
                  stiffness: float = 20.0, n_steps: int = 200, precision: float = 100.0,
-                 n_points: int = 100, criterion: str = "pmse", random_state=None):
+                 n_points: int = 100, criterion: str = "pmse", fit_target: str = "forcing",
+                 random_state=None):
         self.iterations = iterations
         self.theta = theta
         self.life = life
@@ -167,11 +173,12 @@ class Bootstrapper:
         self.precision = precision
         self.n_points = n_points
         self.criterion = criterion
+        self.fit_target = fit_target
         self.random_state = random_state
 
     _PARAMS = ("iterations", "theta", "life", "error_margin", "reach", "n_hidden", "regularization",
                "input_scaling", "bias_scaling", "stiffness", "n_steps", "precision", "n_points",
-               "criterion")
+               "criterion", "fit_target")
 
     def get_params(self) -> dict:
         return {key: getattr(self, key) for key in self._PARAMS + ("random_state",)}
@@ -198,6 +205,8 @@ class Bootstrapper:
             positive(name)
         if isinstance(self.theta, bool) or not np.isscalar(self.theta) or not 0.0 < self.theta < 1.0:
             raise ValueError(f"theta must lie in (0, 1), got {self.theta!r}")
+        if self.fit_target not in ("forcing", "trajectory"):
+            raise ValueError(f"fit_target must be 'forcing' or 'trajectory', got {self.fit_target!r}")
 
     def _decomposer(self, library) -> Decomposer:
         return Decomposer(library.snapshot(), criterion=self.criterion, reach=self.reach,

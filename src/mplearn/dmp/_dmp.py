@@ -7,6 +7,23 @@ holds the state of a batch of executions (positions, velocities, time) and offer
 ``step`` (closed loop: the caller may overwrite the state) and ``open_loop``.
 ``partial_fit`` refines the forcing term with new demonstrations by OS-ELM
 (Eq. 5.10-5.13; for locally weighted regression by accumulating its sums).
+
+Read-out objective (``fit_target``): the thesis fits the read-out to the forcing term
+of Eq. (5.3) (``"forcing"``, the default). ``"trajectory"`` fits it to the positions
+the primitive produces instead (:func:`trajectory_rows`, shared with
+:class:`~mplearn.dmp.PrimitiveNetwork`): the transformation system is linear in the
+read-out, so the rollout from a demo's start is ``u = u_free + G W`` exactly, with
+``u_free`` the rollout without forcing term and the columns of ``G`` the rollouts of
+the single features from rest; ridge regression of ``u_demo - u_free`` on ``G``
+minimises the reproduction error itself. Small forcing errors integrate into large
+path errors when the stiffness is low (the primitives of Ch. 8, K = 20), which the
+forcing fit does not see. Same features, read-out, OS-ELM recursion and rollouts;
+only the regression rows differ. The same ``epsilon`` does not regularise both alike:
+the rollout attenuates the features (most in the directions that carry fine detail), so
+the penalty weighs more in the trajectory fit. Measured: LASA ``Angle`` (first demo,
+K = 20, defaults otherwise) 0.051 mm RMSE against 0.093 mm with the forcing fit; but
+with 15 neurons, weights in [-1, 1] and epsilon = 1e-10 (Tab. 8.1) on ``Worm`` 1.10 mm
+against 0.95 mm.
 """
 
 from __future__ import annotations
@@ -20,15 +37,16 @@ from mplearn.dmp._checks import _positive, _vector
 from mplearn.dmp._forcing import ELMFeatures, GaussianBasis, gaussian_basis
 from mplearn.dmp._rollout import DMPRollout
 from mplearn.dmp._spatial import similarity_transform
-from mplearn.dmp._transformation import check_system, forcing_residual, system_gains
+from mplearn.dmp._transformation import check_system, forcing_residual, integrate, system_gains
 from mplearn.elm import OnlineReadout, ridge_readout
 from mplearn.trajectory import Trajectory, as_trajectories
 
-__all__ = ["DMP", "demo_derivatives", "reproduction_rmse", "shape_extent"]
+__all__ = ["DMP", "demo_derivatives", "reproduction_rmse", "shape_extent", "trajectory_rows"]
 
 FORCINGS = ("gbf", "elm")
 REGRESSIONS = ("ridge", "lwr")
 SPATIAL = ("similarity", "translation")
+FIT_TARGETS = ("forcing", "trajectory")
 
 
 def shape_extent(demos) -> float:
@@ -69,6 +87,51 @@ def demo_derivatives(demo: Trajectory, recorded: bool = True):
         return demo.v, demo.a
     plain = Trajectory(demo.t, demo.x)
     return plain.v, plain.a
+
+
+def uniform_positions(demo: Trajectory):
+    """A demo's times and positions on the uniform grid of its rollout (``n_steps`` samples)."""
+    t = np.linspace(demo.t[0], demo.t[-1], demo.n_steps)
+    if np.allclose(t, demo.t):
+        return t, demo.x
+    return t, np.column_stack([np.interp(t, demo.t, demo.x[:, d]) for d in range(demo.n_dims)])
+
+
+def trajectory_rows(features, s, offset, positions, tau: float, dt: float, K: float, D: float,
+                    system: str = "park"):
+    """Regression rows of the trajectory fit: ``(G, positions - u_free)``, shapes (n, R), (n, d).
+
+    The transformation system with goal at the origin, started at rest at ``offset``
+    (start minus goal) and integrated by :func:`~mplearn.dmp.integrate` with step ``dt``
+    at the samples of the phases ``s`` (duration ``tau``), is linear in the forcing
+    term. For Park's system (Eq. 5.1, coupling ``K (f - s (g - u0))``) with
+    ``f = features @ W`` the rollout is exactly ``u = u_free + G @ W``: ``u_free`` is the
+    rollout with ``f = 0`` and column ``r`` of ``G`` the rollout of ``K features[:, r]``
+    from rest at the origin. For Ijspeert's (coupling ``s (g - u0) f``, element-wise)
+    the columns are the rollouts of ``s features[:, r]``, and dimension ``k`` of the
+    rollout is ``u_free_k + (g - u0)_k G @ W_k``; ``u_free`` then has no input.
+
+    Parameters
+    ----------
+    features : ndarray, shape (n, R)
+        The read-out features at ``s`` (pinned where the model pins them).
+    s : ndarray, shape (n,)
+        Phases at the times ``k dt`` (they may run past the duration).
+    offset : ndarray, shape (n_dims,)
+    positions : ndarray, shape (n, n_dims)
+        The demo on the same grid, relative to its goal.
+    """
+    check_system(system)
+    s = np.asarray(s, dtype=float)
+    offset = np.asarray(offset, dtype=float)
+    n, R = features.shape
+    gain = K if system == "park" else s[:, None]
+    q = (gain * features)[:, None, :] / tau**2
+    G = integrate(np.zeros((1, R)), np.zeros((1, R)), q, dt, K, D, tau)[0][:, 0, :]
+    drive = (K * s[:, None] * offset[None]) if system == "park" else np.zeros((n, len(offset)))
+    free = integrate(offset[None], np.zeros((1, len(offset))), drive[:, None, :] / tau**2,
+                     dt, K, D, tau)[0][:, 0, :]
+    return G, np.asarray(positions, dtype=float) - free
 
 
 def _lwr_solve(numerator, denominator) -> np.ndarray:
@@ -151,6 +214,18 @@ class DMP:
     recorded_derivatives : bool, default True
         Learn from recorded velocities/accelerations where a demo has them; with False
         they are always derived from the positions (see :func:`demo_derivatives`).
+        Unused by the trajectory fit.
+    fit_target : {"forcing", "trajectory"}, default "forcing"
+        What the read-out is fitted to (see the module notes): the forcing term of
+        Eq. (5.3), or the demo's positions through the rollouts of the features
+        (:func:`trajectory_rows`; on the uniform time grid of :meth:`reproduce`).
+        ``"trajectory"`` needs ``regression="ridge"``; ``partial_fit`` accumulates its
+        rows in the same OS-ELM read-out.
+    fit_settle : float, default 0
+        Trajectory fit only: also fit this many durations of rest at the demo's end
+        after it (the rollout goes on after the duration; without these rows only
+        ``[0, tau]`` is fitted, and a primitive that arrives with some velocity then
+        drifts on). Ignored by the forcing fit.
     random_state : int, Generator or None
         Seed of the ELM hidden layer.
 
@@ -181,7 +256,8 @@ class DMP:
                  regression: str = "ridge", overlap: float = 0.8, input_scaling: float = 20.0,
                  bias_range=(-20.0, 20.0), spatial_transform: str = "similarity",
                  condition_on_start: bool = True, start_scale: float | None = None,
-                 recorded_derivatives: bool = True, random_state=None):
+                 recorded_derivatives: bool = True, fit_target: str = "forcing",
+                 fit_settle: float = 0.0, random_state=None):
         self.system = system
         self.forcing = forcing
         self.n_basis = n_basis
@@ -197,6 +273,8 @@ class DMP:
         self.condition_on_start = condition_on_start
         self.start_scale = start_scale
         self.recorded_derivatives = recorded_derivatives
+        self.fit_target = fit_target
+        self.fit_settle = fit_settle
         self.random_state = random_state
 
     # ------------------------------------------------------------ parameters
@@ -208,6 +286,13 @@ class DMP:
             raise ValueError(f"regression must be one of {REGRESSIONS}, got {self.regression!r}")
         if self.regression == "lwr" and self.forcing != "gbf":
             raise ValueError("regression='lwr' needs forcing='gbf' (LWR is local to each Gaussian)")
+        if self.fit_target not in FIT_TARGETS:
+            raise ValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
+        if self.fit_target == "trajectory" and self.regression != "ridge":
+            raise ValueError("fit_target='trajectory' needs regression='ridge' (LWR fits the forcing term)")
+        if isinstance(self.fit_settle, bool) or not np.isscalar(self.fit_settle) or not (
+                np.isfinite(self.fit_settle) and self.fit_settle >= 0):
+            raise ValueError(f"fit_settle must be a finite number >= 0, got {self.fit_settle!r}")
         if self.spatial_transform not in SPATIAL:
             raise ValueError(f"spatial_transform must be one of {SPATIAL}, got {self.spatial_transform!r}")
         n_basis = self._n_basis()
@@ -309,6 +394,12 @@ class DMP:
         K, D = self.stiffness_, self.damping_
         for demo in demos:
             tau = demo.duration
+            if self.fit_target == "trajectory":
+                own = self._fit_trajectory(demo, K, D)
+                self.demo_starts_ = np.vstack([self.demo_starts_, demo.start - demo.goal])
+                self.demo_coef_ = np.concatenate([self.demo_coef_, own[None]])
+                self.n_seen_ += 1
+                continue
             s = self._phase(demo.t - demo.t[0], tau)
             v, a = demo_derivatives(demo, self.recorded_derivatives)
             residual = forcing_residual(demo.x, v, a, demo.goal, tau, K, D)
@@ -349,6 +440,30 @@ class DMP:
             self.coef_ = np.hstack([readout.W for readout in self._readouts])
         self.coef_.setflags(write=False)
         return self
+
+    def _fit_trajectory(self, demo, K, D) -> np.ndarray:
+        """Accumulate one demo's trajectory rows (:func:`trajectory_rows`); returns its own read-out."""
+        t, x = uniform_positions(demo)
+        dt = demo.duration / (demo.n_steps - 1)
+        extra = int(round(self.fit_settle * (demo.n_steps - 1)))
+        if extra:  # rest at the demo's end after it
+            t = np.concatenate([t, t[-1] + dt * np.arange(1, extra + 1)])
+            x = np.vstack([x, np.repeat(x[-1:], extra, axis=0)])
+        s = self._phase(t - t[0], demo.duration)
+        offset = demo.start - demo.goal
+        G, target = trajectory_rows(self._states(s), s, offset, x - demo.goal, demo.duration, dt, K, D,
+                                    self.system)
+        if self.system == "park":
+            if self.spatial_transform == "similarity":  # u - u_free = G W A^T
+                A = similarity_transform(self.reference_start_, offset)
+                target = np.linalg.solve(A, target.T).T
+            self._readouts[0].update(G, target)
+            return ridge_readout(G, target, self._epsilon())
+        scale = demo.goal - demo.start  # dimension k: (g - u0)_k G W_k
+        for d, readout in enumerate(self._readouts):
+            readout.update(G * scale[d], target[:, d])
+        return np.hstack([ridge_readout(G * scale[d], target[:, d], self._epsilon())
+                          for d in range(self.n_dims_)])
 
     def _pinned(self) -> bool:
         return self.system == "park" and self.regression == "ridge"
@@ -475,7 +590,7 @@ class DMP:
     # ------------------------------------------------------------ persistence
     _PARAMS = ("system", "forcing", "n_basis", "canonical", "stiffness", "alpha_s", "epsilon",
                "regression", "overlap", "input_scaling", "spatial_transform", "condition_on_start",
-               "start_scale", "recorded_derivatives")
+               "start_scale", "recorded_derivatives", "fit_target", "fit_settle")
 
     def save(self, path) -> None:
         """Save to the versioned model format (see :mod:`mplearn._persist`), OS-ELM state included."""

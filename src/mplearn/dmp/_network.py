@@ -75,7 +75,7 @@ from mplearn._persist import load_model, save_model
 from mplearn._threads import single_threaded
 from mplearn.dmp._canonical import phase
 from mplearn.dmp._checks import _positive
-from mplearn.dmp._dmp import demo_derivatives, reproduction_rmse
+from mplearn.dmp._dmp import demo_derivatives, reproduction_rmse, trajectory_rows, uniform_positions
 from mplearn.dmp._transformation import forcing_residual, integrate, system_gains
 from mplearn.elm import OnlineReadout, logistic
 from mplearn.trajectory import Trajectory, as_trajectories
@@ -305,16 +305,11 @@ class PrimitiveNetwork:
         demo's start (Eq. 5.1 is linear in ``f^``): the columns of ``G`` are the rollouts of
         the single feature columns from rest at the origin.
         """
-        tau, n = demo.duration, demo.n_steps
-        t = np.linspace(demo.t[0], demo.t[-1], n)
-        s = phase(t - t[0], tau, "linear")
+        t, x = uniform_positions(demo)
+        s = phase(t - t[0], demo.duration, "linear")
         offset = demo.start - demo.goal
-        F = self.features(s, offset, phi)
-        G = self._integrate(np.zeros((1, F.shape[1])), F[:, None, :], s, tau)[0]
-        free = self._integrate(offset[None], np.zeros((n, 1, self.n_dims_)), s, tau)[0]
-        x = demo.x if np.allclose(t, demo.t) else np.column_stack(
-            [np.interp(t, demo.t, demo.x[:, d]) for d in range(demo.n_dims)])
-        return G, x - demo.goal - free
+        return trajectory_rows(self.features(s, offset, phi), s, offset, x - demo.goal, demo.duration,
+                               demo.duration / (len(t) - 1), *self.gains_)
 
     def fit(self, primitives, names=None) -> "PrimitiveNetwork":
         """Learn several primitives from scratch, one after the other.
