@@ -33,6 +33,20 @@ def test_chunks_are_every_primitive_and_every_pair():
         np.testing.assert_allclose(chunk[-1], [1, 0], atol=1e-12)
 
 
+def test_demonstration_chunks_follow_the_demonstration_not_the_straight_lines():
+    result = _straight_decomposition()
+    from_demo, _ = generate_chunks(result, source="demonstration")
+    from_repro, _ = generate_chunks(result)
+    assert len(from_demo) == len(from_repro) == 2 * result.n_segments - 1
+    # A single straight primitive normalises to the chord itself; the demonstration
+    # between the same segmentation points bends away from it.
+    assert np.max(np.abs(from_repro[0][:, 1])) < 1e-12
+    assert np.max(np.abs(from_demo[0][:, 1])) > 0.01
+    np.testing.assert_allclose(from_demo[0][[0, -1]], [[0, 0], [1, 0]], atol=1e-12)
+    with pytest.raises(ValueError, match="source"):
+        generate_chunks(result, source="demo")
+
+
 def test_chunk_normalisation_keeps_length_ratio_and_angle():
     result = _straight_decomposition()
     chunks, _ = generate_chunks(result, n_points=50)

@@ -10,6 +10,12 @@ whole chunk, so the length ratio of its two parts and the angle between them are
 A pair whose end coincides with its start (a closed loop) has no chord to normalise
 by and is skipped; ``N`` is then smaller than ``2J - 1`` (reported by
 :func:`generate_chunks` as ``n_skipped``).
+
+``source="demonstration"`` is a departure from the text, offered for comparison
+(Tab. 8.2): the chunks are cut from the demonstration itself at the segmentation
+points instead of from the placed primitives, so a new primitive learns the
+handwriting between two segmentation points rather than the current reproduction of
+it.
 """
 
 from __future__ import annotations
@@ -20,13 +26,23 @@ from mplearn.data._synthetic import minimum_jerk
 from mplearn.decompose import normalize_path
 from mplearn.trajectory import Trajectory, arc_length_path, cumulative_arc_length
 
-__all__ = ["generate_chunks", "chunk_trajectory", "reproduced_pieces"]
+__all__ = ["CHUNK_SOURCES", "generate_chunks", "chunk_trajectory", "demonstrated_pieces",
+           "reproduced_pieces"]
+
+#: Where the chunks are cut from (see the module notes).
+CHUNK_SOURCES = ("reproduction", "demonstration")
 
 
 def reproduced_pieces(decomposition, n_points: int = 50) -> list[np.ndarray]:
     """The placed primitive of every segment, shape (n_points, 2) each (units of the demo)."""
     library = decomposition.library
     return [_place(library[s.primitive].path, s.start, s.end, n_points) for s in decomposition.segments]
+
+
+def demonstrated_pieces(decomposition, n_points: int = 50) -> list[np.ndarray]:
+    """The demonstration between consecutive segmentation points, shape (n_points, 2) each."""
+    path = decomposition.path
+    return [arc_length_path(path[s.start_index:s.end_index + 1], n_points) for s in decomposition.segments]
 
 
 def _place(path: np.ndarray, start, end, n_points: int) -> np.ndarray:
@@ -36,7 +52,8 @@ def _place(path: np.ndarray, start, end, n_points: int) -> np.ndarray:
     return start + path @ np.array([[d[0], d[1]], [-d[1], d[0]]])
 
 
-def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9):
+def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9,
+                    source: str = "reproduction"):
     """Training chunks of Fig. 8.2: every used primitive and every consecutive pair.
 
     Parameters
@@ -48,6 +65,9 @@ def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9):
     min_chord : float, default 1e-9
         Chunks whose chord is shorter than this fraction of their arc length are
         skipped (closed loops cannot be normalised).
+    source : {"reproduction", "demonstration"}, default "reproduction"
+        Cut the chunks from the placed primitives (Sec. 8.2.1) or from the
+        demonstration (see the module notes).
 
     Returns
     -------
@@ -56,7 +76,9 @@ def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9):
         then the ``J - 1`` pairs, in order (``N = 2J - 1`` when none is skipped).
     n_skipped : int
     """
-    pieces = reproduced_pieces(decomposition, n_points)
+    if source not in CHUNK_SOURCES:
+        raise ValueError(f"source must be one of {CHUNK_SOURCES}, got {source!r}")
+    pieces = (reproduced_pieces if source == "reproduction" else demonstrated_pieces)(decomposition, n_points)
     candidates = list(pieces) + [np.vstack([a, b[1:]]) for a, b in zip(pieces[:-1], pieces[1:])]
     chunks, skipped = [], 0
     for path in candidates:

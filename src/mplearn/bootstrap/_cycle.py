@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mplearn.bootstrap._chunks import generate_chunks
+from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
@@ -138,6 +138,10 @@ class Bootstrapper:
         forcing term of Eq. (8.2)-(8.5), as in the thesis, or the chunk's positions
         through the rollouts of the features, over the duration and the run-out of
         :func:`dmp_path` (``fit_settle`` = 0.5). Both refine by OS-ELM.
+    chunks : {"reproduction", "demonstration"}, default "reproduction"
+        Cut the training chunks from the reproduced trajectory (Sec. 8.2.1, Fig. 8.2)
+        or, departing from the text for comparison, from the demonstration between
+        the segmentation points (:func:`generate_chunks`).
     random_state : int, Generator or None
         Seeds the ELM hidden layer of every new DMP.
 
@@ -158,7 +162,7 @@ class Bootstrapper:
                  regularization: float = 1e-10, input_scaling: float = 1.0, bias_scaling: float = 1.0,
                  stiffness: float = 20.0, n_steps: int = 200, precision: float = 100.0,
                  n_points: int = 100, criterion: str = "pmse", fit_target: str = "forcing",
-                 random_state=None):
+                 chunks: str = "reproduction", random_state=None):
         self.iterations = iterations
         self.theta = theta
         self.life = life
@@ -174,11 +178,12 @@ class Bootstrapper:
         self.n_points = n_points
         self.criterion = criterion
         self.fit_target = fit_target
+        self.chunks = chunks
         self.random_state = random_state
 
     _PARAMS = ("iterations", "theta", "life", "error_margin", "reach", "n_hidden", "regularization",
                "input_scaling", "bias_scaling", "stiffness", "n_steps", "precision", "n_points",
-               "criterion", "fit_target")
+               "criterion", "fit_target", "chunks")
 
     def get_params(self) -> dict:
         return {key: getattr(self, key) for key in self._PARAMS + ("random_state",)}
@@ -207,6 +212,8 @@ class Bootstrapper:
             raise ValueError(f"theta must lie in (0, 1), got {self.theta!r}")
         if self.fit_target not in ("forcing", "trajectory"):
             raise ValueError(f"fit_target must be 'forcing' or 'trajectory', got {self.fit_target!r}")
+        if self.chunks not in CHUNK_SOURCES:
+            raise ValueError(f"chunks must be one of {CHUNK_SOURCES}, got {self.chunks!r}")
 
     def _decomposer(self, library) -> Decomposer:
         return Decomposer(library.snapshot(), criterion=self.criterion, reach=self.reach,
@@ -261,7 +268,7 @@ class Bootstrapper:
         for dec in decompositions:
             for segment in dec.segments:
                 used[segment.primitive] = used.get(segment.primitive, 0) + 1
-            chunks.extend(generate_chunks(dec)[0])                          # (2)
+            chunks.extend(generate_chunks(dec, source=self.chunks)[0])      # (2)
         reps = library.primitives.stacked(self.n_points)
         labels, _ = assign_chunks(chunks, reps, self.theta, self.n_points)
         groups: dict[int, list] = {}

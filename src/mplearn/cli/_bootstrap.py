@@ -36,6 +36,8 @@ def bootstrap(
         life: int = typer.Option(1, "--life", help="gamma: initial life counter (Tab. 8.1)."),
         error_margin: float = typer.Option(0.025, "--error-margin", help="epsilon (Tab. 8.1): primitive "
                                            "thickness as a fraction of the drawing size."),
+        chunks: str = typer.Option("reproduction", "--chunks", help="Cut training chunks from the "
+                                   "'reproduction' (Sec. 8.2.1) or, for comparison, the 'demonstration'."),
         quiet: bool = QuietOption, as_json: bool = JsonOption):
     """Bootstrap a library from one straight primitive (Fig. 8.1); report the learning history."""
     import time
@@ -51,7 +53,7 @@ def bootstrap(
         raise ValueError(f"--jobs must be >= 1, got {jobs}")
     X = _demos(data, demo)
     tests = {uri: _demos(uri, None) for uri in (test or [])}
-    params = {"theta": theta, "life": life, "error_margin": error_margin}
+    params = {"theta": theta, "life": life, "error_margin": error_margin, "chunks": chunks}
     Bootstrapper(iterations, **params)._check_params()
     started = time.perf_counter()
     seeds = [seed + i for i in range(trials)]
