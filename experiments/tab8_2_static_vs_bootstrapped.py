@@ -11,9 +11,11 @@ adds a whole-word PMSE (Eq. 7.2 over the joined reproduction against the origina
 demonstration, both resampled at 1000 equal arc-length points), so that the comparison
 does not hinge on one tolerance or on the per-segment PMSE.
 
-A third table repeats the 10 trials with the primitives' read-outs fitted to the chunks'
-positions instead of their forcing terms (``fit_target="trajectory"``, see
-:class:`mplearn.dmp.DMP`).
+A third table repeats the 10 trials with two variants of the cycle: the primitives'
+read-outs fitted to the chunks' positions instead of their forcing terms
+(``fit_target="trajectory"``, see :class:`mplearn.dmp.DMP`), and, departing from the
+text, the chunks cut from the demonstration instead of the reproduction
+(``chunks="demonstration"``, see :func:`mplearn.bootstrap.generate_chunks`).
 Run with ``OPENBLAS_NUM_THREADS=1``.
 """
 
@@ -70,18 +72,25 @@ def main():
                 f"{mean_std([r.n_via_points for r in results])} |")
     ratio = np.mean(pmse) / statics[40].pmse
     sweep = same_settings(hello, results)
-    started = time.perf_counter()
-    by_positions = trials(hello, ITERATIONS, fit_target="trajectory")
-    wall_positions = time.perf_counter() - started
-    fits = []
-    for label, runs, seconds in (("forcing term (Eq. 8.2-8.5, thesis)", results, wall),
-                                 ("trajectory (positions, run-out included)", by_positions, wall_positions)):
+    variants = [("thesis: forcing fit, chunks from the reproduction", results, wall)]
+    for label, params in (("read-outs fitted to the positions", {"fit_target": "trajectory"}),
+                          ("chunks from the demonstration (departure)", {"chunks": "demonstration"})):
+        started = time.perf_counter()
+        variants.append((label, trials(hello, ITERATIONS, **params), time.perf_counter() - started))
+    table = []
+    for label, runs, seconds in variants:
         values = [r.pmse for r in runs]
-        fits.append(f"| {label} | {mean_std(values)} | **{np.mean(values) / statics[40].pmse:.2f}** | "
-                    f"{mean_std([r.n_via_points for r in runs])} | {mean_std([len(r.library) for r in runs])} | "
-                    f"{np.mean([r.seconds for r in runs]):.0f} ({seconds:.0f} wall) |")
-    per_seed = "; ".join(f"{a.seed}: {a.pmse / statics[40].pmse:.2f} / {b.pmse / statics[40].pmse:.2f}"
-                         for a, b in zip(results, by_positions))
+        table.append(f"| {label} | {mean_std(values)} | **{np.mean(values) / statics[40].pmse:.2f}** | "
+                     f"{mean_std([len(r.library) for r in runs])} | {mean_std([r.iterations for r in runs])} | "
+                     f"{mean_std([r.n_via_points for r in runs])} | "
+                     f"{np.mean([r.seconds for r in runs]):.0f} ({seconds:.0f} wall) |")
+    per_seed = "; ".join(f"{runs[0].seed}: " + " / ".join(f"{r.pmse / statics[40].pmse:.2f}" for r in runs)
+                         for runs in zip(*(v[1] for v in variants)))
+    demo_chunks = variants[2][1]
+    demo_ratio = np.mean([r.pmse for r in demo_chunks]) / statics[40].pmse
+    demo_vp = np.mean([r.n_via_points for r in demo_chunks])
+    demo_iterations = np.mean([r.iterations for r in demo_chunks])
+    demo_halved = sum(r.pmse <= 0.5 * statics[40].pmse for r in demo_chunks)
     lines = [
         "# Tab. 8.2: static mjm51 set against the bootstrapped library (`Hello`)",
         "",
@@ -144,18 +153,22 @@ def main():
         "Per trial (seed: PMSE, via points, library size, seconds): " + "; ".join(
             f"{r.seed}: {r.pmse:.3f}, {r.n_via_points}, {len(r.library)}, {r.seconds:.0f}" for r in results),
         "",
-        "## Fit target of the primitives",
+        "## Variants of the cycle",
         "",
-        "The same 10 trials with each primitive's read-out fitted to the forcing term (above) or to "
-        "the chunk's positions through the rollouts of the features (`fit_target=\"trajectory\"`, "
+        "The same 10 trials (seeds 0-9, G = 100, p = 40; ratio against mjm51 at p = 40) with the "
+        "cycle as the thesis describes it (above), with each primitive's read-out fitted to the "
+        "chunk's positions through the rollouts of the features (`fit_target=\"trajectory\"`, "
         "over the movement and the run-out of 0.5 durations that defines the primitive's path; "
-        "OS-ELM refinement accumulates the same rows). p = 40, ratio against mjm51 at p = 40.",
+        "OS-ELM refinement accumulates the same rows), and with the training chunks cut from the "
+        "demonstration between the segmentation points instead of from the placed primitives "
+        "(`chunks=\"demonstration\"`; Sec. 8.2.1 and Fig. 8.2 say the *reproduced* trajectory).",
         "",
-        "| read-out fitted to | PMSE [mm²] | learned / static | #via points | #primitives | s per trial |",
-        "|---|---|---|---|---|---|",
-        *fits,
+        "| cycle | PMSE [mm²] | learned / static | #primitives | #iterations | #via points | s per trial |",
+        "|---|---|---|---|---|---|---|",
+        *table,
+        "| thesis, learned (Tab. 8.2) | 3.65 ± 1.92 | 0.52 | 52.10 ± 11.59 | 16.9 ± 1.66 | 14.2 ± 1.4 | |",
         "",
-        f"Per seed, learned / static PMSE (forcing / trajectory): {per_seed}.",
+        f"Per seed, learned / static PMSE (thesis cycle / positions / demonstration chunks): {per_seed}.",
         "",
         "The trajectory fit fits single chunks somewhat more closely (probe on the chunks of "
         "iterations 5-30 of seed 0, each fitted alone: largest path error median 0.037 against "
@@ -172,6 +185,15 @@ def main():
         "(forcing) and 0.82 (trajectory) with 25.5 and 27 via points against mjm51's 25; "
         "one-sided excursions split at one thickness (`deviation=1`) 1.39 and 1.15 with 24 and "
         "26.5 via points against 25.",
+        "",
+        "Chunks cut from the demonstration change the picture: the ratio falls to "
+        f"**{demo_ratio:.2f}** with {demo_vp:.1f} via points and {demo_iterations:.1f} decomposition "
+        "iterations, next to the thesis's 0.52 (its spread, 1.92 / 6.998 = 0.27, covers ours), 14.2 "
+        f"and 16.9; {demo_halved} of the 10 trials reach half the static PMSE. A primitive then learns the "
+        "handwriting between two segmentation points, not the current reproduction of it, so the "
+        "library holds pieces of the word itself. That the thesis's numbers match this reading "
+        "and not the text's suggests, without proving, that its implementation cut the chunks "
+        "from the demonstration. The default stays with the text (`chunks=\"reproduction\"`).",
     ]
     write("tab8_2_static_vs_bootstrapped", lines)
 
