@@ -99,3 +99,16 @@ def test_robot_fish_cli(cli, tmp_path):
     assert (tmp_path / "fish.png").stat().st_size > 0
     status, out, err = cli("robot", "fish", "--iterations", "0")
     assert status == 2 and out == "" and "--iterations" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_recording_is_checked_and_needs_no_intended_path(demo):
+    from mplearn.robot import KinestheticDemo
+    with pytest.raises(ValueError, match="marker must have shape"):
+        KinestheticDemo(demo.t, demo.q, demo.marker[:, :2])
+    with pytest.raises(ValueError, match="strictly increasing"):
+        KinestheticDemo(demo.t[::-1], demo.q, demo.marker)
+    with pytest.raises(ValueError, match="NaN"):
+        KinestheticDemo(demo.t, demo.q, np.where(demo.marker > 0.2, np.nan, demo.marker))
+    recorded = KinestheticDemo(demo.t, demo.q, demo.marker)          # a real recording: no intended path
+    result = FishingSkill(iterations=1, random_state=0).fit(recorded).evaluate()
+    assert "intended_rmse" not in result and result["hook_rmse"] > 0

@@ -136,16 +136,16 @@ class FishingSkill:
             PCA reconstruction), ``tracking_rmse`` (executed hook against the targets
             it was given: task expansion and IK), ``hook_rmse`` (executed hook against
             the demonstrated marker), ``hook_rmse_initial`` (the same for the straight
-            primitives of Fig. 8.8(a)), ``intended_rmse`` (executed hook against the
-            path the teacher meant, without tremor and noise), ``intended_rmse_initial``
-            (the same for the straight primitives), ``bootstrap_seconds``, ``execute_seconds``.
+            primitives of Fig. 8.8(a)), ``intended_rmse`` and ``intended_rmse_initial``
+            (the same against the path the teacher meant, without tremor and noise; only
+            when the demonstration has it), ``bootstrap_seconds``, ``execute_seconds``.
         """
         started = time.perf_counter()
         run, initial = self.execute(), self.execute(self.initial_)
         marker = self.demo_.marker
         mm = 1000.0
         reconstruction = self.pca_.inverse_transform(self.plane_path_)
-        return {
+        result = {
             "n_segments_initial": self.initial_.n_segments,
             "n_segments": self.decomposition_.n_segments,
             "n_library": len(self.bootstrapper_.library_),
@@ -154,8 +154,10 @@ class FishingSkill:
             "tracking_rmse": mm * float(np.sqrt(np.mean(np.sum((run["hook"] - run["targets"]) ** 2, axis=1)))),
             "hook_rmse": mm * path_rmse(run["hook"], marker),
             "hook_rmse_initial": mm * path_rmse(initial["hook"], marker),
-            "intended_rmse": mm * path_rmse(run["hook"], self.demo_.intended),
-            "intended_rmse_initial": mm * path_rmse(initial["hook"], self.demo_.intended),
             "bootstrap_seconds": self.bootstrapper_.result_.seconds,
-            "execute_seconds": time.perf_counter() - started,
         }
+        if self.demo_.intended is not None:
+            result["intended_rmse"] = mm * path_rmse(run["hook"], self.demo_.intended)
+            result["intended_rmse_initial"] = mm * path_rmse(initial["hook"], self.demo_.intended)
+        result["execute_seconds"] = time.perf_counter() - started
+        return result

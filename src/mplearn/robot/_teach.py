@@ -36,22 +36,41 @@ REST_POSE = np.array([0.7, 0.35, 0.1, 1.3, 0.1])
 class KinestheticDemo:
     """One recorded teach-in: time, joint angles and the tracked marker.
 
+    Build one from a real recording as ``KinestheticDemo(t, q, marker)``; the arrays are
+    checked for shape and finiteness.
+
     Attributes
     ----------
     t : ndarray, shape (n_steps,)
-        Seconds.
-    q : ndarray, shape (n_steps, 5)
+        Seconds, strictly increasing.
+    q : ndarray, shape (n_steps, n_joints)
         Joint angles recorded by the robot (rad).
     marker : ndarray, shape (n_steps, 3)
         The hook as seen by the tracker (m), with its noise.
-    intended : ndarray, shape (n_steps, 3)
-        The hook path the teacher meant, before tremor and noise (for evaluation only).
+    intended : ndarray, shape (n_steps, 3), optional
+        The hook path the teacher meant, before tremor and noise (known only in
+        simulation; for evaluation).
     """
 
     t: np.ndarray
     q: np.ndarray
     marker: np.ndarray
-    intended: np.ndarray
+    intended: np.ndarray | None = None
+
+    def __post_init__(self):
+        t = np.asarray(self.t, dtype=float)
+        if t.ndim != 1 or len(t) < 10 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ValueError(f"t must be at least 10 finite, strictly increasing times, got shape {t.shape}")
+        arrays = {"q": (self.q, None), "marker": (self.marker, 3), "intended": (self.intended, 3)}
+        for name, (value, width) in arrays.items():
+            if value is None and name == "intended":
+                continue
+            value = np.asarray(value, dtype=float)
+            if value.ndim != 2 or len(value) != len(t) or (width is not None and value.shape[1] != width):
+                expected = f"({len(t)}, {width if width else 'n_joints'})"
+                raise ValueError(f"{name} must have shape {expected}, got {value.shape}")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"{name} contains NaN or infinite values")
 
 
 def _smooth_noise(rng, t, frequencies, amplitude, n_dims) -> np.ndarray:
