@@ -59,6 +59,10 @@ class TPGMM:
     priors_ : ndarray, shape (K,)
     means_ : ndarray, shape (P, K, D)
     covariances_ : ndarray, shape (P, K, D, D)
+    precisions_ : ndarray, shape (P, K, D, D)
+        Their inverses.
+    product_covariances_ : ndarray, shape (K, D, D)
+        ``(sum_j Sigma_k^(j)^-1)^-1``, the covariances of the product (any task parameters).
     duration_ : float
         Mean demonstration duration (s): the reproduction's length.
     n_iter_ : int
@@ -121,14 +125,17 @@ class TPGMM:
                 break
             previous = likelihood
         self.priors_, self.means_, self.covariances_ = priors, means, covariances
+        # With A_j = I the product's covariance does not depend on the task parameters:
+        # computed once here rather than at every step of a rollout.
+        self.precisions_ = np.linalg.inv(covariances)
+        self.product_covariances_ = np.linalg.inv(self.precisions_.sum(axis=0))
         self.duration_ = float(np.mean([demo.duration for demo in demos]))
         self.n_dims_ = D - 1
         return self
 
     def _product(self, starts, goals):
         """Product of the frames' Gaussians for each draw: means (n, K, D), covariances (K, D, D)."""
-        precisions = np.linalg.inv(self.covariances_)                # (P, K, D, D)
-        covariance = np.linalg.inv(precisions.sum(axis=0))           # independent of b: A_j = I
+        precisions, covariance = self.precisions_, self.product_covariances_
         offsets = np.stack([np.column_stack([np.zeros(len(b)), b]) for b in (starts, goals)])  # (P, n, D)
         moved = self.means_[:, None] + offsets[:, :, None, :]        # (P, n, K, D)
         weighted = np.einsum("pkij,pnkj->nki", precisions, moved)
