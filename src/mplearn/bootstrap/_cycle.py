@@ -36,6 +36,7 @@ from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
 from mplearn.decompose import Decomposer, validate_path
+from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.trajectory import Trajectory
 
 __all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "TAB_8_1"]
@@ -210,8 +211,8 @@ class Bootstrapper:
             positive(name)
         if isinstance(self.theta, bool) or not np.isscalar(self.theta) or not 0.0 < self.theta < 1.0:
             raise ValueError(f"theta must lie in (0, 1), got {self.theta!r}")
-        if self.fit_target not in ("forcing", "trajectory"):
-            raise ValueError(f"fit_target must be 'forcing' or 'trajectory', got {self.fit_target!r}")
+        if self.fit_target not in FIT_TARGETS:
+            raise ValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
         if self.chunks not in CHUNK_SOURCES:
             raise ValueError(f"chunks must be one of {CHUNK_SOURCES}, got {self.chunks!r}")
 
