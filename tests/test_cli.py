@@ -49,6 +49,13 @@ def test_usage_errors_are_one_line_with_status_2(cli):
         assert status == 2 and len(err.strip().splitlines()) == 1, argv
 
 
+@pytest.mark.parametrize("command", [("seds", "fit", "--data", "lasa:Angle"), ("dmp", "fit", "--data", "lasa:Angle"),
+                                     ("bootstrap", "--data", "words:Hi"), ("coarticulate", "--via", "0.6,-0.4")])
+def test_a_negative_seed_is_a_usage_error(cli, command):
+    status, out, err = cli(*command, "--seed", "-1", "--json")
+    assert status == 2 and out == "" and "--seed" in err and len(err.strip().splitlines()) == 1
+
+
 def test_plot_writes_a_picture(cli, tmp_path):
     status, out, _ = cli("data", "plot", "synthetic:via-point", "--out", str(tmp_path / "p.png"),
                          "--json")

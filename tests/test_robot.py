@@ -97,8 +97,10 @@ def test_robot_fish_cli(cli, tmp_path):
     document = json.loads(out)
     assert {"n_segments_initial", "n_segments", "hook_rmse", "tracking_rmse"} <= set(document)
     assert (tmp_path / "fish.png").stat().st_size > 0
-    status, out, err = cli("robot", "fish", "--iterations", "0")
-    assert status == 2 and out == "" and "--iterations" in err and len(err.strip().splitlines()) == 1
+    for bad, needle in ((["--iterations", "0"], "--iterations"), (["--error-margin", "-1"], "error_margin"),
+                        (["--seed", "-1"], "--seed")):
+        status, out, err = cli("robot", "fish", *bad)
+        assert status == 2 and out == "" and needle in err and len(err.strip().splitlines()) == 1
 
 
 def test_a_recording_is_checked_and_needs_no_intended_path(demo):

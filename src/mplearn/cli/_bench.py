@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress
+from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmark learned motion generators (Ch. 4).")
 
@@ -31,7 +31,7 @@ def bench_run(out: Path = typer.Option(..., "--out", "-o", help="Run folder (cre
               shapes: Optional[str] = typer.Option(None, "--shapes", help="Comma-separated LASA shapes (default: all 30)."),
               scenarios: Optional[str] = typer.Option(None, "--scenarios", help="Comma-separated scenarios (default: all four)."),
               draws: int = typer.Option(100, "--draws", help="Draws per shape and scenario."),
-              seed: int = typer.Option(0, "--seed", help="Seed of the perturbation plan and the models."),
+              seed: int = seed_option("Seed of the perturbation plan and the models."),
               scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Address of a Dask scheduler."),
               jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Local worker processes (default: CPUs)."),
               quiet: bool = QuietOption, as_json: bool = JsonOption):

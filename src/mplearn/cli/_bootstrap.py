@@ -8,7 +8,7 @@ from typing import List, Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress
+from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
 
 
 def _demos(uri: str, demo: Optional[int]):
@@ -24,7 +24,7 @@ def _demos(uri: str, demo: Optional[int]):
 def bootstrap(
         data: str = typer.Option(..., "--data", "-d", help="A data URI, e.g. words:Hello."),
         iterations: int = typer.Option(100, "--iterations", "-n", help="G: bootstrapping cycles."),
-        seed: int = typer.Option(0, "--seed", help="Seed of the first trial (trial i uses seed + i)."),
+        seed: int = seed_option("Seed of the first trial (trial i uses seed + i)."),
         trials: int = typer.Option(1, "--trials", help="Independent trials (different seeds)."),
         test: Optional[List[str]] = typer.Option(None, "--test", help="Data URI(s) decomposed with the "
                                                  "learned library (repeat the option)."),

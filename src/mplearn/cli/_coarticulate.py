@@ -6,7 +6,7 @@ import math
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress
+from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
 
 
 def _point(option: str, text: str) -> list[float]:
@@ -28,7 +28,7 @@ def coarticulate(
         epochs: int = typer.Option(100, "--epochs", help="Epochs of exploration and refinement."),
         noise: float = typer.Option(0.005, "--noise", help="sigma of the signal-dependent noise, Eq. (6.4)."),
         rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs per epoch."),
-        seed: int = typer.Option(0, "--seed", help="Seed of the ELM draw and the noise."),
+        seed: int = seed_option("Seed of the ELM draw and the noise."),
         as_json: bool = JsonOption, quiet: bool = QuietOption):
     """Refine a DMP on its own noisy roll-outs (Fig. 6.2) and compare it with minimum jerk.
 

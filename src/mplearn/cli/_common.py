@@ -7,10 +7,15 @@ import sys
 
 import typer
 
-__all__ = ["JsonOption", "QuietOption", "emit", "progress"]
+__all__ = ["JsonOption", "QuietOption", "emit", "progress", "seed_option"]
 
 JsonOption = typer.Option(False, "--json", help="Print one JSON object on stdout.")
 QuietOption = typer.Option(False, "--quiet", "-q", help="No progress bar.")
+
+
+def seed_option(help: str):
+    """``--seed``: a non-negative integer (numpy's and scikit-learn's seeds must be)."""
+    return typer.Option(0, "--seed", min=0, help=help)
 
 
 def emit(document: dict, as_json: bool, lines: list[str]) -> None:

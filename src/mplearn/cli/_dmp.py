@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit
+from mplearn.cli._common import JsonOption, QuietOption, emit, seed_option
 
 dmp_app = typer.Typer(no_args_is_help=True,
                       help="Dynamic movement primitives with GBF or ELM forcing terms (Ch. 5).")
@@ -17,7 +17,7 @@ DataOption = typer.Option(..., "--data", help="A data URI, e.g. lasa:Worm.")
 SystemOption = typer.Option("park", "--system", help="Transformation system: ijspeert (Eq. 2.3) or park (Eq. 5.1).")
 ForcingOption = typer.Option("elm", "--forcing", help="Forcing term: gbf (Eq. 6.1) or elm (Eq. 6.2).")
 BasisOption = typer.Option(None, "--n-basis", help="Gaussians or hidden neurons (default 50 GBF, 200 ELM).")
-SeedOption = typer.Option(0, "--seed", help="Seed of the ELM hidden layer.")
+SeedOption = seed_option("Seed of the ELM hidden layer.")
 
 
 def _fit(uri: str, system: str, forcing: str, n_basis, seed: int):

@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit
+from mplearn.cli._common import JsonOption, QuietOption, emit, seed_option
 
 nivf_app = typer.Typer(no_args_is_help=True,
                        help="Neurally imprinted stable vector fields (NiVF, Ch. 3).")
@@ -56,7 +56,7 @@ def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
 def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:Sshape."),
              lyapunov: Candidate = typer.Option(Candidate.pquadratic, "--lyapunov",
                                                 help="Lyapunov candidate: L_q, L_P or L_ELM."),
-             seed: int = typer.Option(0, "--seed", help="Seed of every random draw."),
+             seed: int = seed_option("Seed of every random draw."),
              out: Optional[Path] = typer.Option(None, "--out", "-o", help="Save the model (.npz)."),
              epsilon: float = typer.Option(1e-8, "--epsilon", help="Ridge regularisation (Eq. 3.10)."),
              n_candidates: int = typer.Option(5000, "--n-candidates", help="N_C of Alg. 3.1."),

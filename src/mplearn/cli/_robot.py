@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import JsonOption, emit, seed_option
 
 robot_app = typer.Typer(no_args_is_help=True,
                         help="The robotic application of Sec. 8.4 on a simulated arm holding a fishing rod.")
@@ -17,7 +17,7 @@ robot_app = typer.Typer(no_args_is_help=True,
 def fish(
         iterations: int = typer.Option(4, "--iterations", "-n", help="Bootstrapping cycles (Sec. 8.4.2: 4)."),
         error_margin: float = typer.Option(0.075, "--error-margin", help="epsilon of Tab. 8.1 for Sec. 8.4."),
-        seed: int = typer.Option(0, "--seed", help="Seed of the simulated teach-in and of the learning."),
+        seed: int = seed_option("Seed of the simulated teach-in and of the learning."),
         plot: Optional[Path] = typer.Option(None, "--plot", help="Write Fig. 8.8-8.9 as a picture (.png/.pdf/.svg)."),
         as_json: bool = JsonOption):
     """Teach the arm to fish by a simulated kinesthetic demonstration, learn the skill, run it.

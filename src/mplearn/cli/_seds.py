@@ -24,7 +24,7 @@ from typing import Optional
 import numpy as np
 import typer
 
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import JsonOption, emit, seed_option
 
 seds_app = typer.Typer(no_args_is_help=True,
                        help="SEDS baseline (Khansari-Zadeh & Billard 2011): fit and measure.")
@@ -59,7 +59,7 @@ def plot_seds(model, demos, reproductions, low, high, path, title: str = "") -> 
 
 @seds_app.command("fit")
 def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:Angle."),
-             seed: int = typer.Option(0, "--seed", help="Seed of the EM initialisation and of the random starts."),
+             seed: int = seed_option("Seed of the EM initialisation and of the random starts."),
              objective: str = typer.Option("mse", "--objective", help="mse or likelihood."),
              components: int = typer.Option(5, "--components", "-k", help="Number of Gaussians K."),
              max_iter: int = typer.Option(500, "--max-iter", help="Maximum optimiser iterations."),

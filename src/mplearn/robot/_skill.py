@@ -86,6 +86,7 @@ class FishingSkill:
         self.expansion_.fit(demo.marker, self.arm_.task(demo.q))
         self.bootstrapper_ = Bootstrapper(self.iterations, error_margin=self.error_margin,
                                           random_state=int(rng.integers(2**31 - 1)))
+        self.bootstrapper_._check_params()      # bad parameters fail before any decomposition
         self.initial_ = self.bootstrapper_.decompose(self.plane_path_, BootstrapLibrary())[0]
         self.bootstrapper_.fit(self.plane_path_)
         self.decomposition_ = self.bootstrapper_.result_.decompositions[0]
