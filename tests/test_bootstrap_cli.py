@@ -50,3 +50,54 @@ def test_bad_options_give_one_line_and_status_2(cli, toy_csv, extra):
 def test_unknown_data_gives_one_line_and_status_2(cli):
     status, out, err = cli("bootstrap", "--data", "nonsense:thing", "--json")
     assert status == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_learned_library_round_trips_through_decompose_and_library_show(cli, tmp_path, toy_csv):
+    status, out, err = cli("bootstrap", "--data", toy_csv, "--iterations", "3", "--seed", "1",
+                           "--out", str(tmp_path), "--json", "--quiet")
+    assert status == 0, err
+    learned = json.loads(out)
+    assert learned["precision"] == 40 and learned["stop_rule"] in ("intersection", "max_error")
+    assert set(learned["static"]) == {"mjm7", "mjm51"}
+    library = tmp_path / "library.npz"
+    status, out, err = cli("decompose", "--data", toy_csv, "--library", library, "--compare", "mjm51", "--json")
+    assert status == 0, err
+    decomposed = json.loads(out)
+    # the saved library decomposes at the precision it was learned at, and gives the same result
+    assert decomposed["precision"] == learned["precision"]
+    assert decomposed["stop_rule"] == learned["stop_rule"]
+    assert np.isclose(decomposed["pmse"], learned["pmse"])
+    assert decomposed["n_via_points"] == learned["n_via_points"]
+    compared = decomposed["compare"][0]
+    assert compared["library"] == "mjm51" and compared["settings"]["precision"] == decomposed["precision"]
+    assert np.isclose(compared["pmse"], learned["static"]["mjm51"]["pmse"])
+    status, out, err = cli("library", "show", library, "--json", "--plot", tmp_path / "lib.png")
+    assert status == 0, err
+    shown = json.loads(out)
+    assert shown["n_primitives"] == learned["n_library"] == len(shown["primitives"])
+    assert shown["primitives"][0]["id"] == "line"
+    assert all({"usage", "age", "life"} <= set(row) for row in shown["primitives"])
+    assert (tmp_path / "lib.png").stat().st_size > 0
+
+
+def test_bootstrap_learns_from_several_data_uris(cli, toy_csv):
+    status, out, err = cli("bootstrap", "--data", toy_csv, "--data", "words:lo", "--iterations", "2",
+                           "--json", "--quiet")
+    assert status == 0, err
+    document = json.loads(out)
+    assert document["uri"] == [toy_csv, "words:lo"]
+
+
+@pytest.mark.parametrize("extra", [["--iterations", "99999999999999999999"], ["--cycle", "fancy"],
+                                   ["--chunks", "elsewhere"]])
+def test_unbounded_or_unknown_options_fail_at_once(cli, toy_csv, extra):
+    status, out, err = cli("bootstrap", "--data", toy_csv, *extra, "--json")
+    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1
+
+
+def test_out_that_is_a_file_fails_before_the_work(cli, tmp_path, toy_csv):
+    blocker = tmp_path / "taken"
+    blocker.write_text("not a folder")
+    status, out, err = cli("bootstrap", "--data", toy_csv, "--out", blocker, "--json")
+    assert status == 2 and "not a folder" in err
+    assert blocker.read_text() == "not a folder"

@@ -1,18 +1,19 @@
-"""``mplearn demo``: the main job — bootstrap a primitive library from the shipped words.
+"""``mplearn demo``: the main job — bootstrap a primitive library and show what it buys.
 
-The library starts with one straight primitive and is bootstrapped (Ch. 8, Fig. 8.1,
-Tab. 8.1 defaults) on ``words:Amarsi`` (Amarsi 1); the learned library then decomposes
-three further Amarsi demonstrations (:func:`mplearn.bootstrap.amarsi_demonstrations`:
-seeded human-like variations, one in the ``cursive`` font) and ``words:Hello``
-(generalisation, Fig. 8.5). The static ``mjm51`` set at the same precision is the
-reference (Tab. 8.2). Written to the output folder: ``report.html`` with the library,
-decompositions before and after, learning curves and test-word generalisation, the
-pictures it shows, ``library.npz`` and ``summary.json``.
+A library that starts with one straight primitive is bootstrapped (Ch. 8, Fig. 8.1,
+:class:`mplearn.bootstrap.Bootstrapper` defaults) on the training words
+(:data:`TRAIN_WORDS`, Hershey renderings shipped with the package), in several trials.
+Every learned library and the static hand-made sets ``mjm51`` and ``mjm7`` (Ch. 7) then
+decompose the training words and words the library never saw (:data:`TEST_WORDS`)
+under *identical* decomposition settings, so the comparison shows what bootstrapping
+bought: the point-wise mean squared error (PMSE) of the reproduction and the number of
+via points it needs. Written to the output folder: ``report.html`` and its pictures,
+``library.npz`` (the first trial's library, loadable by ``mplearn decompose
+--library``) and ``summary.json`` with the ratios.
 """
 
 from __future__ import annotations
 
-import html
 import json
 import time
 from pathlib import Path
@@ -21,27 +22,30 @@ import numpy as np
 
 from mplearn._atomic import atomic_write
 
-__all__ = ["run_demo"]
+__all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "THESIS"]
 
-TRAIN = "Amarsi 1 (words:Amarsi)"
-
-
-def _rmse(decompositions) -> float:
-    return float(np.mean([np.sqrt(d.pmse) for d in decompositions]))
+#: The words the library is bootstrapped from.
+TRAIN_WORDS = ("Hello", "world", "quick", "brown", "fox", "jumps", "over", "lazy")
+#: Words the library never saw: other words, another font, a human-like variation.
+TEST_WORDS = ("minimum", "lemma", "motion", "Hello@scriptc")
+#: The reference the demo reproduces.
+THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajectories</i>, "
+          "doctoral thesis, Bielefeld University")
+STATIC = ("mjm51", "mjm7")
 
 
 def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None) -> dict:
-    """Bootstrap a library from the shipped words and write the report into ``out``.
+    """Bootstrap a library from the training words and write the report into ``out``.
 
     Parameters
     ----------
     out : str or Path
         Output folder (created when missing).
     quick : bool
-        12 iterations and one trial (well under a minute) instead of 100 iterations
-        and four trials.
-    progress : rich.progress.Progress, optional
-        Advanced per iteration (quick) or per trial.
+        One trial of 10 iterations on the first two training words (seconds) instead
+        of the full run.
+    progress : rich.progress.Progress or mplearn.cli._common.PlainProgress, optional
+        Advanced once per finished trial and once for the report.
     n_jobs : int, optional
         Processes for the trials (default: the CPU count).
 
@@ -50,94 +54,31 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     dict
         The summary written to ``summary.json``.
     """
-    from mplearn.bootstrap import (BootstrapLibrary, Bootstrapper, amarsi_demonstrations,
-                                   plot_learning_curves, run_trials)
+    from mplearn.bootstrap import Bootstrapper, run_trials
     from mplearn.data import load
-    from mplearn.decompose import Decomposer, plot_decomposition, plot_library
-    from mplearn.plot import _pyplot, save_figure
 
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    iterations, seeds = (12, [0]) if quick else (100, [0, 1, 2, 3])
-    amarsi = amarsi_demonstrations()
-    train = amarsi[0]
-    tests = {f"Amarsi {i + 2}": [demo] for i, demo in enumerate(amarsi[1:])}
-    tests["Hello (words:Hello)"] = load("words:Hello")[:1]
+    words = TRAIN_WORDS[:2] if quick else TRAIN_WORDS
+    iterations, seeds = (10, [0]) if quick else (40, [0, 1])
+    train = [load(f"words:{word}")[0] for word in words]
+    tests = {word: load(f"words:{word}")[0] for word in TEST_WORDS}
+    task = progress.add_task("bootstrapping trials", total=len(seeds) + 1) if progress is not None else None
+    results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
+                         on_done=(lambda r: progress.advance(task)) if task is not None else None)
     model = Bootstrapper(iterations)
-    task = None
-    if progress is not None:
-        task = progress.add_task("bootstrapping", total=(iterations if len(seeds) == 1 else len(seeds)) + 1)
-    if len(seeds) == 1:
-        callback = (lambda entry: progress.advance(task)) if task is not None else None
-        results = [Bootstrapper(iterations, random_state=seeds[0]).fit(train, callback=callback).result_]
-    else:
-        results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
-                             on_done=(lambda r: progress.advance(task)) if task is not None else None)
-    best = min(results, key=lambda r: r.pmse)
-    precision = 1.0 / model.error_margin
-    before = model.decompose(train, BootstrapLibrary())[0]
-    after = best.decompositions[0]
-    static = Decomposer("mjm51", precision=precision).fit(train).result_
-    test_rows = []
-    for name, demos in tests.items():
-        learned = [_rmse(model.decompose(demos, r.library)) for r in results]
-        mjm = _rmse([Decomposer("mjm51", precision=precision).fit(d).result_ for d in demos])
-        test_rows.append({"uri": name, "rmse": float(np.mean(learned)), "rmse_std": float(np.std(learned)),
-                          "rmse_mjm51": mjm,
-                          "ratio_to_training": float(np.mean(learned)) / float(np.mean([r.rmse for r in results]))})
-
-    plt = _pyplot()
-    pictures = {}
-    figure, ax = plt.subplots(figsize=(9, 1.2 + 0.9 * (len(best.library) // 10 + 1)))
-    plot_library(best.library.snapshot(), ax, title=f"bootstrapped library after {iterations} iterations "
-                 f"({len(best.library)} primitives; first: the straight one)")
-    pictures["library"] = save_figure(figure, out / "library.png").name
-    figure, axes = plt.subplots(3, 1, figsize=(9, 8.5))
-    for ax, result, label in ((axes[0], before, "before: the straight primitive only"),
-                              (axes[1], after, f"after {iterations} iterations"),
-                              (axes[2], static, f"static mjm51 (p = {precision:g})")):
-        plot_decomposition(result, train.x, ax, title=f"{label}: {result.n_via_points} via points, "
-                           f"PMSE {result.pmse:.3g} mm^2")
-        ax.legend(fontsize=6, loc="upper right")
-    pictures["decompositions"] = save_figure(figure, out / "decompositions.png").name
-    figure, axes = plt.subplots(1, 2, figsize=(10, 3.2))
-    plot_learning_curves([r.history for r in results], axes,
-                         title=f"{TRAIN}, {len(results)} trial(s)")
-    axes[1].set_ylabel("RMSE [mm]")
-    pictures["learning_curves"] = save_figure(figure, out / "learning_curves.png").name
-    figure, axes = plt.subplots(len(tests) + 1, 1, figsize=(9, 2.3 * (len(tests) + 1)))
-    names = [TRAIN] + list(tests)
-    rmses = [float(np.mean([r.rmse for r in results]))] + [row["rmse"] for row in test_rows]
-    statics = [_rmse([static])] + [row["rmse_mjm51"] for row in test_rows]
-    positions = np.arange(len(names))
-    axes[0].bar(positions - 0.2, rmses, 0.4, label="bootstrapped")
-    axes[0].bar(positions + 0.2, statics, 0.4, label="static mjm51")
-    axes[0].set_xticks(positions, [n.split(" (")[0] for n in names], fontsize=7)
-    axes[0].set_ylabel("RMSE [mm]")
-    axes[0].legend(fontsize=7)
-    for ax, (name, demos) in zip(axes[1:], tests.items()):
-        result = model.decompose(demos, best.library)[0]
-        plot_decomposition(result, demos[0].x, ax, title=f"{name} with the learned library: "
-                           f"{result.n_via_points} via points")
-    pictures["generalisation"] = save_figure(figure, out / "generalisation.png").name
-    best.library.save(out / "library.npz")
-
-    history = [{"iteration": g + 1,
-                **{key: float(np.mean([r.history[g][key] for r in results]))
-                   for key in ("n_library", "n_used", "rmse", "pmse", "n_via_points")}}
-               for g in range(iterations)]
-    summary = {"out": str(out), "train": TRAIN, "iterations": iterations, "trials": len(results),
-               "seeds": seeds, "quick": quick,
-               "pmse": float(np.mean([r.pmse for r in results])),
-               "rmse": float(np.mean([r.rmse for r in results])),
-               "n_via_points": float(np.mean([r.n_via_points for r in results])),
+    rows = [_compare(model, results, word, [demo], word in words)
+            for word, demo in [*zip(words, train), *tests.items()]]
+    summary = {"out": str(out), "train": list(words), "test": list(TEST_WORDS), "iterations": iterations,
+               "trials": len(results), "seeds": seeds, "quick": quick,
+               "settings": results[0].decompositions[0].settings, "words": rows,
+               "training": _totals([r for r in rows if r["trained"]]),
+               "unseen": _totals([r for r in rows if not r["trained"]]),
                "n_library": float(np.mean([len(r.library) for r in results])),
-               "before": {"pmse": before.pmse, "n_via_points": before.n_via_points},
-               "mjm51": {"pmse": static.pmse, "n_via_points": static.n_via_points,
-                         "iterations": static.iterations, "precision": precision},
-               "test": test_rows, "history": history, "pictures": pictures,
-               "library_file": "library.npz", "report": "report.html"}
+               "history": _history(results), "library_file": "library.npz", "report": "report.html"}
+    results[0].library.save(out / "library.npz")
+    summary["pictures"] = _figures(out, model, results, summary, train[0], tests)
     if task is not None:
         progress.advance(task)
     summary["seconds"] = time.perf_counter() - started
@@ -147,29 +88,90 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     return summary
 
 
+def _compare(model, results, word: str, demos, trained: bool) -> dict:
+    """One word: every trial's library and the static sets under the cycle's settings."""
+    from mplearn.decompose import compare_libraries
+    decomposer = model.decomposer(results[0].library)
+    learned = [compare_libraries(demos, [r.library], decomposer)[0] for r in results]
+    static = {row["library"]: row for row in compare_libraries(demos, STATIC, decomposer)}
+    row = {"word": word, "trained": trained}
+    for key in ("pmse", "n_via_points"):
+        values = [entry[key] for entry in learned]
+        row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))
+    for name in STATIC:
+        row[name] = {key: static[name][key] for key in ("pmse", "n_via_points")}
+    row["pmse_ratio_mjm51"] = row["pmse"] / row["mjm51"]["pmse"]
+    row["wins"] = bool(row["pmse"] <= row["mjm51"]["pmse"] and row["n_via_points"] <= row["mjm51"]["n_via_points"])
+    return row
+
+
+def _totals(rows: list[dict]) -> dict:
+    """Means over words of the ratio and the via points, and how many words the library wins."""
+    if not rows:
+        return {}
+    return {"n_words": len(rows), "pmse_ratio_mjm51": float(np.mean([r["pmse_ratio_mjm51"] for r in rows])),
+            "n_via_points": float(np.mean([r["n_via_points"] for r in rows])),
+            "n_via_points_mjm51": float(np.mean([r["mjm51"]["n_via_points"] for r in rows])),
+            "n_wins": int(sum(r["wins"] for r in rows))}
+
+
+def _history(results) -> list[dict]:
+    keys = ("n_library", "n_used", "rmse", "pmse", "n_via_points")
+    return [{"iteration": g + 1, **{key: float(np.mean([r.history[g][key] for r in results])) for key in keys},
+             **{f"{key}_std": float(np.std([r.history[g][key] for r in results])) for key in keys}}
+            for g in range(len(results[0].history))]
+
+
+def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> dict:
+    """The report's pictures; returns their file names by key."""
+    from mplearn.bootstrap import BootstrapLibrary, plot_learning_curves
+    from mplearn.decompose import plot_decomposition, plot_library_cells
+    from mplearn.plot import _pyplot, save_figure
+    plt = _pyplot()
+    pictures = {}
+    rows = summary["words"]
+    figure, axes = plt.subplots(1, 2, figsize=(11, 3.6), constrained_layout=True)
+    names = [r["word"] + ("" if r["trained"] else "*") for r in rows]
+    x = np.arange(len(rows))
+    for ax, key, label in ((axes[0], "pmse", "PMSE [mm²] (lower is better)"),
+                           (axes[1], "n_via_points", "via points (fewer is more compact)")):
+        ax.bar(x - 0.27, [r[key] for r in rows], 0.27, yerr=[r[f"{key}_std"] for r in rows], capsize=2,
+               label=f"learned (mean ± std of {len(results)} trials)", color="tab:green")
+        ax.bar(x, [r["mjm51"][key] for r in rows], 0.27, label="static mjm51", color="tab:gray")
+        ax.bar(x + 0.27, [r["mjm7"][key] for r in rows], 0.27, label="static mjm7", color="0.8")
+        ax.set_xticks(x, names, rotation=45, ha="right", fontsize=8)
+        ax.set_ylabel(label)
+        ax.set_xlabel("word (* = never seen in training)")
+    axes[0].set_yscale("log")
+    axes[0].legend(fontsize=7)
+    pictures["payoff"] = save_figure(figure, out / "payoff.png").name
+    unseen = [(name, demo) for name, demo in tests.items()][:2]
+    panels = [(summary["train"][0], first)] + unseen
+    figure, axes = plt.subplots(len(panels), 2, figsize=(11, 2.9 * len(panels)), constrained_layout=True)
+    for (name, demo), pair in zip(panels, axes):
+        for ax, library, label in ((pair[0], results[0].library, "learned library (trial seed 0)"),
+                                   (pair[1], "mjm51", "static mjm51")):
+            result = model.decomposer(library).fit(demo).result_
+            plot_decomposition(result, demo.x, ax, title=f"{name}{'' if name in summary['train'] else ' (unseen)'}"
+                               f" with the {label}: PMSE {result.pmse:.3g} mm², {result.n_via_points} via points")
+            ax.set_xlabel("x [mm]")
+            ax.set_ylabel("y [mm]")
+            ax.legend(fontsize=6, loc="lower right")
+    pictures["decompositions"] = save_figure(figure, out / "decompositions.png").name
+    before = model.decompose(first, BootstrapLibrary(precision=model.precision))[0]
+    summary["before"] = {"pmse": before.pmse, "n_via_points": before.n_via_points}
+    figure = plot_library_cells(results[0].library, columns=10,
+                                title=f"learned library of trial seed 0: {len(results[0].library)} primitives, "
+                                      "each normalised to chord 1 (dot: start; u/a/l: usage, age, life)")
+    pictures["library"] = save_figure(figure, out / "library.png").name
+    figure, axes = plt.subplots(1, 2, figsize=(11, 3.2), constrained_layout=True)
+    plot_learning_curves([r.history for r in results], axes, title=f"{len(results)} trial(s), mean ± std")
+    axes[1].set_ylabel("RMSE of the reproduction [mm]")
+    pictures["learning_curves"] = save_figure(figure, out / "learning_curves.png").name
+    return pictures
+
+
 def _write_report(path: Path, s: dict) -> None:
-    rows = "".join(f"<tr><td>{html.escape(r['uri'])}</td><td>{r['rmse']:.3f} &plusmn; {r['rmse_std']:.3f}</td>"
-                   f"<td>{r['ratio_to_training']:.2f}</td><td>{r['rmse_mjm51']:.3f}</td></tr>"
-                   for r in s["test"])
-    pictures = s["pictures"]
-    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>mplearn demo: bootstrapping</title>
-<style>body{{font-family:sans-serif;max-width:980px;margin:2em auto}}td,th{{padding:2px 10px;text-align:right}}
-td:first-child{{text-align:left}}img{{max-width:100%}}</style></head><body>
-<h1>Bootstrapping movement primitives from complex trajectories</h1>
-<p>One straight primitive, {s['iterations']} iterations of the cycle of Fig. 8.1 (Tab. 8.1 defaults),
-{s['trials']} trial(s), trained on {html.escape(s['train'])}; {s['seconds']:.1f} s.</p>
-<table><tr><th></th><th>PMSE [mm&sup2;]</th><th>via points</th></tr>
-<tr><td>straight primitive only (iteration 1)</td><td>{s['before']['pmse']:.3f}</td><td>{s['before']['n_via_points']}</td></tr>
-<tr><td>bootstrapped library (mean of trials)</td><td>{s['pmse']:.3f}</td><td>{s['n_via_points']:.1f}</td></tr>
-<tr><td>static mjm51, p = {s['mjm51']['precision']:g}</td><td>{s['mjm51']['pmse']:.3f}</td><td>{s['mjm51']['n_via_points']}</td></tr></table>
-<h2>Library</h2><img src="{pictures['library']}" alt="library">
-<h2>Decompositions before and after</h2><img src="{pictures['decompositions']}" alt="decompositions">
-<h2>Learning curves</h2><img src="{pictures['learning_curves']}" alt="learning curves">
-<h2>Generalisation to other words</h2>
-<table><tr><th>test word</th><th>RMSE [mm]</th><th>/ training RMSE ({s['rmse']:.3f})</th><th>mjm51 RMSE</th></tr>{rows}</table>
-<img src="{pictures['generalisation']}" alt="generalisation">
-<p>Amarsi 2-4 are seeded human-like variations of the rendered word (slant, aspect, path wobble,
-timing; Amarsi 3 in the Hershey <code>cursive</code> font): no tablet recordings ship with mplearn.</p>
-</body></html>"""
+    from mplearn._demo_report import render_demo_report
     with atomic_write(path) as stream:
-        stream.write(page)
+        stream.write(render_demo_report(s, THESIS))

@@ -33,13 +33,24 @@ import numpy as np
 
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
+from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
 from mplearn.decompose import Decomposer, validate_path
 from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.trajectory import Trajectory
 
-__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "TAB_8_1"]
+__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "CYCLES", "TAB_8_1", "STOP_RULES"]
+
+#: How the decomposition of step (1) finalises a segment: the intersection and reach
+#: tests of Sec. 7.2.3 at precision ``1 / epsilon``, or a maximum error of ``epsilon``
+#: times the drawing size (:class:`mplearn.decompose.Decomposer`, ``max_error``).
+STOP_RULES = ("intersection", "max_error")
+
+#: Presets of :class:`Bootstrapper` (``mplearn bootstrap --cycle``): ``"payoff"`` is the
+#: default (the measured departures from the text), ``"thesis"`` the cycle as Sec. 8.2 reads.
+CYCLES = {"payoff": {},
+          "thesis": {"chunks": "reproduction", "polish_rounds": 0}}
 
 #: The defaults of Tab. 8.1 (experiments of Sec. 8.3).
 TAB_8_1 = {"error_margin": 0.025, "reach": 2, "regularization": 1e-10, "n_hidden": 15,
@@ -96,6 +107,7 @@ class BootstrapResult:
         """The JSON document of ``mplearn bootstrap`` (without ``test``)."""
         return {"history": self.history, "pmse": self.pmse, "rmse": self.rmse,
                 "n_via_points": self.n_via_points, "iterations": self.iterations,
+                **{key: self.decompositions[0].settings[key] for key in ("precision", "stop_rule")},
                 "n_library": len(self.library), "n_used": int(sum(d.n_segments for d in self.decompositions)),
                 "seconds": self.seconds, "seed": self.seed, "library": self.library.table()}
 
@@ -128,9 +140,6 @@ class Bootstrapper:
         ``K``; the damping is ``2 sqrt(K)``.
     n_steps : int, default 200
         ``tau``: time steps of a chunk.
-    precision : float, default 100
-        Stored on the library (:class:`BootstrapLibrary`); the cycle decomposes at
-        ``1 / error_margin``.
     n_points : int, default 100
         ``T_norm``: points of the R^2 comparison (and of the decomposition's matching).
     criterion : str, default "pmse"
@@ -161,9 +170,10 @@ class Bootstrapper:
     def __init__(self, iterations: int = 100, *, theta: float = 0.98, life: int = 1,
                  error_margin: float = 0.025, reach: int = 2, n_hidden: int = 15,
                  regularization: float = 1e-10, input_scaling: float = 1.0, bias_scaling: float = 1.0,
-                 stiffness: float = 20.0, n_steps: int = 200, precision: float = 100.0,
+                 stiffness: float = 20.0, n_steps: int = 200,
                  n_points: int = 100, criterion: str = "pmse", fit_target: str = "forcing",
-                 chunks: str = "reproduction", random_state=None):
+                 chunks: str = "demonstration", stop_rule: str = "intersection", polish_rounds: int = 3,
+                 polish_scaling: float = 10.0, random_state=None):
         self.iterations = iterations
         self.theta = theta
         self.life = life
@@ -175,16 +185,18 @@ class Bootstrapper:
         self.bias_scaling = bias_scaling
         self.stiffness = stiffness
         self.n_steps = n_steps
-        self.precision = precision
         self.n_points = n_points
         self.criterion = criterion
         self.fit_target = fit_target
         self.chunks = chunks
+        self.stop_rule = stop_rule
+        self.polish_rounds = polish_rounds
+        self.polish_scaling = polish_scaling
         self.random_state = random_state
 
     _PARAMS = ("iterations", "theta", "life", "error_margin", "reach", "n_hidden", "regularization",
-               "input_scaling", "bias_scaling", "stiffness", "n_steps", "precision", "n_points",
-               "criterion", "fit_target", "chunks")
+               "input_scaling", "bias_scaling", "stiffness", "n_steps", "n_points",
+               "criterion", "fit_target", "chunks", "stop_rule", "polish_rounds", "polish_scaling")
 
     def get_params(self) -> dict:
         return {key: getattr(self, key) for key in self._PARAMS + ("random_state",)}
@@ -206,24 +218,40 @@ class Bootstrapper:
         integer("n_hidden", 2)
         integer("n_steps", 10)
         integer("n_points", 10)
+        integer("polish_rounds", 0)
         for name in ("error_margin", "regularization", "input_scaling", "bias_scaling", "stiffness",
-                     "precision"):
+                     "polish_scaling"):
             positive(name)
         if isinstance(self.theta, bool) or not np.isscalar(self.theta) or not 0.0 < self.theta < 1.0:
             raise ValueError(f"theta must lie in (0, 1), got {self.theta!r}")
         if self.fit_target not in FIT_TARGETS:
             raise ValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
+        if self.stop_rule not in STOP_RULES:
+            raise ValueError(f"stop_rule must be one of {STOP_RULES}, got {self.stop_rule!r}")
         if self.chunks not in CHUNK_SOURCES:
             raise ValueError(f"chunks must be one of {CHUNK_SOURCES}, got {self.chunks!r}")
 
-    def _decomposer(self, library) -> Decomposer:
-        return Decomposer(library.snapshot(), criterion=self.criterion, reach=self.reach,
-                          precision=1.0 / self.error_margin, n_points=self.n_points)
+    @property
+    def precision(self) -> float:
+        """``p = 1 / epsilon``: the precision the cycle decomposes at (Sec. 7.2.3)."""
+        return 1.0 / float(self.error_margin)
+
+    def decomposer(self, library=None) -> Decomposer:
+        """The decomposition of step (1), with ``library`` (default: the learned ``library_``).
+
+        Its settings (:meth:`Decomposer.settings`) are those under which every PMSE and
+        via-point count of the cycle is measured; compare other libraries with it
+        (:func:`mplearn.decompose.compare_libraries`).
+        """
+        library = self.library_ if library is None else library
+        max_error = self.error_margin if self.stop_rule == "max_error" else None
+        return Decomposer(library, criterion=self.criterion, reach=self.reach, max_error=max_error,
+                          precision=self.precision, n_points=self.n_points)
 
     def decompose(self, X, library=None) -> list:
         """Decompose demonstrations with ``library`` (default: the learned ``library_``)."""
-        library = self.library_ if library is None else library
-        return [self._decomposer(library).fit(x).result_ for x in as_paths(X)]
+        decomposer = self.decomposer(library)
+        return [decomposer.fit(x).result_ for x in as_paths(X)]
 
     def fit(self, X, library: BootstrapLibrary | None = None, callback=None) -> "Bootstrapper":
         """Run ``iterations`` cycles of Fig. 8.1 on the demonstrations ``X``.
@@ -245,6 +273,7 @@ class Bootstrapper:
         paths = as_paths(X)
         rng = np.random.default_rng(self.random_state)
         library = BootstrapLibrary(precision=self.precision) if library is None else library.copy()
+        library.primitives.precision = self.precision
         params = self.get_params()
         started = time.perf_counter()
         history = []
@@ -253,7 +282,7 @@ class Bootstrapper:
             history.append(entry)
             if callback is not None:
                 callback(entry)
-        decompositions = self.decompose(paths, library)
+        decompositions = polish(self, paths, library, params, self.polish_rounds, rng)
         self.library_, self.history_ = library, history
         seed = self.random_state if isinstance(self.random_state, (int, np.integer, type(None))) else None
         self.result_ = BootstrapResult(history=history, library=library, decompositions=decompositions,

@@ -10,7 +10,6 @@ Sec. 8.2.3) and ``n_chunks`` (training chunks it has learned).
 
 from __future__ import annotations
 
-import json
 import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -24,7 +23,9 @@ from mplearn.dmp import DMP
 __all__ = ["BootstrapLibrary", "PrimitiveState", "STRAIGHT"]
 
 STRAIGHT = "line"
-_KIND = "BootstrapLibrary"
+#: A bootstrapped library is saved as a primitive library (plus its DMPs and counters).
+_KIND = "PrimitiveLibrary"
+_BOOTSTRAP = "bootstrap"
 
 
 @dataclass
@@ -38,13 +39,18 @@ class PrimitiveState:
     created: int = 0
 
 
+_STATE_FIELDS = tuple(PrimitiveState.__dataclass_fields__)
+
+
 class BootstrapLibrary:
     """A primitive library that learns: paths, DMPs and per-primitive state.
 
     Parameters
     ----------
-    precision : float, default 100
-        ``p`` of the decomposition (Sec. 7.2.3).
+    precision : float, default 40
+        ``p`` of the decomposition (Sec. 7.2.3): ``1 / epsilon`` with the error margin
+        ``epsilon = 0.025`` of Tab. 8.1. Saved with the library, so that ``mplearn
+        decompose --library FILE`` decomposes at the precision it was learned at.
     n_points : int, default 201
         Points of each stored normalised path.
 
@@ -54,7 +60,7 @@ class BootstrapLibrary:
     which is never deleted and never refined.
     """
 
-    def __init__(self, precision: float = 100.0, n_points: int = 201):
+    def __init__(self, precision: float = 40.0, n_points: int = 201):
         self.primitives = PrimitiveLibrary(precision=precision, name="bootstrapped")
         self.dmps: dict[str, DMP | None] = {}
         self.state: dict[str, PrimitiveState] = {}
@@ -100,7 +106,7 @@ class BootstrapLibrary:
         """A copy of the paths with the state in each primitive's metadata (for decomposing, saving)."""
         out = PrimitiveLibrary(precision=self.primitives.precision, name="bootstrapped")
         for p in self.primitives:
-            out.add(Primitive(p.id, p.path, {**p.metadata, **asdict(self.state[p.id])}))
+            out.add(p.with_metadata({**p.metadata, **asdict(self.state[p.id])}))
         return out
 
     def table(self) -> list[dict]:
@@ -113,16 +119,20 @@ class BootstrapLibrary:
 
     # ------------------------------------------------------------ persistence
     def save(self, path) -> None:
-        """Write the versioned mplearn format: one ``.npz`` (JSON meta + arrays, no pickle).
+        """Write the library as a :class:`~mplearn.decompose.PrimitiveLibrary` file with its DMPs.
 
-        Holds the paths, the state and every DMP (its own versioned document embedded),
-        so a loaded library can be decomposed with and bootstrapped further.
+        The file is a regular primitive library (versioned mplearn format, one ``.npz``,
+        no pickle): :func:`mplearn.decompose.load_library` and ``mplearn decompose
+        --library FILE`` read its paths, precision and per-primitive state (in each
+        primitive's metadata). It also holds every DMP (its own versioned document
+        embedded), so :meth:`load` restores a library that can be bootstrapped further.
         """
+        snapshot = self.snapshot()
         entries, arrays = [], {}
         with tempfile.TemporaryDirectory() as folder:
-            for i, p in enumerate(self.primitives):
+            for i, p in enumerate(snapshot):
                 arrays[f"path_{i}"] = p.path
-                entry = {"id": p.id, "state": asdict(self.state[p.id]), "dmp": None}
+                entry = {"id": p.id, "metadata": p.metadata, "dmp": None}
                 dmp = self.dmps[p.id]
                 if dmp is not None:
                     file = Path(folder) / f"dmp{i}.npz"
@@ -131,20 +141,24 @@ class BootstrapLibrary:
                     entry["dmp"] = {k: v for k, v in meta.items() if k not in ("format", "version", "kind")}
                     arrays.update({f"dmp{i}/{k}": v for k, v in dmp_arrays.items()})
                 entries.append(entry)
-        meta = {"precision": self.primitives.precision, "n_created": self.n_created, "primitives": entries}
-        json.dumps(meta)
+        meta = {"name": snapshot.name, "precision": snapshot.precision, "primitives": entries,
+                _BOOTSTRAP: {"n_created": self.n_created}}
         save_model(path, _KIND, meta, arrays)
 
     @classmethod
     def load(cls, path) -> "BootstrapLibrary":
         """Read a library written by :meth:`save`; fails clearly on a corrupt or foreign file."""
         meta, arrays = load_model(path, _KIND)
+        if _BOOTSTRAP not in meta:
+            raise ValueError(f"{path} is a primitive library without DMPs, not a bootstrapped one; "
+                             "it can be decomposed with but not bootstrapped further")
         try:
             library = cls(precision=meta["precision"])
-            library.n_created = int(meta["n_created"])
+            library.n_created = int(meta[_BOOTSTRAP]["n_created"])
             with tempfile.TemporaryDirectory() as folder:
                 for i, entry in enumerate(meta["primitives"]):
-                    id, state = entry["id"], PrimitiveState(**entry["state"])
+                    id = entry["id"]
+                    state = PrimitiveState(**{k: entry["metadata"][k] for k in _STATE_FIELDS})
                     if id == STRAIGHT:
                         library.state[STRAIGHT] = state
                         continue
@@ -155,7 +169,7 @@ class BootstrapLibrary:
                     library.primitives.add(Primitive(id, arrays[f"path_{i}"], {"source": "bootstrap"}))
                     library.dmps[id] = DMP.load(file)
                     library.state[id] = state
-        except (KeyError, TypeError) as error:
+        except (KeyError, TypeError, AttributeError) as error:
             raise ValueError(f"{path} is a damaged bootstrapped library ({error!r})") from None
         return library
 

@@ -22,6 +22,7 @@ from mplearn.cli._data import data_app
 from mplearn.cli._decompose import decompose
 from mplearn.cli._demo import demo
 from mplearn.cli._dmp import dmp_app
+from mplearn.cli._library import library_app
 from mplearn.cli._nivf import nivf_app
 from mplearn.cli._robot import robot_app
 from mplearn.cli._seds import seds_app
@@ -35,6 +36,7 @@ app.add_typer(nivf_app, name="nivf")
 app.add_typer(seds_app, name="seds")
 app.add_typer(bench_app, name="bench")
 app.add_typer(robot_app, name="robot")
+app.add_typer(library_app, name="library")
 app.command("demo")(demo)
 app.command("decompose")(decompose)
 app.command("coarticulate")(coarticulate)

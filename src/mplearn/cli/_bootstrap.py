@@ -10,6 +10,11 @@ import typer
 
 from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
 
+#: Bound on ``--iterations`` (one iteration on a word takes about 0.2 s).
+MAX_ITERATIONS = 10_000
+#: The static sets every bootstrapping report is compared with (Tab. 8.2).
+STATIC_LIBRARIES = ("mjm7", "mjm51")
+
 
 def _demos(uri: str, demo: Optional[int]):
     from mplearn.data import load
@@ -21,8 +26,44 @@ def _demos(uri: str, demo: Optional[int]):
     return [demos[demo]]
 
 
+def check_out_folder(out: Optional[Path]) -> None:
+    """Fail before the work when ``out`` cannot become a folder."""
+    if out is None:
+        return
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder")
+    parent = next((p for p in [out, *out.parents] if p.exists()), None)
+    if parent is None or not parent.is_dir():
+        raise ValueError(f"--out {out}: no existing folder to create it in")
+    import os
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--out {out}: {parent} is not writable")
+
+
+def compare_rows(model, libraries, demos_by_uri: dict) -> list[dict]:
+    """Per URI: each learned library and the static sets, decomposed under the cycle's settings."""
+    import numpy as np
+
+    from mplearn.decompose import compare_libraries
+    rows = []
+    decomposer = model.decomposer(libraries[0])
+    for uri, demos in demos_by_uri.items():
+        learned = [compare_libraries(demos, [library], decomposer)[0] for library in libraries]
+        static = {row["library"]: row for row in compare_libraries(demos, STATIC_LIBRARIES, decomposer)}
+        row = {"uri": uri}
+        for key in ("pmse", "rmse", "n_via_points"):
+            values = [entry[key] for entry in learned]
+            row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))
+        row["static"] = {name: {key: entry[key] for key in ("pmse", "rmse", "n_via_points")}
+                         for name, entry in static.items()}
+        row["pmse_ratio_mjm51"] = row["pmse"] / max(static["mjm51"]["pmse"], 1e-300)
+        rows.append(row)
+    return rows
+
+
 def bootstrap(
-        data: str = typer.Option(..., "--data", "-d", help="A data URI, e.g. words:Hello."),
+        data: List[str] = typer.Option(..., "--data", "-d", help="Data URI(s) to learn from, e.g. "
+                                       "words:Hello; repeat the option to learn from several words at once."),
         iterations: int = typer.Option(100, "--iterations", "-n", help="G: bootstrapping cycles."),
         seed: int = seed_option("Seed of the first trial (trial i uses seed + i)."),
         trials: int = typer.Option(1, "--trials", help="Independent trials (different seeds)."),
@@ -31,33 +72,45 @@ def bootstrap(
         out: Optional[Path] = typer.Option(None, "--out", "-o", help="Folder for library.npz and bootstrap.json."),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address for the trials."),
         jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Worker processes (default: CPUs)."),
-        demo: Optional[int] = typer.Option(None, "--demo", help="Which demonstration of the URI (default: the first)."),
-        theta: float = typer.Option(0.98, "--theta", help="R^2 threshold of Eq. (8.1) (Tab. 8.1)."),
-        life: int = typer.Option(1, "--life", help="gamma: initial life counter (Tab. 8.1)."),
-        error_margin: float = typer.Option(0.025, "--error-margin", help="epsilon (Tab. 8.1): primitive "
-                                           "thickness as a fraction of the drawing size."),
-        chunks: str = typer.Option("reproduction", "--chunks", help="Cut training chunks from the "
-                                   "'reproduction' (Sec. 8.2.1) or, for comparison, the 'demonstration'."),
+        demo: Optional[int] = typer.Option(None, "--demo", help="Which demonstration of each URI (default: the first)."),
+        cycle: Optional[str] = typer.Option(None, "--cycle", help="A preset of the cycle: 'thesis' (Sec. 8.2 "
+                                            "as written) or the default 'payoff' (see Bootstrapper)."),
+        theta: Optional[float] = typer.Option(None, "--theta", help="R^2 threshold of Eq. (8.1)."),
+        life: Optional[int] = typer.Option(None, "--life", help="gamma: initial life counter."),
+        error_margin: Optional[float] = typer.Option(None, "--error-margin", help="epsilon: primitive "
+                                                     "thickness as a fraction of the drawing size (p = 1/epsilon)."),
+        chunks: Optional[str] = typer.Option(None, "--chunks", help="Cut training chunks from the "
+                                             "'demonstration' or, as Sec. 8.2.1 reads, the 'reproduction'."),
         quiet: bool = QuietOption, as_json: bool = JsonOption):
-    """Bootstrap a library from one straight primitive (Fig. 8.1); report the learning history."""
+    """Bootstrap a library from one straight primitive (Fig. 8.1); report the learning history.
+
+    Every PMSE and via-point count is measured under the cycle's decomposition settings
+    (reported as `precision` and `stop_rule`), and the static sets mjm7 and mjm51 are
+    decomposed under the same settings beside the learned library.
+    """
     import time
 
     import numpy as np
 
-    from mplearn.bootstrap import Bootstrapper, run_trials
-    if iterations < 1:
-        raise ValueError(f"--iterations must be >= 1, got {iterations}")
+    from mplearn.bootstrap import CYCLES, Bootstrapper, run_trials
+    if cycle is not None and cycle not in CYCLES:
+        raise ValueError(f"--cycle must be one of {', '.join(CYCLES)}, got {cycle!r}")
+    if not 1 <= iterations <= MAX_ITERATIONS:
+        raise ValueError(f"--iterations must be in [1, {MAX_ITERATIONS}], got {iterations}")
     if trials < 1:
         raise ValueError(f"--trials must be >= 1, got {trials}")
     if jobs is not None and jobs < 1:
         raise ValueError(f"--jobs must be >= 1, got {jobs}")
-    X = _demos(data, demo)
+    check_out_folder(out)
+    X = [d for uri in data for d in _demos(uri, demo)]
     tests = {uri: _demos(uri, None) for uri in (test or [])}
-    params = {"theta": theta, "life": life, "error_margin": error_margin, "chunks": chunks}
-    Bootstrapper(iterations, **params)._check_params()
+    given = {"theta": theta, "life": life, "error_margin": error_margin, "chunks": chunks}
+    params = {**CYCLES[cycle or "payoff"], **{k: v for k, v in given.items() if v is not None}}
+    model = Bootstrapper(iterations, **params)
+    model._check_params()
     started = time.perf_counter()
     seeds = [seed + i for i in range(trials)]
-    with progress(quiet or as_json) as bar:
+    with progress(quiet) as bar:
         if trials == 1 and scheduler is None:
             task = bar.add_task("bootstrapping", total=iterations)
             results = [Bootstrapper(iterations, random_state=seeds[0], **params)
@@ -77,24 +130,26 @@ def bootstrap(
             if trials > 1:
                 entry[f"{key}_std"] = float(np.std(values))
         history.append(entry)
-    test_rows = []
-    for uri, demos in tests.items():
-        rmses = [float(np.mean([np.sqrt(d.pmse) for d in Bootstrapper(iterations, **params)
-                                .decompose(demos, r.library)])) for r in results]
-        test_rows.append({"uri": uri, "rmse": float(np.mean(rmses)), "rmse_std": float(np.std(rmses))})
+    libraries = [r.library for r in results]
+    training = compare_rows(model, libraries, {" + ".join(data): X})[0]
+    test_rows = compare_rows(model, libraries, tests)
 
     def stat(name):
         values = [float(getattr(r, name)) for r in results]
         return float(np.mean(values)), float(np.std(values))
 
-    document = {"uri": data, "iterations": iterations, "trials": trials, "seeds": seeds,
-                "history": history, "pmse": stat("pmse")[0], "pmse_std": stat("pmse")[1],
+    settings = results[0].decompositions[0].settings
+    document = {"uri": data[0] if len(data) == 1 else data, "iterations": iterations, "trials": trials,
+                "seeds": seeds, "history": history, "pmse": stat("pmse")[0], "pmse_std": stat("pmse")[1],
                 "rmse": stat("rmse")[0],
                 "n_via_points": results[0].n_via_points if trials == 1 else stat("n_via_points")[0],
                 "n_via_points_std": stat("n_via_points")[1],
                 "decomposition_iterations": stat("iterations")[0],
-                "n_library": float(np.mean([len(r.library) for r in results])) if trials > 1 else len(results[0].library),
-                "n_library_std": float(np.std([len(r.library) for r in results])),
+                "n_library": float(np.mean([len(lib) for lib in libraries])) if trials > 1 else len(libraries[0]),
+                "n_library_std": float(np.std([len(lib) for lib in libraries])),
+                "precision": settings["precision"], "stop_rule": settings["stop_rule"],
+                "settings": settings, "static": training["static"],
+                "pmse_ratio_mjm51": training["pmse_ratio_mjm51"],
                 "seconds": time.perf_counter() - started, "test": test_rows,
                 "params": {**results[0].params, "random_state": None},
                 "trial_results": [{"seed": r.seed, "pmse": r.pmse, "n_via_points": r.n_via_points,
@@ -102,14 +157,21 @@ def bootstrap(
     if out is not None:
         from mplearn._atomic import atomic_write
         out.mkdir(parents=True, exist_ok=True)
-        results[0].library.save(out / "library.npz")
+        libraries[0].save(out / "library.npz")
         document["library_file"] = str(out / "library.npz")
         with atomic_write(out / "bootstrap.json") as stream:
             json.dump(document, stream, indent=2)
-    lines = [f"{data}: {iterations} iterations x {trials} trial(s) in {document['seconds']:.1f} s",
-             f"final: PMSE {document['pmse']:.4g}, {document['n_via_points']:g} via points, "
-             f"{document['n_library']:g} primitives in the library"]
-    lines += [f"test {row['uri']}: RMSE {row['rmse']:.4g}" for row in test_rows]
+    mjm51 = document["static"]["mjm51"]
+    lines = [f"{' + '.join(data)}: {iterations} iterations x {trials} trial(s) in {document['seconds']:.1f} s",
+             f"decomposed at p = {settings['precision']:g}, stop rule '{settings['stop_rule']}' "
+             "(PMSE in squared units of the data; lower is better)",
+             f"learned library ({document['n_library']:g} primitives): PMSE {document['pmse']:.4g} with "
+             f"{document['n_via_points']:g} via points",
+             f"static mjm51 (51 primitives):  PMSE {mjm51['pmse']:.4g} with {mjm51['n_via_points']:g} via points"
+             f"  -> learned / mjm51 = {document['pmse_ratio_mjm51']:.2f}"]
+    lines += [f"test {row['uri']}: PMSE {row['pmse']:.4g} with {row['n_via_points']:g} via points "
+              f"(mjm51 {row['static']['mjm51']['pmse']:.4g} with {row['static']['mjm51']['n_via_points']:g}; "
+              f"ratio {row['pmse_ratio_mjm51']:.2f})" for row in test_rows]
     if out is not None:
         lines.append(f"wrote {out}/library.npz and {out}/bootstrap.json")
     emit(document, as_json, lines)

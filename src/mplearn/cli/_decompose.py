@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
@@ -26,21 +26,33 @@ def decompose(
                                                   help="Stop rule by error threshold instead "
                                                        "(fraction of the drawing size, e.g. 0.025)."),
         demo: int = typer.Option(0, "--demo", help="Which demonstration of the URI (0-based)."),
+        compare: Optional[List[str]] = typer.Option(None, "--compare", help="Also decompose with this "
+                                                    "library under identical settings (repeat the option)."),
         plot: Optional[Path] = typer.Option(None, "--plot",
                                             help="Draw demonstration, reproduction and segmentation points."),
         as_json: bool = JsonOption):
-    """Decompose a 2-D trajectory into library primitives; print the segment table (Tab. 7.1)."""
+    """Decompose a 2-D trajectory into library primitives; print the segment table (Tab. 7.1).
+
+    The precision defaults to the library's own (a learned library keeps the one it was
+    bootstrapped at); `precision` and `stop_rule` are reported with every result, and
+    `--compare` decomposes with other libraries under exactly the same settings.
+    """
     from mplearn.data import load
-    from mplearn.decompose import Decomposer
+    from mplearn.decompose import Decomposer, compare_libraries
     demos = load(data)
     if not 0 <= demo < len(demos):
         raise ValueError(f"--demo must be in [0, {len(demos) - 1}] for {data}, got {demo}")
     if deviation < 0:
         raise ValueError(f"--deviation must be >= 0, got {deviation}")
     trajectory = demos[demo]
-    result = Decomposer(library, criterion=criterion, precision=precision, reach=reach,
-                        max_error=max_error, deviation=deviation or None).fit(trajectory).result_
+    decomposer = Decomposer(library, criterion=criterion, precision=precision, reach=reach,
+                            max_error=max_error, deviation=deviation or None)
+    result = decomposer.fit(trajectory).result_
     document = {"uri": data, "demo": demo, **result.to_dict()}
+    if compare:
+        decomposer.precision = result.settings["precision"]
+        document["compare"] = [{**row, "pmse_ratio": result.pmse / max(row["pmse"], 1e-300)}
+                               for row in compare_libraries([trajectory], compare, decomposer)]
     if plot is not None:
         from mplearn.decompose import plot_decomposition
         from mplearn.plot import _pyplot, save_figure
@@ -50,14 +62,19 @@ def decompose(
         ax.legend(fontsize=7, loc="best")
         save_figure(figure, plot)
         document["plot"] = str(plot)
-    lines = [f"{data}: {result.n_segments} primitives of {result.library.name} "
-             f"(p = {result.library.precision:g}), {result.iterations} iterations, "
-             f"PMSE {result.pmse:.4g}, {result.seconds * 1000:.0f} ms",
+    settings = f"p = {result.settings['precision']:g}, stop rule '{result.settings['stop_rule']}'"
+    lines = [f"{data}: {result.n_segments} primitives of {result.library.name} ({settings}), "
+             f"{result.iterations} iterations, PMSE {result.pmse:.4g} with {result.n_via_points} via points, "
+             f"{result.seconds * 1000:.0f} ms",
              f"{'seg':>3}  {'primitive':<18} {'start':>18} {'scale':>9} {'angle':>8}  final"]
     for index, segment in enumerate(result.segments, 1):
         start = f"({segment.start[0]:.2f}, {segment.start[1]:.2f})"
         lines.append(f"{index:>3}  {segment.primitive:<18} {start:>18} {segment.scale:>9.3f} "
                      f"{segment.angle:>8.3f}  {'y' if segment.final else 'n'}")
+    for row in document.get("compare", []):
+        lines.append(f"same settings with {row['library']}: PMSE {row['pmse']:.4g} with "
+                     f"{row['n_via_points']:g} via points ({result.library.name} / {row['library']} = "
+                     f"{row['pmse_ratio']:.2f})")
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(document, as_json, lines)

@@ -169,6 +169,10 @@ class Decomposition:
     history : list of list of tuple
         With ``record_history``: after each accepted split, the segmentation as
         ``(start_index, end_index, primitive_id)`` triples (iteration 1 is the start).
+    settings : dict
+        The decomposition settings that produced it (:meth:`Decomposer.settings`):
+        ``precision, stop_rule, max_error, deviation, reach, criterion, n_points``;
+        two results are comparable when their settings are equal.
     """
 
     segments: list
@@ -181,6 +185,7 @@ class Decomposition:
     criterion: str
     converged: bool = True
     history: list = field(default_factory=list)
+    settings: dict = field(default_factory=dict)
 
     @property
     def n_segments(self) -> int:
@@ -221,8 +226,7 @@ class Decomposition:
         return {"segments": self.table(), "pmse": self.pmse, "n_via_points": self.n_via_points,
                 "n_segments": self.n_segments, "iterations": self.iterations,
                 "seconds": self.seconds, "thickness": self.thickness,
-                "criterion": self.criterion, "library": self.library.name,
-                "precision": self.library.precision, "converged": self.converged}
+                "library": self.library.name, "converged": self.converged, **self.settings}
 
 
 def reproduce(library: PrimitiveLibrary, ids, starts, ends, n_points: int = 50) -> np.ndarray:
@@ -468,6 +472,20 @@ class Decomposer:
             if value is not None and (not np.isscalar(value) or not np.isfinite(value) or value <= 0):
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
 
+    def settings(self, library=None) -> dict:
+        """The settings a decomposition with ``library`` runs under (JSON-able).
+
+        ``precision`` is this decomposer's, or else the library's own (Sec. 7.2.3);
+        ``stop_rule`` is ``"intersection"`` (blocks 5-6 of Fig. 7.4, with the
+        one-sided ``deviation``) or ``"max_error"``.
+        """
+        precision = self.precision if self.precision is not None else load_library(library or self.library).precision
+        return {"precision": float(precision),
+                "stop_rule": "intersection" if self.max_error is None else "max_error",
+                "max_error": None if self.max_error is None else float(self.max_error),
+                "deviation": None if self.deviation is None else float(self.deviation),
+                "reach": int(self.reach), "criterion": self.criterion, "n_points": int(self.n_points)}
+
     def fit(self, X) -> "Decomposer":
         """Decompose ``X``.
 
@@ -543,7 +561,8 @@ class Decomposer:
             segments=[_segment(seg, path, library) for seg in segments], path=path,
             library=library, pmse=float(sum(s["pmse"] * s["length"] for s in segments) / total),
             iterations=iterations, seconds=seconds, thickness=thickness,
-            criterion=self.criterion, converged=converged, history=history)
+            criterion=self.criterion, converged=converged, history=history,
+            settings=self.settings(library))
         return self
 
 

@@ -113,7 +113,7 @@ class Primitive:
         JSON-able facts about the primitive (how it was made, usage counts, ...).
     """
 
-    __slots__ = ("_id", "_path", "_metadata")
+    __slots__ = ("_id", "_path", "_metadata", "_resampled")
 
     def __init__(self, id: str, path, metadata: dict | None = None):
         if not isinstance(id, str) or not id:
@@ -131,6 +131,7 @@ class Primitive:
         except (TypeError, ValueError) as error:
             raise ValueError(f"metadata of primitive {id!r} must be JSON-able: {error}") from None
         self._id, self._path, self._metadata = id, path, metadata
+        self._resampled: dict[int, np.ndarray] = {}
 
     @classmethod
     def from_path(cls, id: str, path, metadata: dict | None = None) -> "Primitive":
@@ -151,9 +152,23 @@ class Primitive:
         """A copy of the metadata."""
         return dict(self._metadata)
 
+    def with_metadata(self, metadata: dict) -> "Primitive":
+        """The same primitive (path and resampling cache shared) with other metadata."""
+        other = Primitive(self._id, self._path, metadata)
+        other._resampled = self._resampled
+        return other
+
     def resampled(self, n_points: int) -> np.ndarray:
-        """The path at ``n_points`` equal arc-length steps, shape (n_points, 2)."""
-        return arc_length_path(self._path, n_points)
+        """The path at ``n_points`` equal arc-length steps, shape (n_points, 2), read-only.
+
+        Computed once per ``n_points`` (the primitive is immutable).
+        """
+        n_points = int(n_points)
+        if n_points not in self._resampled:
+            path = arc_length_path(self._path, n_points)
+            path.setflags(write=False)
+            self._resampled[n_points] = path
+        return self._resampled[n_points]
 
     def place(self, start, end) -> np.ndarray:
         """The path rotated and scaled so that it joins ``start`` to ``end``, shape (n_points, 2)."""
@@ -452,9 +467,15 @@ def builtin_library(name: str) -> PrimitiveLibrary:
 
 
 def load_library(spec) -> PrimitiveLibrary:
-    """A built-in set by name, a library file, or a :class:`PrimitiveLibrary` as it is."""
+    """A built-in set by name, a library file, or a :class:`PrimitiveLibrary` as it is.
+
+    A learned library (:class:`mplearn.bootstrap.BootstrapLibrary`, or a file it saved)
+    is read as the primitive library of its paths, precision and per-primitive state.
+    """
     if isinstance(spec, PrimitiveLibrary):
         return spec
+    if callable(getattr(spec, "snapshot", None)):          # a BootstrapLibrary
+        return spec.snapshot()
     if not isinstance(spec, (str, Path)):
         raise TypeError(f"library must be a name, a path or a PrimitiveLibrary, got {type(spec).__name__}")
     if str(spec) in BUILTIN_LIBRARIES:

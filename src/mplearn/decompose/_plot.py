@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_decomposition", "plot_library"]
+__all__ = ["plot_decomposition", "plot_library", "plot_library_cells"]
 
 
 def plot_decomposition(result, demonstration=None, ax=None, *, title=None, show_demo=True):
@@ -54,3 +54,55 @@ def plot_library(library, ax=None, *, columns: int = 10, title=None):
     if title:
         ax.set_title(title, fontsize=9)
     return ax
+
+
+def plot_library_cells(library, figure=None, *, columns: int = 8, title=None, cell_size: float = 1.25):
+    """Draw every primitive normalised in a cell of its own, labelled with its id and counters.
+
+    Each cell shows one primitive in its frame (start ``(0, 0)`` as a dot, end
+    ``(1, 0)``, chord = 1 unit, equal axes, the chord drawn dashed for scale), so that
+    a library of many primitives stays readable (unlike :func:`plot_library`, which
+    lays them side by side in one axes). Metadata ``usage``, ``age`` and ``life``
+    (a learned library's counters, Sec. 8.2.3) are printed under the id when present.
+
+    Parameters
+    ----------
+    library : PrimitiveLibrary or BootstrapLibrary
+    figure : matplotlib Figure, optional
+        Drawn into (its existing axes are kept); default a new figure sized to the grid.
+    columns : int, default 8
+    title : str, optional
+    cell_size : float, default 1.25
+        Inches per cell of a new figure.
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    from mplearn.decompose._library import load_library
+    from mplearn.plot import _pyplot
+    library = load_library(library)
+    columns = max(1, min(int(columns), len(library)))
+    rows = -(-len(library) // columns)
+    if figure is None:
+        figure = _pyplot().figure(figsize=(cell_size * columns, cell_size * rows + (0.45 if title else 0.1)))
+    grid = figure.add_gridspec(rows, columns, hspace=0.55, wspace=0.08)
+    for index, primitive in enumerate(library):
+        ax = figure.add_subplot(grid[divmod(index, columns)])
+        path = primitive.path
+        ax.plot([0.0, 1.0], [0.0, 0.0], color="0.75", linewidth=0.6, linestyle="--")
+        ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=1.2)
+        ax.plot([0.0], [0.0], "o", color="tab:green", markersize=2.5)
+        low, high = path.min(axis=0), path.max(axis=0)
+        centre, half = 0.5 * (low + high), 0.5 * max(float(np.max(high - low)), 1.0) * 1.15
+        ax.set_xlim(centre[0] - half, centre[0] + half)
+        ax.set_ylim(centre[1] - half, centre[1] + half)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        meta = primitive.metadata
+        counters = " ".join(f"{key[0]}{meta[key]}" for key in ("usage", "age", "life") if key in meta)
+        ax.set_title(primitive.id + (f"\n{counters}" if counters else ""), fontsize=6.5, pad=2)
+    if title:
+        figure.suptitle(title, fontsize=9)
+    return figure

@@ -1,0 +1,93 @@
+"""The HTML page of ``mplearn demo``: what bootstrapping bought, readable without the thesis."""
+
+from __future__ import annotations
+
+import html
+
+__all__ = ["render_demo_report"]
+
+_STYLE = """body{font-family:sans-serif;max-width:1060px;margin:2em auto;line-height:1.4;color:#222}
+table{border-collapse:collapse;margin:1em 0}td,th{padding:3px 10px;border-bottom:1px solid #ddd;text-align:right}
+td:first-child,th:first-child{text-align:left}.win{color:#1a7f37;font-weight:bold}.lose{color:#b42318}
+.box{background:#f4f7f4;border-left:4px solid #1a7f37;padding:.6em 1em;margin:1em 0}
+.defs{background:#f6f6f6;padding:.6em 1em}img{max-width:100%;border:1px solid #eee}figcaption{font-size:.92em;color:#444}"""
+
+
+def _row(r: dict) -> str:
+    verdict = '<span class="win">learned wins</span>' if r["wins"] else '<span class="lose">mjm51 wins</span>'
+    return (f"<tr><td>{html.escape(r['word'])}</td><td>{'training' if r['trained'] else 'unseen'}</td>"
+            f"<td>{r['pmse']:.3f} &plusmn; {r['pmse_std']:.3f}</td><td>{r['mjm51']['pmse']:.3f}</td>"
+            f"<td>{r['pmse_ratio_mjm51']:.2f}</td><td>{r['n_via_points']:.1f} &plusmn; {r['n_via_points_std']:.1f}</td>"
+            f"<td>{r['mjm51']['n_via_points']:g}</td><td>{r['mjm7']['pmse']:.3f} / {r['mjm7']['n_via_points']:g}</td>"
+            f"<td>{verdict}</td></tr>")
+
+
+def _headline(s: dict) -> str:
+    t, u = s["training"], s["unseen"]
+    text = (f"On the {t['n_words']} training word(s) the learned library reproduces the handwriting with "
+            f"<b>{t['pmse_ratio_mjm51']:.2f}&times;</b> the PMSE of the hand-made mjm51 set, using "
+            f"<b>{t['n_via_points']:.1f}</b> via points instead of {t['n_via_points_mjm51']:.1f} "
+            f"(it wins on {t['n_wins']} of {t['n_words']}).")
+    if u:
+        text += (f" On {u['n_words']} word(s) it never saw, the PMSE ratio is <b>{u['pmse_ratio_mjm51']:.2f}</b> "
+                 f"with {u['n_via_points']:.1f} via points against {u['n_via_points_mjm51']:.1f}; it wins "
+                 f"(lower PMSE and no more via points) on <b>{u['n_wins']} of {u['n_words']}</b>.")
+    return text
+
+
+def render_demo_report(s: dict, thesis: str) -> str:
+    """The page for the summary ``s`` of :func:`mplearn.demo.run_demo`."""
+    p, settings = s["pictures"], s["settings"]
+    rows = "".join(_row(r) for r in s["words"])
+    stop = ("a segment is final once the word does not cross its primitive by more than the primitive's "
+            "thickness" if settings["stop_rule"] == "intersection" else
+            f"a segment is final once its largest error is at most {settings['max_error']:g} of the drawing size")
+    return f"""<!doctype html><html><head><meta charset="utf-8"><title>mplearn demo: bootstrapping</title>
+<style>{_STYLE}</style></head><body>
+<h1>Bootstrapping movement primitives from complex trajectories</h1>
+<p>The system of {thesis} (Ch. 8): a library that starts with <b>one straight primitive</b> decomposes
+handwritten words into primitives, learns new primitives from the pieces it finds, refines and deletes
+them, {s['iterations']} times (Fig. 8.1). Trained on {', '.join(html.escape(w) for w in s['train'])};
+{s['trials']} trial(s) with different seeds; {s['seconds']:.0f} s in all.</p>
+<div class="box">{_headline(s)}</div>
+<div class="defs"><b>How to read the numbers.</b> A word is <i>decomposed</i> into a sequence of library
+primitives, each rotated and scaled onto a piece of the word (Ch. 7).
+<b>PMSE</b> (point-wise mean squared error, Eq. 7.2) is the mean squared distance between the word and
+its reproduction by the primitives, in mm&sup2; (letters are 25 mm high): <b>lower is better</b>.
+<b>Via points</b> are the points inside the word where one primitive hands over to the next: <b>fewer is
+more compact</b>. Both libraries are judged under identical settings: precision p = {settings['precision']:g}
+(the primitives' thickness is 1/p of the drawing's height) and stop rule '{settings['stop_rule']}' ({stop}).
+mjm51 and mjm7 are the hand-made minimum-jerk sets of Ch. 7 (51 and 7 primitives).</div>
+<h2>What the learned library buys</h2>
+<table><tr><th>word</th><th></th><th>learned PMSE [mm&sup2;]</th><th>mjm51 PMSE</th><th>learned / mjm51</th>
+<th>learned via points</th><th>mjm51 via points</th><th>mjm7 PMSE / via points</th><th></th></tr>{rows}</table>
+<figure><img src="{p['payoff']}" alt="PMSE and via points per word">
+<figcaption>Left: PMSE per word (log scale), right: via points. Good: a green bar lower than the grey one
+on both sides. Bad: a word where the learned library needs more via points or has a larger PMSE than
+mjm51; words marked * were never seen in training.</figcaption></figure>
+<h2>Decompositions side by side</h2>
+<figure><img src="{p['decompositions']}" alt="decompositions">
+<figcaption>Grey: the written word; green: its reproduction by the placed primitives; purple dots: the via
+points and the two ends. Left the learned library, right mjm51, under the same settings. Good: the green
+line covers the grey one with few dots.</figcaption></figure>
+<h2>The learned library</h2>
+<figure><img src="{p['library']}" alt="library">
+<figcaption>Every primitive in its own frame, from its start (dot) to its end at distance 1 (dashed chord
+for scale). The first is the straight primitive the cycle started from; the others are pieces of
+handwriting that the cycle learned (Sec. 8.2). u = how often the decompositions used it, a = iterations
+in the library, l = life counter (a primitive is deleted when it drops below 1, Sec. 8.2.3).</figcaption></figure>
+<h2>Learning curves</h2>
+<figure><img src="{p['learning_curves']}" alt="learning curves">
+<figcaption>Per iteration, mean &plusmn; std of the trials. Left: primitives in the library and used by the
+decomposition; right: the reproduction's RMSE (&radic;PMSE). With only the straight primitive (iteration 1)
+a word needs {s['before']['n_via_points']} via points for PMSE {s['before']['pmse']:.3f} mm&sup2;; as learned
+primitives replace runs of short segments the via points drop, so the error first <i>rises</i> towards the
+decomposition's tolerance (the library buys compactness first) and then falls as the primitives are refined
+against the handwriting.</figcaption></figure>
+<h2>Where this departs from the thesis</h2>
+<p>The cycle's defaults depart from the text where measurement showed it pays off (each departure, its
+measurement and the text's reading, which stays available as <code>mplearn bootstrap --cycle thesis</code>,
+are listed in the documentation of <code>mplearn.bootstrap.Bootstrapper</code> and in
+<code>docs/results/tab8_2_static_vs_bootstrapped.md</code>). The words are Hershey font renderings, not the
+thesis's tablet recordings.</p>
+</body></html>"""
