@@ -21,3 +21,13 @@ def mean_std(values) -> str:
     return f"{values.mean():.3f} ± {values.std():.3f}"
 
 
+
+
+def machine_note() -> str:
+    """How the numbers were measured: cores, BLAS threads as set outside, commit."""
+    import subprocess
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                            cwd=os.path.dirname(os.path.abspath(__file__))).stdout.strip() or "unknown"
+    threads = os.environ.get("OPENBLAS_NUM_THREADS", "not set")
+    return (f"{os.cpu_count()} cores, {min(os.cpu_count() or 1, 10)} worker processes, "
+            f"OPENBLAS_NUM_THREADS {threads}, commit {commit}")

@@ -111,6 +111,8 @@ def test_life_counter_deletes_unused_primitives_but_never_the_straight_one():
     library.state["junk"].life = 1
     library.state[STRAIGHT].life = 0                      # would be deleted, were it not straight
     model = Bootstrapper(1, random_state=0)
+    used = {segment.primitive for segment in model.decompose(TOY, library)[0].segments}   # step (1)
+    assert "junk" not in used
     model.fit(TOY, library=library)
     assert "junk" not in model.library_                   # unused -> life 0 < 1 -> deleted
     assert STRAIGHT in model.library_
@@ -118,7 +120,7 @@ def test_life_counter_deletes_unused_primitives_but_never_the_straight_one():
         model.library_.remove(STRAIGHT)
     # used primitives gain life, unused ones lose it
     states = {row["id"]: row for row in model.library_.table()}
-    assert states[STRAIGHT]["life"] in (-1, 1) and states[STRAIGHT]["age"] == 1
+    assert states[STRAIGHT]["life"] == (1 if STRAIGHT in used else -1) and states[STRAIGHT]["age"] == 1
 
 
 def test_save_load_round_trip(toy_run, tmp_path):
@@ -189,3 +191,48 @@ def test_trajectory_fit_target_reaches_every_learned_primitive(tmp_path):
     result.library.save(tmp_path / "library.npz")
     loaded = BootstrapLibrary.load(tmp_path / "library.npz")
     assert all(loaded.dmps[id].fit_target == "trajectory" for id in learned)
+
+
+def test_polish_refits_each_used_primitive_to_the_pieces_it_explains():
+    from mplearn.bootstrap import demonstrated_pieces, polish
+    from mplearn.decompose import normalize_path
+    model = Bootstrapper(4, polish_rounds=0, random_state=2)
+    model.fit(TOY)
+    library = model.library_.copy()
+    before = model.decompose(TOY, library)[0]
+    pieces = {}
+    for segment, piece in zip(before.segments, demonstrated_pieces(before)):
+        pieces.setdefault(segment.primitive, []).append(normalize_path(piece))
+    polish(model, [TOY.x], library, model.get_params(), 1, np.random.default_rng(0))
+    single = [id for id, found in pieces.items() if id != STRAIGHT and len(found) == 1]
+    assert single, "the toy decomposition should place some learned primitive exactly once"
+    for id in single:
+        assert path_r2(library.primitives[id].path, pieces[id][0]) > 0.99
+        assert path_r2(library.primitives[id].path, pieces[id][0]) >= path_r2(model.library_.primitives[id].path,
+                                                                               pieces[id][0])
+    assert library.primitives[STRAIGHT].path.tolist() == model.library_.primitives[STRAIGHT].path.tolist()
+
+
+def test_learned_library_is_a_primitive_library_for_decompose(toy_run, tmp_path):
+    from mplearn.decompose import PrimitiveLibrary, compare_libraries, decompose, load_library
+    file = tmp_path / "learned.npz"
+    toy_run.library.save(file)
+    plain = PrimitiveLibrary.load(file)
+    assert plain.ids == toy_run.library.ids and plain.precision == toy_run.library.primitives.precision
+    assert plain[STRAIGHT].metadata["usage"] == toy_run.library.state[STRAIGHT].usage
+    direct = decompose(TOY, library=toy_run.library)
+    assert direct.pmse == pytest.approx(decompose(TOY, library=str(file)).pmse)
+    assert direct.pmse == pytest.approx(toy_run.pmse)
+    rows = compare_libraries([TOY], [load_library(file), "mjm51"])
+    assert [row["settings"]["precision"] for row in rows] == [40.0, 40.0]     # the first library's
+    plain.save(tmp_path / "plain.npz")
+    with pytest.raises(ValueError, match="without DMPs"):
+        BootstrapLibrary.load(tmp_path / "plain.npz")
+
+
+def test_decomposition_reports_its_settings():
+    result = Decomposer("mjm7", max_error=0.025, reach=1).fit(TOY).result_
+    assert result.settings["stop_rule"] == "max_error" and result.settings["max_error"] == 0.025
+    assert result.settings["precision"] == 20.0 and result.settings["reach"] == 1
+    assert result.to_dict()["stop_rule"] == "max_error"
+    assert Decomposer("mjm51").fit(TOY).result_.settings["stop_rule"] == "intersection"

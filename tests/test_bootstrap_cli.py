@@ -101,3 +101,19 @@ def test_out_that_is_a_file_fails_before_the_work(cli, tmp_path, toy_csv):
     status, out, err = cli("bootstrap", "--data", toy_csv, "--out", blocker, "--json")
     assert status == 2 and "not a folder" in err
     assert blocker.read_text() == "not a folder"
+
+
+def test_progress_off_a_terminal_prints_plain_lines(capsys):
+    from mplearn.cli._common import PlainProgress, progress
+    assert isinstance(progress(False), PlainProgress)            # pytest's stderr is no terminal
+    with PlainProgress(interval=0.0) as bar:
+        task = bar.add_task("trials", total=2)
+        bar.advance(task)
+        bar.advance(task)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(",")[0] for line in lines] == ["trials: 1/2", "trials: 2/2"]
+    with PlainProgress(interval=3600.0) as bar:                  # only the completion is printed
+        task = bar.add_task("long", total=3)
+        for _ in range(3):
+            bar.advance(task)
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("long: 3/3")

@@ -24,10 +24,10 @@ from mplearn._atomic import atomic_write
 
 __all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "THESIS"]
 
-#: The words the library is bootstrapped from.
-TRAIN_WORDS = ("Hello", "world", "quick", "brown", "fox", "jumps", "over", "lazy")
-#: Words the library never saw: other words, another font, a human-like variation.
-TEST_WORDS = ("minimum", "lemma", "motion", "Hello@scriptc")
+#: The words the library is bootstrapped from (Tab. 8.2's word).
+TRAIN_WORDS = ("Hello",)
+#: Words the library never saw: other words and another font.
+TEST_WORDS = ("world", "minimum", "lemma", "Amarsi", "Hello@scriptc")
 #: The reference the demo reproduces.
 THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajectories</i>, "
           "doctoral thesis, Bielefeld University")
@@ -42,8 +42,7 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     out : str or Path
         Output folder (created when missing).
     quick : bool
-        One trial of 10 iterations on the first two training words (seconds) instead
-        of the full run.
+        One trial of 10 iterations (seconds) instead of four trials of 100.
     progress : rich.progress.Progress or mplearn.cli._common.PlainProgress, optional
         Advanced once per finished trial and once for the report.
     n_jobs : int, optional
@@ -60,14 +59,14 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    words = TRAIN_WORDS[:2] if quick else TRAIN_WORDS
-    iterations, seeds = (10, [0]) if quick else (40, [0, 1])
+    words = TRAIN_WORDS
+    iterations, seeds = (10, [0]) if quick else (100, [0, 1, 2, 3])
     train = [load(f"words:{word}")[0] for word in words]
     tests = {word: load(f"words:{word}")[0] for word in TEST_WORDS}
+    model = Bootstrapper(iterations)
     task = progress.add_task("bootstrapping trials", total=len(seeds) + 1) if progress is not None else None
     results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
                          on_done=(lambda r: progress.advance(task)) if task is not None else None)
-    model = Bootstrapper(iterations)
     rows = [_compare(model, results, word, [demo], word in words)
             for word, demo in [*zip(words, train), *tests.items()]]
     summary = {"out": str(out), "train": list(words), "test": list(TEST_WORDS), "iterations": iterations,
@@ -164,8 +163,9 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
                                 title=f"learned library of trial seed 0: {len(results[0].library)} primitives, "
                                       "each normalised to chord 1 (dot: start; u/a/l: usage, age, life)")
     pictures["library"] = save_figure(figure, out / "library.png").name
-    figure, axes = plt.subplots(1, 2, figsize=(11, 3.2), constrained_layout=True)
-    plot_learning_curves([r.history for r in results], axes, title=f"{len(results)} trial(s), mean ± std")
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.2), constrained_layout=True)
+    plot_learning_curves([r.history for r in results], axes,
+                         title=f"all training words, {len(results)} trial(s): mean ± std")
     axes[1].set_ylabel("RMSE of the reproduction [mm]")
     pictures["learning_curves"] = save_figure(figure, out / "learning_curves.png").name
     return pictures

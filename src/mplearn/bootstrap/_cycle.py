@@ -6,8 +6,10 @@ One iteration (``g = 1 .. G``):
    margin ``epsilon`` = 0.025 read as the primitives' thickness relative to the drawing
    size, i.e. precision ``p = 1 / epsilon = 40``, with which the thesis's mjm51 numbers
    for ``Hello`` (21 via points, 25 iterations; Fig. 7.8E, Tab. 8.2) agree; ``delta`` = 2).
-2. *Self-generate chunks* from the reproduced trajectory: each placed primitive and
-   each pair of consecutive ones, ``N = 2J - 1`` (:func:`generate_chunks`).
+2. *Self-generate chunks*: each segment and each pair of consecutive segments,
+   ``N = 2J - 1`` (:func:`generate_chunks`), cut by default from the demonstration
+   between the segmentation points (departure, below) or, as Sec. 8.2.1 reads, from
+   the reproduced trajectory.
 3. / 4. *Assign* each chunk by the R^2 of Eq. (8.1) to the most similar primitive if
    ``R^2 >= theta`` (refine its DMP by OS-ELM, Eq. 8.4-8.5) or else to a new candidate
    (learn a new DMP, Eq. 8.2-8.3); later chunks of the iteration are compared with the
@@ -19,9 +21,24 @@ One iteration (``g = 1 .. G``):
    straight primitive. Primitives created in this iteration start with
    ``life = gamma`` and are first judged by the next decomposition.
 
+After the ``G`` iterations the used primitives are refined against the demonstration
+(:func:`~mplearn.bootstrap.polish`, departure, below).
+
 The RMSE of an iteration is the point-wise RMSE of the reproduction,
 ``sqrt(PMSE)`` of Eq. (7.2) (units of the demonstration), averaged over the
 demonstrations.
+
+Departures from the text (the defaults; ``CYCLES["thesis"]`` restores the text's
+reading, ``mplearn bootstrap --cycle thesis``), measured on ``words:Hello`` against
+the static mjm51 set under identical settings (10 seeds,
+``docs/results/tab8_2_static_vs_bootstrapped.md``):
+
+* ``chunks="demonstration"``: the training chunks are the handwriting between the
+  segmentation points, not the library's reproduction of it. With the text's chunks
+  the learned library's PMSE was 1.48x mjm51's; with these, 0.62x.
+* ``polish_rounds=3``: the final consolidation refits every used primitive to the
+  pieces of the demonstration it explains, with a sharper hidden layer
+  (``polish_scaling``); the text consolidates by deletion only.
 """
 
 from __future__ import annotations
@@ -115,7 +132,7 @@ class BootstrapResult:
 class Bootstrapper:
     """Bootstrap a primitive library from complex 2-D trajectories (Ch. 8, Fig. 8.1).
 
-    Parameters (defaults: Tab. 8.1, Sec. 8.3)
+    Parameters (defaults: Tab. 8.1, Sec. 8.3, except the departures named in the module notes)
     ----------
     iterations : int, default 100
         ``G``, cycles of Fig. 8.1.
@@ -148,10 +165,20 @@ class Bootstrapper:
         forcing term of Eq. (8.2)-(8.5), as in the thesis, or the chunk's positions
         through the rollouts of the features, over the duration and the run-out of
         :func:`dmp_path` (``fit_settle`` = 0.5). Both refine by OS-ELM.
-    chunks : {"reproduction", "demonstration"}, default "reproduction"
-        Cut the training chunks from the reproduced trajectory (Sec. 8.2.1, Fig. 8.2)
-        or, departing from the text for comparison, from the demonstration between
-        the segmentation points (:func:`generate_chunks`).
+    chunks : {"demonstration", "reproduction"}, default "demonstration"
+        Cut the training chunks from the demonstration between the segmentation
+        points (departure, see the module notes) or, as Sec. 8.2.1 and Fig. 8.2 read,
+        from the reproduced trajectory (:func:`generate_chunks`).
+    stop_rule : {"intersection", "max_error"}, default "intersection"
+        How the decomposition finalises a segment (:data:`STOP_RULES`): the
+        intersection and reach tests of Sec. 7.2.3 at precision ``1 / epsilon``, or a
+        maximum error of ``epsilon`` times the drawing size.
+    polish_rounds : int, default 3
+        Rounds of the final refinement against the demonstration
+        (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle.
+    polish_scaling : float, default 10
+        ELM input weights and biases of the refined primitives, uniform in
+        ``[-polish_scaling, polish_scaling]``.
     random_state : int, Generator or None
         Seeds the ELM hidden layer of every new DMP.
 
@@ -164,7 +191,7 @@ class Bootstrapper:
         primitives used), ``rmse, pmse, n_via_points, n_chunks, n_new, n_refined,
         n_deleted, n_library_after``.
     result_ : BootstrapResult
-        With the decomposition by the final library.
+        With the decomposition by the final (refined) library.
     """
 
     def __init__(self, iterations: int = 100, *, theta: float = 0.98, life: int = 1,

@@ -16,26 +16,33 @@ def plot_learning_curves(histories, axes=None, *, title=None):
     ----------
     histories : list of list of dict
         One history per trial (``BootstrapResult.history``).
-    axes : pair of matplotlib Axes, optional
-        Counts on the first, RMSE on the second.
+    axes : two or three matplotlib Axes, optional
+        Counts on the first, RMSE on the second, and with a third the via points of the
+        decompositions (summed over the demonstrations).
 
     Returns
     -------
-    pair of matplotlib Axes
+    the axes
     """
     from mplearn.plot import _pyplot
     if axes is None:
         axes = _pyplot().subplots(1, 2, figsize=(9, 3))[1]
-    counts, errors = axes
+    counts, errors = axes[:2]
+    curves = [("n_library", "primitives in the library", "tab:blue", counts),
+              ("n_used", "used primitives (segments)", "tab:orange", counts),
+              ("rmse", "RMSE", "tab:green", errors)]
+    if len(axes) > 2:
+        curves.append(("n_via_points", "via points", "tab:purple", axes[2]))
+        axes[2].set_xlabel("iteration")
+        axes[2].set_ylabel("via points")
     g = np.array([e["iteration"] for e in histories[0]])
-    for key, label, color, ax in (("n_library", "primitives in the library", "tab:blue", counts),
-                                  ("n_used", "used primitives (segments)", "tab:orange", counts),
-                                  ("rmse", "RMSE", "tab:green", errors)):
+    for key, label, color, ax in curves:
         values = np.array([[e[key] for e in history] for history in histories], dtype=float)
         mean, std = values.mean(axis=0), values.std(axis=0)
         ax.plot(g, mean, color=color, label=label)
         ax.fill_between(g, mean - std, mean + std, color=color, alpha=0.25, linewidth=0)
     counts.set_xlabel("iteration")
+    counts.set_ylabel("primitives")
     counts.legend(fontsize=7)
     errors.set_xlabel("iteration")
     errors.set_ylabel("RMSE")

@@ -10,17 +10,27 @@ from mplearn.cli._common import JsonOption, QuietOption, emit, progress
 
 
 def demo(out: Path = typer.Option(Path("out"), "--out", "-o", help="Output folder."),
-         quick: bool = typer.Option(False, "--quick", help="12 iterations, one trial (under a minute)."),
+         quick: bool = typer.Option(False, "--quick", help="One short trial of 10 iterations (seconds)."),
          quiet: bool = QuietOption, as_json: bool = JsonOption):
-    """The main job: bootstrap a primitive library from the shipped words; write OUT/report.html."""
+    """The main job: bootstrap a primitive library from shipped words; write OUT/report.html.
+
+    The learned library and the hand-made mjm51 set decompose the training words and
+    unseen words under identical settings; the report shows the PMSE ratio and the via
+    points side by side.
+    """
+    from mplearn.cli._bootstrap import check_out_folder
     from mplearn.demo import run_demo
-    with progress(quiet or as_json) as bar:
+    check_out_folder(out)
+    with progress(quiet) as bar:
         summary = run_demo(out, quick=quick, progress=bar)
-    lines = [f"bootstrapped {summary['iterations']} iterations x {summary['trials']} trial(s) "
-             f"in {summary['seconds']:.1f} s",
-             f"training word: PMSE {summary['pmse']:.3f} mm^2 with {summary['n_via_points']:g} via points "
-             f"(static mjm51: {summary['mjm51']['pmse']:.3f} mm^2, {summary['mjm51']['n_via_points']} via points)"]
-    lines += [f"test {row['uri']}: RMSE {row['rmse']:.3f} mm ({row['ratio_to_training']:.2f} x training)"
-              for row in summary["test"]]
+    lines = [f"bootstrapped {summary['iterations']} iterations x {summary['trials']} trial(s) on "
+             f"{', '.join(summary['train'])} in {summary['seconds']:.0f} s "
+             f"(p = {summary['settings']['precision']:g}, stop rule '{summary['settings']['stop_rule']}')"]
+    for key, label in (("training", "training words"), ("unseen", "unseen words")):
+        totals = summary[key]
+        if totals:
+            lines.append(f"{label}: PMSE {totals['pmse_ratio_mjm51']:.2f} x mjm51's, {totals['n_via_points']:.1f} "
+                         f"via points against {totals['n_via_points_mjm51']:.1f}; learned library wins on "
+                         f"{totals['n_wins']} of {totals['n_words']}")
     lines.append(f"report: {Path(summary['out']) / summary['report']}")
     emit(summary, as_json, lines)

@@ -1,0 +1,89 @@
+"""Generalisation of a bootstrapped library to handwriting it never saw (issue 12, after Fig. 8.5).
+
+Two libraries are bootstrapped with the default cycle: one from ``words:Hello`` alone
+(G = 100, as in Tab. 8.2) and one from eight words at once (:data:`WORDS`, G = 40: each
+iteration sees eight words). Each then decomposes every test word, beside
+the static sets mjm7 and mjm51, under the same settings (the cycle's: p = 40,
+intersection stop rule). Test words: the three other Amarsi demonstrations
+(:func:`mplearn.bootstrap.amarsi_demonstrations`), ``Hello`` in the Hershey fonts
+``scriptc`` and ``timesi`` (``cursive`` renders ``Hello`` exactly as ``scripts`` does),
+and words of other letters. A test word is *won* when the learned library's PMSE is at
+most mjm51's with no more via points.
+
+Run in a plain shell: ``python experiments/fig8_generalisation.py``.
+"""
+
+import sys
+
+import numpy as np
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
+from _fig8 import machine_note, trials, write  # noqa: E402
+
+from mplearn.bootstrap import Bootstrapper, amarsi_demonstrations  # noqa: E402
+from mplearn.data import load  # noqa: E402
+from mplearn.decompose import compare_libraries  # noqa: E402
+
+SEEDS = [0, 1, 2]
+#: The several-word training set: covers most of the alphabet.
+WORDS = ("Hello", "world", "quick", "brown", "fox", "jumps", "over", "lazy")
+#: (label, training words, iterations)
+LIBRARIES = [("from Hello alone", ("Hello",), 100), (f"from {len(WORDS)} words", WORDS, 40)]
+OTHER_WORDS = ("minimum", "lemma", "Amarsi", "dog", "the", "python", "motion", "primitive", "robot",
+               "learning", "vexed", "zigzag")
+
+
+def test_words() -> dict:
+    amarsi = amarsi_demonstrations()
+    words = {f"Amarsi {i + 2} (variation)": demo for i, demo in enumerate(amarsi[1:])}
+    words.update({f"Hello@{font}": load(f"words:Hello@{font}")[0] for font in ("scriptc", "timesi")})
+    words.update({word: load(f"words:{word}")[0] for word in OTHER_WORDS})
+    return words
+
+
+def table(runs, words: dict, trained: tuple) -> tuple[list[str], int, int]:
+    decomposer = Bootstrapper().decomposer(runs[0].library)
+    lines, wins, counted = [], 0, 0
+    for name, demo in words.items():
+        learned = [compare_libraries([demo], [r.library], decomposer)[0] for r in runs]
+        static = {row["library"]: row for row in compare_libraries([demo], ["mjm7", "mjm51"], decomposer)}
+        pmse = np.array([row["pmse"] for row in learned])
+        vp = np.array([row["n_via_points"] for row in learned])
+        mjm = static["mjm51"]
+        seen = name.split("@")[0] in trained and "@" not in name
+        win = pmse.mean() <= mjm["pmse"] and vp.mean() <= mjm["n_via_points"]
+        if not seen:
+            counted += 1
+            wins += win
+        lines.append(f"| {name}{' (trained)' if seen else ''} | {pmse.mean():.3f} ± {pmse.std():.3f} | "
+                     f"{vp.mean():.1f} ± {vp.std():.1f} | {mjm['pmse']:.3f} | {mjm['n_via_points']:g} | "
+                     f"{static['mjm7']['pmse']:.3f} | {static['mjm7']['n_via_points']:g} | "
+                     f"**{pmse.mean() / mjm['pmse']:.2f}** | {'win' if win else 'loss'} |")
+    return lines, wins, counted
+
+
+def main():
+    words = test_words()
+    sections = []
+    for label, trained, iterations in LIBRARIES:
+        X = [load(f"words:{word}")[0] for word in trained]
+        runs = trials(X, iterations, seeds=SEEDS)
+        rows, wins, counted = table(runs, {**{w: x for w, x in zip(trained, X)}, **words}, trained)
+        sections += [f"## Library {label} (G = {iterations}, seeds {SEEDS[0]}-{SEEDS[-1]}, "
+                     f"{np.mean([len(r.library) for r in runs]):.0f} primitives)", "",
+                     f"Training words: {', '.join(trained)}. Wins on unseen words: **{wins} of {counted}** "
+                     f"({100 * wins / counted:.0f} %; target ≥ 80 % for the several-word library).", "",
+                     "| word | learned PMSE [mm²] | learned via points | mjm51 PMSE | mjm51 via points | "
+                     "mjm7 PMSE | mjm7 via points | learned / mjm51 | |",
+                     "|---|---|---|---|---|---|---|---|---|", *rows, ""]
+    lines = ["# Generalisation of bootstrapped libraries to unseen handwriting", "",
+             f"Made by `experiments/fig8_generalisation.py` ({machine_note()}). All libraries decompose "
+             "each word under the same settings (p = 40, intersection stop rule, reach 2); PMSE in mm² "
+             "(25 mm letters); mean ± std over the trials. Thesis: Fig. 8.5 shows only that the RMSE on "
+             "three further Amarsi recordings is similar to the training one; it compares no static set "
+             "on unseen words.", "", *sections]
+    write("fig8_generalisation", lines)
+
+
+if __name__ == "__main__":
+    main()
