@@ -87,7 +87,7 @@ class Robot:
     chain : str or (str, str), optional
         ``"BASE:TIP"`` link names. Default: the iCub's torso and right arm
         (``root_link:r_hand``) for an iCub model, else the root link to the link
-        with the most joints above it.
+        with the most joints above it (the last such link in the file).
     tool : array-like, shape (3,), optional
         The tool point in the tip link's frame (m); default the tip's origin.
     velocity_limit : float or array-like, shape (n_joints,), optional
@@ -117,7 +117,8 @@ class Robot:
         for role, link in (("base", base), ("tip", tip)):
             if not full.existFrame(link):
                 links = sorted({f.name for f in full.frames if f.type == pin.FrameType.BODY})
-                raise ValueError(f"chain: the URDF has no link {link!r} ({role}); links: {', '.join(links[:40])}")
+                raise ValueError(f"chain: the URDF has no link {link!r} ({role}); it has {len(links)} links, "
+                                 f"e.g. {', '.join(links[:12])}")
         tip_joint = full.frames[full.getFrameId(tip)].parentJoint
         base_joint = full.frames[full.getFrameId(base)].parentJoint
         above_tip = list(full.supports[tip_joint])
@@ -340,5 +341,6 @@ def _default_chain(model, name: str) -> tuple[str, str]:
         return tuple(ICUB_CHAIN.split(":"))
     import pinocchio as pin
     bodies = [f for f in model.frames if f.type == pin.FrameType.BODY]
-    deepest = max(bodies, key=lambda f: len(model.supports[f.parentJoint]))
+    # the last of the deepest links: fixed links (a hand, a tool) follow their parent
+    deepest = max(enumerate(bodies), key=lambda item: (len(model.supports[item[1].parentJoint]), item[0]))[1]
     return bodies[0].name, deepest.name
