@@ -1,93 +1,132 @@
-"""Sec. 3.6 / Fig. 3.12: a 3-D reaching motion around an obstacle, L_q vs L_P vs L_ELM.
+"""Sec. 3.6 / Fig. 3.12 on the iCub: a 3-D reaching motion around an obstacle, L_q vs L_P vs L_ELM.
 
-The thesis records three kinesthetic demonstrations on iCub (542-644 samples, metres):
-from the right of a small tower, over its top, to its left. The recordings are not
-public; this script synthesises three such demonstrations (minimum-jerk paths through
-perturbed via points around a tower, 100 Hz, 5.4-6.4 s, target at the origin) and
-learns them with R = 100, eps_RR = 1e-5 (field and L_ELM, as in the thesis) in the
-thesis's workspace Omega = [-0.05, 0.1] x [-0.5, 0.25] x [-0.05, 0.2] m. Fig. 3.12(b):
-75 random starts in Omega must all converge (here: within 1 mm). Writes
-``docs/results/sec3_6_three_dimensions.md`` and ``.png``.
+The thesis records three kinesthetic demonstrations on the iCub (542-644 samples,
+metres): from the right of a small tower, over its top, to its left. The recordings
+are not public, so the teach-ins are simulated on the iCub model (``iCubGazeboV2_5``
+from ``icub-models``, torso and right arm, 10 joints; ``mplearn.robot``): the hand
+guided along minimum-jerk paths around the tower with a slight tremor, the joint
+angles recorded at 100 Hz, the hand positions taken from them by forward kinematics.
+Each candidate's NiVF (R = 100, eps_RR = 1e-5 for the field and L_ELM, the thesis's
+Omega) is learned from them; its reproductions from the demonstrations' starts and
+from 75 random starts are executed by the iCub through IK. Several seeds (teach-ins,
+networks and starts together). Writes ``docs/results/sec3_6_three_dimensions.md``,
+``.png`` (Fig. 3.12) and ``sec3_6_icub_postures.png``. Run with
+``OPENBLAS_NUM_THREADS=1 nice -n 10 python experiments/sec3_6_three_dimensions.py``.
 """
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
-from _nivf_common import RESULTS, fit_nivf, header
+from _nivf_common import RESULTS, header
 from _results import write
-from mplearn import Trajectory
-from mplearn.data._synthetic import minimum_jerk_via_points
-from mplearn.plot import _pyplot, save_figure
-from mplearn.stable import convergence_share, reproduce
+from mplearn.plot import save_figure
+from mplearn.robot import (REACHABLE_OMEGA, TASK_ROTATION, THESIS_WORKSPACE, ReachingSkill, Robot,
+                           obstacle_demonstrations, plot_postures, plot_reaching)
 
-WORKSPACE = (np.array([-0.05, -0.5, -0.05]), np.array([0.1, 0.25, 0.2]))
-VIA = np.array([[0.03, -0.30, 0.0], [0.08, -0.42, 0.10], [0.05, -0.24, 0.19],
-                [0.0, -0.08, 0.10], [0.0, 0.0, 0.0]])  # start, around, over the top, down, target
+SEEDS = range(5)
+CANDIDATES = (("L_q", "quadratic"), ("L_P", "pquadratic"), ("L_ELM", "elm"))
+COLUMNS = (("e_traj", "E_traj", 4), ("violation", "M", 3), ("stability_ratio", "converged, 75 executed starts", 2),
+           ("stability_ratio_omega", "converged, 75 starts in all of Omega", 2), ("ik_rmse_mm", "IK RMS [mm]", 4),
+           ("ik_max_mm", "IK max [mm]", 3), ("ik_share_over_1mm", "samples > 1 mm", 4), ("joint_limit_margin_rad", "joint-limit margin [rad]", 4),
+           ("joint_speed_used", "speed used", 2), ("time_scaling", "time scaling", 3),
+           ("seconds", "seconds", 1), ("cpu_seconds", "CPU seconds", 1))
 
 
-def demonstrations(seed=0):
-    rng = np.random.default_rng(seed)
-    demos = []
-    for n_steps in (542, 590, 644):
-        points = VIA + np.r_[rng.normal(0, 0.008, (4, 3)), np.zeros((1, 3))]
-        duration = n_steps / 100.0
-        times = np.r_[0.0, np.sort(rng.uniform(0.2, 0.8, 3)), 1.0] * duration
-        times[1:4] = np.linspace(0.25, 0.75, 3) * duration + rng.normal(0, 0.02, 3) * duration
-        t = np.linspace(0.0, duration, n_steps)
-        x, v, _ = minimum_jerk_via_points(points, times, t)
-        demos.append(Trajectory(t, x, v=v))
-    return demos
+def mean_std(values, digits):
+    values = np.asarray(values, dtype=float)
+    return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
 def main():
-    demos = demonstrations()
-    low, high = WORKSPACE
-    lines = ["# Sec. 3.6: a 3-D motion around an obstacle (synthetic stand-in for the iCub data)", "",
-             header("sec3_6_three_dimensions.py"), "", "![fig](sec3_6_three_dimensions.png)", "",
-             "Three synthetic demonstrations (" + ", ".join(str(d.n_steps) for d in demos) +
-             " samples, metres), R = 100, ε = 1e-5 for the field and for L_ELM, Omega as in the "
-             "thesis. 'converged': share of 75 random starts in Omega within 1 mm of the target "
-             "(Alg. 4.3 control, no stop rule); E_traj: Eq. (3.22), reproductions stopped below "
-             "1 mm/s.", "",
-             "| candidate | M | E_traj | converged (75 starts) | #U_1 | #U_2 | time [s] | flagged |",
-             "|---|---|---|---|---|---|---|---|"]
-    plt = _pyplot()
-    figure = plt.figure(figsize=(15, 5))
-    for k, (name, candidate) in enumerate((("L_q", "quadratic"), ("L_P", "pquadratic"), ("L_ELM", "elm"))):
-        r = fit_nivf(demos, candidate, 0, epsilon=1e-5, lyapunov_epsilon=1e-5, workspace=WORKSPACE,
-                     radius=0.001, n_starts=75)
-        model = r["model"]
-        share, _, ends = convergence_share(model.control, model.workspace_, model.target_, dt=model.sim_dt_,
-                                           n_steps=model.sim_steps_, n_starts=75, radius=0.001,
-                                           random_state=7, return_ends=True)
-        lines.append(f"| {name} | {r['M']:.3f} | {r['e_traj']:.4f} | {share:.2f} | {r['U1']} | {r['U2']} | "
-                     f"{r['time']:.2f} | {'no' if model.stable_ else 'YES'} |")
-        print(lines[-1], flush=True)
-        ax = figure.add_subplot(1, 3, k + 1, projection="3d")
-        for d in demos:
-            ax.plot(*d.x.T, color="black", linewidth=1.5)
-        for p in reproduce(model.control, demos, tolerance=0.001):
-            ax.plot(*p.T, color="tab:red", linewidth=1.0)
-        if name == "L_ELM":  # Fig. 3.12(b): random perturbations
-            starts = model.workspace_.sample_interior(np.random.default_rng(7), 75)
-            from mplearn.stable import integrate
-            paths = integrate(model.control, starts, model.sim_dt_, 1500)
-            for i in range(75):
-                ax.plot(*paths[:, i].T, color="tab:blue", linewidth=0.4, alpha=0.6)
-        ax.set_title(f"{name}: M = {r['M']:.3f}, E_traj = {r['e_traj']:.4f}", fontsize=9)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-    save_figure(figure, RESULTS / "sec3_6_three_dimensions.png")
-    lines += ["", "## Reading", "",
-              "- As in Fig. 3.12(a): L_q cannot follow the motion (it first moves away from the "
-              "target to go around the tower, which L_q forbids: M = 0.29), L_P and L_ELM follow "
-              "the demonstrations (E_traj about 0.014-0.015 against L_q's 0.1); L_ELM has the "
-              "lowest violation M.",
-              "- As in Fig. 3.12(b): all 75 random starts converge for every candidate.",
-              "- Not the thesis's data: the iCub recordings are not available, so the numbers "
-              "are for a synthetic motion of the same kind, size and sampling."]
+    started = time.perf_counter()
+    robot = Robot()
+    rows = {name: [] for _, name in CANDIDATES}
+    pipeline = []
+    figure_skills, figure_results = [], []
+    for seed in SEEDS:
+        began, cpu_began = time.perf_counter(), time.process_time()
+        demos = obstacle_demonstrations(seed, robot=robot)
+        for label, name in CANDIDATES:
+            cpu = time.process_time()
+            skill = ReachingSkill(name, robot=robot, random_state=seed).fit(demos)
+            result = skill.evaluate(return_runs=seed == 0)
+            result["cpu_seconds"] = time.process_time() - cpu
+            rows[name].append(result)
+            if seed == 0:
+                figure_skills.append(skill)
+                figure_results.append(result)
+            print(seed, label, {k: round(result[k], 4) for k, _, _ in COLUMNS}, flush=True)
+        pipeline.append((time.perf_counter() - began, time.process_time() - cpu_began))
+    save_figure(plot_reaching(figure_skills, figure_results), RESULTS / "sec3_6_three_dimensions.png")
+    execution = figure_results[-1]["runs"]["executions"][0]
+    q = execution["q"]
+    ax = plot_postures(robot, q[np.linspace(0, len(q) - 1, 5).astype(int)], path=execution["reached"],
+                       frame=TASK_ROTATION, title="iCubGazeboV2_5 executing L_ELM's reproduction of "
+                                                  "demonstration 1 (5 postures, task frame)")
+    ax.view_init(elev=18, azim=35)
+    save_figure(ax.figure, RESULTS / "sec3_6_icub_postures.png")
+    n_samples = ", ".join(str(len(d.t)) for d in obstacle_demonstrations(0, robot=robot))
+    low, high = REACHABLE_OMEGA
+    lines = ["# Sec. 3.6: a 3-D motion around an obstacle, learned and executed on the iCub model", "",
+             header("sec3_6_three_dimensions.py"), "",
+             f"Made in {time.perf_counter() - started:.0f} s on a shared 2-core machine: {len(SEEDS)} seeds, "
+             f"each three teach-ins simulated on `{robot.name}` (chain `{robot.chain}`, {robot.n_joints} joints: "
+             "torso and right arm; joint speed limit 100°/s), seed 0 with "
+             f"{n_samples} samples at 100 Hz (the thesis's: 542-644). The field learns the hand positions that "
+             "the recorded joint angles give (forward kinematics), in the task frame relative to the target "
+             "(x forwards, y left, z up). R = 100, ε_RR = 1e-5 for the field and for L_ELM, Omega = "
+             "[-0.05, 0.1] × [-0.5, 0.25] × [-0.05, 0.2] m as in the thesis. 'converged': share of the random "
+             "starts ending within 1 mm of the target. E_traj: Eq. (3.22), reproductions stopped below 1 mm/s. "
+             "Every reproduction, from the three demonstrations' starts and from the 75 random starts, is "
+             "executed by the iCub through IK (damped least squares, joint limits clamped, the speed limits "
+             "kept by slowing down: 'time scaling' is the slowest execution's duration over the field's); "
+             "'IK' is the distance of the executed hand to the reproduced path over every executed sample.",
+             "", "![fig 3.12](sec3_6_three_dimensions.png)", "", "![the iCub](sec3_6_icub_postures.png)", "",
+             "| candidate | " + " | ".join(title for _, title, _ in COLUMNS) + " |",
+             "|---|" + "---|" * len(COLUMNS)]
+    for label, name in CANDIDATES:
+        cells = [mean_std([r[key] for r in rows[name]], digits) for key, _, digits in COLUMNS]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    all_rows = [r for name in rows for r in rows[name]]
+    worst_ik = max(r["ik_rmse_mm"] for r in all_rows)
+    worst_max = max(r["ik_max_mm"] for r in all_rows)
+    worst_share = max(r["ik_share_over_1mm"] for r in all_rows)
+    wall, cpu = np.array(pipeline).T
+    margin = min(r["joint_limit_margin_rad"] for r in all_rows)
+    converged = all(r["stability_ratio"] == 1.0 for r in all_rows)
+    e_traj = {name: np.mean([r["e_traj"] for r in rows[name]]) for _, name in CANDIDATES}
+    lines += [
+        "", "## Beside the thesis", "",
+        "| | thesis (Fig. 3.12, iCub recordings) | ours (iCub model, simulated teach-ins) |",
+        "|---|---|---|",
+        "| L_q | 'not able to capture the complex shape' | E_traj "
+        f"{e_traj['quadratic']:.4f}: cuts the corner to the target |",
+        f"| L_P | 'a better performance' | E_traj {e_traj['pquadratic']:.4f} |",
+        f"| L_ELM | 'a good estimate' | E_traj {e_traj['elm']:.4f}, the lowest |",
+        "| 75 random starts (Fig. 3.12(b), L_ELM) | all converge | "
+        f"{'all converge for every candidate and seed' if converged else 'NOT all converge'} |",
+        f"| executed by the robot | yes (no numbers) | IK RMS at most {worst_ik:.4f} mm per candidate and seed "
+        f"(target 1 mm); the largest single deviation {worst_max:.1f} mm, at most {worst_share:.2%} of the "
+        "samples beyond 1 mm: a field's run from a start at the edge of the reach swings out of the hand's "
+        f"reach before it turns to the target; joint limits never left (smallest margin {margin:.4f} rad) |",
+        f"| pipeline (teach-ins, 3 candidates, 78 executions each) | - | {wall.mean():.0f} ± {wall.std():.0f} s "
+        f"wall-clock per seed on the shared machine, {cpu.mean():.0f} ± {cpu.std():.0f} s of CPU (one thread) |",
+        "", "## Departures", "",
+        "- The demonstrations are simulated on the iCub model, not recorded: the thesis's recordings are not "
+        "public. Load a real recording with `mplearn.robot.load_recording` (CSV: `t`, `demo`, the 10 joint "
+        "angles in rad and/or the marker `x, y, z` in m) or `mplearn robot kinesthetic --recording FILE`.",
+        f"- The iCub's right hand does not reach all of the thesis's Omega (0.75 m wide; the hand reaches about "
+        "0.57 m across at the table, with the torso). The fields are stabilised on the thesis's Omega "
+        "('converged, 75 starts in all of Omega', not executed), and the executed random starts are drawn in "
+        f"the part the hand reaches, [{low[0]}, {high[0]}] × [{low[1]}, {high[1]}] × [{low[2]}, {high[2]}] m "
+        "relative to the target (`REACHABLE_OMEGA`).",
+        "- The iCub's Cartesian controller (Pattacini et al. 2010) is replaced by damped least-squares IK on "
+        "the URDF's kinematics (pinocchio); a joint that reaches its limit is held there, so the "
+        "smallest margin can be 0 (at the limit, never beyond it).",
+    ]
     write("sec3_6_three_dimensions", lines)
 
 

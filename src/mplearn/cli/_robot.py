@@ -19,6 +19,16 @@ ChainOption = typer.Option(None, "--chain", help="BASE:TIP links of the chain (i
                                                  "torso and right arm).")
 
 
+def _recording_option(what: str):
+    return typer.Option(None, "--recording", help=f"A real recording of {what} as CSV (t, an optional demo, the "
+                                                  "chain's joint angles in rad and/or x,y,z in m) instead of the "
+                                                  "simulated teach-in.")
+
+
+def _plot_option(figures: str, motion: str):
+    return typer.Option(None, "--plot", help=f"Write {figures} (and FILE_robot: the robot at postures of {motion}).")
+
+
 def _robot_fields(robot) -> dict:
     return {"robot": robot.name, "chain": robot.chain, "n_joints": robot.n_joints, "joints": robot.joint_names}
 
@@ -47,12 +57,9 @@ def fish(
         chain: Optional[str] = ChainOption,
         tool: Optional[str] = typer.Option(None, "--tool", help="The hook in the tip link's frame, X,Y,Z in metres "
                                                                  "(iCub default: the rod of ICUB_ROD; else the tip)."),
-        recording: Optional[Path] = typer.Option(None, "--recording", help="A real teach-in as CSV (t, the chain's "
-                                                                           "joint angles in rad and/or x,y,z in m) "
-                                                                           "instead of the simulated one."),
+        recording: Optional[Path] = _recording_option("the fishing teach-in"),
         seed: int = seed_option("Seed of the simulated teach-in and of the learning."),
-        plot: Optional[Path] = typer.Option(None, "--plot", help="Write Fig. 8.8-8.9 (and FILE_robot: the robot "
-                                                                 "at postures of the executed motion)."),
+        plot: Optional[Path] = _plot_option("Fig. 8.8-8.9", "the executed skill"),
         as_json: bool = JsonOption):
     """Teach the robot to fish by a kinesthetic demonstration, learn the skill, run it (Sec. 8.4).
 
@@ -117,12 +124,9 @@ def kinesthetic(
         starts: int = typer.Option(75, "--starts", help="Random starts in Omega (Fig. 3.12(b): 75)."),
         rate: float = typer.Option(100.0, "--rate", help="Samples per second of the simulated teach-ins (the "
                                                          "thesis's 542-644 samples: 100)."),
-        recording: Optional[Path] = typer.Option(None, "--recording", help="Real teach-ins as CSV (t, demo, the "
-                                                                           "joint angles in rad and/or x,y,z in m) "
-                                                                           "instead of the simulated ones."),
+        recording: Optional[Path] = _recording_option("the three teach-ins around the obstacle"),
         seed: int = seed_option("Seed of the simulated teach-ins, the networks and the random starts."),
-        plot: Optional[Path] = typer.Option(None, "--plot", help="Write Fig. 3.12 (and FILE_robot: the robot at "
-                                                                 "postures of an executed reproduction)."),
+        plot: Optional[Path] = _plot_option("Fig. 3.12", "an executed reproduction"),
         as_json: bool = JsonOption):
     """Learn the 3-D reaching motion around an obstacle of Sec. 3.6 on the iCub and execute it.
 

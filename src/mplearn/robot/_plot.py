@@ -50,6 +50,9 @@ def plot_skill(skill, run=None):
 
 
 def _label(ax, unit="m"):
+    from matplotlib.ticker import MaxNLocator
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(f"x [{unit}]", fontsize=8)
     ax.set_ylabel(f"y [{unit}]", fontsize=8)
     ax.set_zlabel(f"z [{unit}]", fontsize=8)

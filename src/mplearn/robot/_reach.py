@@ -173,7 +173,8 @@ class ReachingSkill:
             not executed), ``n_starts``,
             ``n_constraints``; of the executions: ``ik_rmse_mm`` (RMS over every
             executed sample of the hand's distance to the reproduced path),
-            ``ik_max_mm``, ``joint_limit_margin_rad`` (smallest distance to a limit),
+            ``ik_max_mm``, ``ik_share_over_1mm`` (share of the executed samples farther
+            than 1 mm: where a run leaves the robot's reach), ``joint_limit_margin_rad`` (smallest distance to a limit),
             ``joint_range_used``, ``joint_speed_used``, ``time_scaling`` (the slowest
             execution against the field's timing); ``fit_seconds``, ``seconds``.
             With ``return_runs``, also ``runs``: the reproductions and executions.
@@ -193,6 +194,7 @@ class ReachingSkill:
                   "stability_ratio_omega": float(omega_share),
                   "n_starts": int(self.n_starts), "n_constraints": dict(self.model_.n_constraints_),
                   "ik_rmse_mm": _MM * float(np.sqrt(np.mean(errors**2))), "ik_max_mm": _MM * float(errors.max()),
+                  "ik_share_over_1mm": float(np.mean(errors > 0.001)),
                   "joint_limit_margin_rad": min(e["limit_margin"] for e in executions),
                   "joint_range_used": max(e["range_used"] for e in executions),
                   "joint_speed_used": max(e["speed_used"] for e in executions),
