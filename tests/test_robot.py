@@ -196,7 +196,12 @@ def test_reaching_around_the_obstacle_converges_and_the_icub_executes_it():
     assert result["joint_speed_used"] <= 1 + 1e-9
 
 
-def test_robot_cli(cli, tmp_path, two_links):
+def test_robot_cli(cli, tmp_path, two_links, icub):
+    recording = save_recording(tmp_path / "teach.csv", obstacle_demonstrations(3, rate=10.0), icub)
+    status, out, err = cli("robot", "kinesthetic", "--recording", recording, "--lyapunov", "quadratic",
+                           "--starts", "2", "--json")
+    assert status == 0, err
+    assert json.loads(out)["n_samples"] == [54, 59, 64]
     status, out, err = cli("robot", "kinesthetic", "--lyapunov", "quadratic", "--starts", "3", "--rate", "25",
                            "--json")
     assert status == 0, err
