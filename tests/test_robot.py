@@ -75,6 +75,35 @@ def test_bad_robots_are_refused(tmp_path):
         Robot(tool=[0.1, 0.2])
 
 
+def test_meshes_of_a_urdf_are_read_from_stl_and_follow_the_joints(tmp_path, two_links):
+    from mplearn.robot._meshes import read_stl
+    triangle = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
+    ascii_stl = "solid t\nfacet normal 0 0 1\nouter loop\n" + "".join(
+        f"vertex {x} {y} {z}\n" for x, y, z in triangle) + "endloop\nendfacet\nendsolid t\n"
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "hand.stl").write_text(ascii_stl)
+    binary = b"\0" * 80 + np.uint32(1).tobytes() + np.zeros(3, "<f4").tobytes() + \
+        (triangle * 1000).astype("<f4").tobytes() + b"\0\0"
+    (tmp_path / "meshes" / "upper.stl").write_bytes(binary)
+    np.testing.assert_allclose(read_stl(tmp_path / "meshes" / "hand.stl"), [triangle])
+    urdf = TWO_LINKS.replace('<link name="hand"/>', '<link name="hand"><visual><geometry><mesh '
+                             'filename="meshes/hand.stl"/></geometry></visual></link>')
+    urdf = urdf.replace('<link name="upper"/>', '<link name="upper"><visual><origin xyz="0 0 0.5"/><geometry>'
+                        '<mesh filename="package://meshes/upper.stl" scale="0.001 0.001 0.001"/></geometry>'
+                        '</visual></link>')
+    (tmp_path / "robot").mkdir()
+    (tmp_path / "robot" / "with_meshes.urdf").write_text(urdf)
+    (tmp_path / "robot" / "meshes").symlink_to(tmp_path / "meshes")
+    robot = Robot(tmp_path / "robot" / "with_meshes.urdf")
+    triangles = robot.visual_meshes(cell=0.001)
+    at_zero, turned = triangles([0.0, 0.5]), triangles([np.pi / 2, 0.5])
+    assert at_zero.shape == (2, 3, 3)
+    np.testing.assert_allclose(at_zero[0], triangle + [0, 0, 0.5], atol=1e-6)      # upper: offset only
+    np.testing.assert_allclose(turned[0][:, :2], (triangle @ np.array([[0, 1, 0], [-1, 0, 0], [0, 0, 1]]))[:, :2],
+                               atol=1e-6)                                          # turned by the shoulder
+    assert Robot(two_links).visual_meshes() is None                                # no meshes: links only
+
+
 def test_the_icub_chain_is_torso_and_right_arm_and_its_jacobian_is_exact(icub):
     assert icub.name == "iCubGazeboV2_5" and icub.n_joints == 10
     assert icub.joint_names[:3] == ["torso_pitch", "torso_roll", "torso_yaw"] and icub.joint_names[-1] == "r_wrist_yaw"

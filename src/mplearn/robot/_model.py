@@ -132,10 +132,8 @@ class Robot:
                 raise ValueError(f"chain: joint {full.names[j]!r} is not revolute or prismatic "
                                  "(continuous and multi-DoF joints are not supported)")
         reference = np.clip(pin.neutral(full), full.lowerPositionLimit, full.upperPositionLimit)
-        self._locked = [j for j in range(1, full.njoints) if j not in joints]
-        self._reference = reference
-        self.model_ = pin.buildReducedModel(full, self._locked, reference) if self._locked else full
-        self.data_ = self.model_.createData()
+        locked = [j for j in range(1, full.njoints) if j not in joints]
+        self.model_ = pin.buildReducedModel(full, locked, reference) if locked else full
         self.base, self.tip = base, tip
         self.joint_names = [self.model_.names[j] for j in range(1, self.model_.njoints)]
         self.lower = np.array(self.model_.lowerPositionLimit, dtype=float)
@@ -288,51 +286,25 @@ class Robot:
         -------
         callable or None
             ``triangles(q) -> ndarray, shape (n_triangles, 3, 3)`` in the base frame, or
-            None when the URDF's meshes cannot be found or read.
+            None when none of the URDF's meshes is an STL file that can be found.
         """
+        from mplearn.robot._meshes import visual_meshes
         pin = _pinocchio()
-        full = pin.buildModelFromUrdf(str(self.urdf))
-        package_dirs = [str(parent) for parent in self.urdf.resolve().parents]
-        try:
-            geometry = pin.buildGeomFromUrdf(full, str(self.urdf), pin.GeometryType.VISUAL,
-                                             package_dirs=package_dirs)
-        except (RuntimeError, ValueError):
+        meshes = [(self.model_.getFrameId(link), vertices, faces)
+                  for link, vertices, faces in visual_meshes(self.urdf, cell) if self.model_.existFrame(link)]
+        if not meshes:
             return None
-        if self._locked:
-            full, geometry = pin.buildReducedModel(full, geometry, self._locked, self._reference)
-        data, geometry_data = full.createData(), geometry.createData()
-        meshes = []
-        for obj in geometry.geometryObjects:
-            if not hasattr(obj.geometry, "vertices"):
-                continue
-            vertices = np.asarray(obj.geometry.vertices())      # already scaled by the loader
-            triangles = np.array([[t[0], t[1], t[2]] for t in
-                                  (obj.geometry.tri_indices(i) for i in range(obj.geometry.num_tris))])
-            meshes.append(_cluster(vertices, triangles, cell))
 
         def triangles(q):
             q = self.check_joints(q)
-            pin.forwardKinematics(full, data, q)
-            pin.updateGeometryPlacements(full, data, geometry, geometry_data)
+            pin.forwardKinematics(self.model_, self.data_, q)
             out = []
-            for (vertices, faces), placement in zip(meshes, geometry_data.oMg):
-                world = self._base_inv * placement
-                out.append((vertices @ world.rotation.T + world.translation)[faces])
-            return np.concatenate(out) if out else np.empty((0, 3, 3))
+            for frame, vertices, faces in meshes:
+                placement = self._base_inv * pin.updateFramePlacement(self.model_, self.data_, frame)
+                out.append((vertices @ placement.rotation.T + placement.translation)[faces])
+            return np.concatenate(out)
 
         return triangles
-
-
-def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: float):
-    """Vertex-clustering decimation (Rossignac & Borrel 1993): one vertex per grid cell."""
-    keys = np.floor(vertices / cell).astype(np.int64)
-    _, index, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    counts = np.bincount(inverse)
-    merged = np.stack([np.bincount(inverse, vertices[:, k]) for k in range(3)], axis=1) / counts[:, None]
-    faces = inverse[faces]
-    keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
-    return merged, faces[keep]
 
 
 def _default_chain(model, name: str) -> tuple[str, str]:
