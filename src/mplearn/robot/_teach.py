@@ -33,9 +33,10 @@ from pathlib import Path
 import numpy as np
 
 from mplearn.data._synthetic import minimum_jerk_via_points
-from mplearn.robot._icub import (OBSTACLE_TARGET, TASK_ROTATION, fishing_plane, is_icub_arm,
+from mplearn.robot._icub import (ICUB_ROD, OBSTACLE_TARGET, TASK_ROTATION, fishing_plane, is_icub_arm,
                                  rest_posture)
 from mplearn.robot._ik import follow_path
+from mplearn.robot._model import Robot
 from mplearn.trajectory import arc_length_path
 
 __all__ = ["FISHING_WAYPOINTS", "KinestheticDemo", "OBSTACLE_VIA_POINTS", "fishing_demonstration",
@@ -218,8 +219,7 @@ def obstacle_demonstrations(random_state=0, *, robot=None, rate: float = 100.0, 
 
 
 def _default_robot(robot, *, rod: bool):
-    from mplearn.robot._icub import ICUB_ROD
-    from mplearn.robot._model import Robot
+    """``robot``, checked, or the iCub's torso and right arm (holding the rod if ``rod``)."""
     if robot is None:
         return Robot(tool=ICUB_ROD if rod else None)
     if not isinstance(robot, Robot):
