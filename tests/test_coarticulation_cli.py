@@ -18,6 +18,16 @@ def test_json_fields(cli):
     assert report["rollouts"] == 4 and report["encoding"] == "elm"
 
 
+def test_expected_loop_json_has_the_same_fields(cli):
+    status, out, err = cli("coarticulate", "--via", "0.651,-0.4276", "--epochs", "4", "--loop", "expected",
+                           "--rollouts", "3", "--samples", "2", "--seed", "0", "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert {"r2_min_jerk", "target_distance", "via_timing", "seconds", "history"} <= set(report)
+    assert report["loop"] == "expected" and report["noise"] == 0.05 and len(report["history"]) == 5
+    assert report["history"][-1]["cost"] >= 0
+
+
 def test_two_via_points_text_output(cli):
     status, out, _ = cli("coarticulate", "--via", "0.5,0.5", "--via", "1,0", "--goal", "0.5,-0.5",
                          "--encoding", "gbf", "--epochs", "2")
@@ -31,6 +41,8 @@ def test_two_via_points_text_output(cli):
     (("--via", "1,1", "--noise", "-0.1"), "--noise must be a non-negative number"),
     (("--via", "1,1", "--encoding", "rbf"), "encoding must be one of"),
     (("--via", "1,1", "--rollouts", "0"), "--rollouts"),
+    (("--via", "1,1", "--loop", "pi2"), "--loop must be one of"),
+    (("--via", "1,1", "--loop", "expected", "--samples", "0"), "--samples must be an integer >= 1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(cli, argv, needle):
     status, out, err = cli("coarticulate", *argv, "--json")

@@ -26,8 +26,14 @@ def coarticulate(
         encoding: str = typer.Option("elm", "--encoding", help="Forcing term: elm (global, Eq. 6.2) "
                                                               "or gbf (local, Eq. 6.1)."),
         epochs: int = typer.Option(100, "--epochs", help="Epochs of exploration and refinement."),
-        noise: float = typer.Option(0.005, "--noise", help="sigma of the signal-dependent noise, Eq. (6.4)."),
-        rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs per epoch."),
+        noise: float = typer.Option(None, "--noise", help="sigma of the signal-dependent noise (default "
+                                                          "0.005 for text, Eq. 6.4; 0.05 for expected)."),
+        rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs (text) or candidate read-outs "
+                                                            "(expected) per epoch."),
+        loop: str = typer.Option("text", "--loop", help="text: the loop of Fig. 6.2 as specified; expected: "
+                                                         "candidates scored by their mean noisy task error "
+                                                         "(extension, signal-dependent command noise)."),
+        samples: int = typer.Option(10, "--samples", help="Noisy roll-outs per candidate (--loop expected)."),
         seed: int = seed_option("Seed of the ELM draw and the noise."),
         as_json: bool = JsonOption, quiet: bool = QuietOption):
     """Refine a DMP on its own noisy roll-outs (Fig. 6.2) and compare it with minimum jerk.
@@ -40,15 +46,25 @@ def coarticulate(
     """
     import numpy as np
 
-    from mplearn.coarticulation import Coarticulation
+    from mplearn.coarticulation import LOOPS, Coarticulation, ExpectedCostRefinement
+    if loop not in LOOPS:
+        raise ValueError(f"--loop must be one of {LOOPS}, got {loop!r}")
     if epochs < 1:
         raise ValueError(f"--epochs must be an integer >= 1, got {epochs}")
     if rollouts < 1:
         raise ValueError(f"--rollouts must be an integer >= 1, got {rollouts}")
+    if samples < 1:
+        raise ValueError(f"--samples must be an integer >= 1, got {samples}")
+    if noise is None:
+        noise = Coarticulation().noise if loop == "text" else ExpectedCostRefinement().noise
     if not math.isfinite(noise) or noise < 0:
         raise ValueError(f"--noise must be a non-negative number, got {noise}")
     points = np.array([_point("--start", start)] + [_point("--via", v) for v in via] + [_point("--goal", goal)])
-    model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)
+    if loop == "text":
+        model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)
+    else:
+        model = ExpectedCostRefinement(encoding, n_epochs=epochs, n_rollouts=rollouts, n_samples=samples,
+                                       noise=noise, random_state=seed)
     model._validate()  # bad options fail before any work
     with progress(quiet) as bar:
         task = bar.add_task("co-articulation", total=epochs)
@@ -62,11 +78,11 @@ def coarticulate(
     last = model.history_[-1]
     document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
                 "via_timing": last["via_timing"], "seconds": model.seconds_,
-                "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
+                "loop": loop, "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
                 "seed": seed, "points": points.tolist(),
                 "history": model.history_}
     timing = ", ".join(f"{v:.2f}" for v in last["via_timing"])
-    lines = [f"{encoding.upper()} DMP, {epochs} epochs x {rollouts} roll-outs, sigma = {noise:g} "
+    lines = [f"{encoding.upper()} DMP, {loop} loop, {epochs} epochs x {rollouts} roll-outs, sigma = {noise:g} "
              f"({model.seconds_:.2f} s)",
              f"  R^2 to minimum jerk {model.history_[0]['r2_min_jerk']:.4f} -> {last['r2_min_jerk']:.4f}",
              f"  distance to the goal {last['target_distance']:.4f}; via point(s) passed at {timing} "

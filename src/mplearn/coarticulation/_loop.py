@@ -28,7 +28,7 @@ from mplearn.data._synthetic import compose_strokes, minimum_jerk_via_points
 from mplearn.dmp import coupling, forcing_residual, integrate, phase, system_gains
 from mplearn.elm import OnlineReadout
 
-__all__ = ["Coarticulation", "HARVESTS", "forcing_targets", "noisy_rollouts"]
+__all__ = ["Coarticulation", "HARVESTS", "forcing_targets", "integrate_forcing", "noisy_rollouts"]
 
 HARVESTS = ("rollout", "fresh", "clean")
 
@@ -84,12 +84,36 @@ def noisy_rollouts(features, coef, start, goal, theta, n_rollouts: int, *, n_ste
         raise ValueError(f"n_rollouts must be an integer >= 1, got {n_rollouts!r}")
     n_rollouts = int(n_rollouts)
     states = H[:, None, :] + rng.standard_normal((n_steps, n_rollouts, H.shape[1])) * theta
-    f = states @ coef                                              # (n, M, d)
-    starts = np.broadcast_to(start, (n_rollouts, start.size))
-    goals = np.broadcast_to(goal, (n_rollouts, goal.size))
-    q = (K * goals[None] + coupling("park", f, s, starts, goals, K)) / duration**2
-    U, _ = integrate(starts, np.zeros_like(starts), q, t[1] - t[0], K, D, duration)
+    U, _ = integrate_forcing(states @ coef, start, goal, duration, stiffness)
     return np.swapaxes(U, 0, 1), states
+
+
+def integrate_forcing(f, start, goal, duration: float = 1.0, stiffness: float = 7.0):
+    """Roll Park's DMP (Eq. 5.1) out for given forcing values, all paths at once.
+
+    ``tau^2 u'' = K (g - u) - D tau u' + K (f(s) - s (g - u0))`` from rest at ``start``,
+    linear phase, samples evenly spaced from 0 to ``duration``; exact for forcing
+    values linear between the samples (:func:`mplearn.dmp.integrate`).
+
+    Parameters
+    ----------
+    f : ndarray, shape (n_steps, n_paths, n_dims)
+    start, goal : array-like, shape (n_dims,)
+    duration, stiffness : float
+
+    Returns
+    -------
+    U, V : ndarray, shape (n_steps, n_paths, n_dims)
+        Positions and velocities.
+    """
+    K, D = system_gains("park", stiffness)
+    n_steps, n_paths, n_dims = f.shape
+    t = np.linspace(0.0, duration, n_steps)
+    s = phase(t, duration, "linear")
+    starts = np.broadcast_to(np.asarray(start, dtype=float), (n_paths, n_dims))
+    goals = np.broadcast_to(np.asarray(goal, dtype=float), (n_paths, n_dims))
+    q = (K * goals[None] + coupling("park", f, s, starts, goals, K)) / duration**2
+    return integrate(starts, np.zeros_like(starts), q, t[1] - t[0], K, D, duration)
 
 
 def forcing_targets(U, duration: float = 1.0, stiffness: float = 7.0) -> np.ndarray:

@@ -1,0 +1,238 @@
+"""Expected-cost refinement: co-articulation from noisy roll-outs (an extension of Ch. 6).
+
+The text's loop (:class:`~mplearn.coarticulation.Coarticulation`) is linear in the
+read-out and has no task in it, so it cannot move the primitive towards the
+co-articulated path (``docs/results/fig6_6_ceiling.md``). This loop adds the two
+ingredients Sec. 6.1 points at:
+
+* **signal-dependent noise** (Harris & Wolpert 1998): the motor command is perturbed by
+  noise that grows with it, and
+* **roll-out based optimisation** (Stulp & Schaal 2011, PI^BB): candidate read-outs,
+  perturbations of the current one, are rolled out and the read-out moves towards the
+  better ones.
+
+Each candidate is scored by the **mean over several of its noisy roll-outs** of how far
+they are from the via points at their passage times and from the goal at the end
+(position, and where the hand would drift in the next ``settle`` seconds); nothing
+about jerk or smoothness is in the cost. Because the score is the expected error
+under the noise, the variance that a larger command induces is paid for; the
+minimum-jerk model never enters the loop, it is only the yardstick of ``history_``.
+
+One epoch (all candidates x noise samples in one batched roll-out):
+
+1. ``M`` candidates ``W_k = W + B z_k``, ``z_k ~ N(0, C)`` in the orthonormal coordinates
+   of the hidden states (``B = V_r S_r^-1`` from the SVD ``H = U S V^T``, so a unit step
+   of ``z`` changes the forcing term ``f = h W`` by a unit of function norm);
+2. ``L`` noisy roll-outs of each with the same noise draws (common random numbers,
+   so candidates are compared on the same noise);
+3. costs ``J_k`` (mean over the ``L``), weights ``p_k = exp(-h (J_k - min J) /
+   (max J - min J))`` normalised (PI^BB, temperature ``h``);
+4. the read-out is refitted by OS-ELM (Eq. 5.10-5.11) to the noise-free commands
+   ``f_k = h W_k`` of the candidates, each weighted by ``p_k`` (a ridge projection of
+   ``sum_k p_k W_k``), and the exploration
+   covariance follows the weighted perturbations, ``C <- (1 - c) C + c sum_k p_k z_k z_k^T``
+   (its eigenvalues kept above ``min_exploration^2``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from mplearn._threads import single_threaded
+from mplearn.coarticulation._encoding import REGULARISATION
+from mplearn.coarticulation._loop import Coarticulation, integrate_forcing
+from mplearn.elm import OnlineReadout
+
+__all__ = ["LOOPS", "NOISE_MODELS", "ExpectedCostRefinement", "task_cost"]
+
+NOISE_MODELS = ("command", "states")
+
+#: The refinement loops: the text's (Fig. 6.2, :class:`Coarticulation`) and this one.
+LOOPS = ("text", "expected")
+
+
+def task_cost(U, V, points, indices, settle: float = 0.1) -> np.ndarray:
+    """Squared task error of roll-outs: via points at their times, goal at the end.
+
+    ``J = (sum_i |u(t_i) - p_i|^2 + |u(T) - g|^2 + |u(T) + settle v(T) - g|^2) / L^2``
+    with ``p_i`` the via points, ``g`` the goal and ``L`` the length of the polygon
+    through the points (dimensionless). The last term is where the movement would be
+    ``settle`` seconds after its end: reaching the goal means arriving there at rest.
+
+    Parameters
+    ----------
+    U, V : ndarray, shape (n_steps, n_paths, n_dims)
+        Positions and velocities.
+    points : ndarray, shape (n_points, n_dims)
+        Start, via points, goal.
+    indices : sequence of int
+        Sample index of each via point.
+    settle : float, default 0.1
+
+    Returns
+    -------
+    ndarray, shape (n_paths,)
+    """
+    goal = points[-1]
+    length = np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))
+    via = U[list(indices)] - points[1:-1, None, :]
+    cost = np.sum(via ** 2, axis=(0, 2))
+    cost += np.sum((U[-1] - goal) ** 2, axis=-1) + np.sum((U[-1] + settle * V[-1] - goal) ** 2, axis=-1)
+    return cost / length ** 2
+
+
+class ExpectedCostRefinement(Coarticulation):
+    """Co-articulation by expected-cost refinement of the read-out (extension of Ch. 6).
+
+    Same task, DMP, encodings, initial data and measures as
+    :class:`~mplearn.coarticulation.Coarticulation`; the epochs differ (see the module
+    docstring): ``n_rollouts`` candidate read-outs, each rolled out ``n_samples`` times
+    with signal-dependent noise, scored by their mean task error, the read-out refitted
+    by OS-ELM towards the better candidates.
+
+    Parameters
+    ----------
+    encoding : {"elm", "gbf"}, default "elm"
+    n_features : int, default 15
+    n_epochs : int, default 100
+    n_rollouts : int, default 10
+        ``M`` candidate read-outs per epoch.
+    n_samples : int, default 10
+        ``L`` noisy roll-outs per candidate.
+    noise : float, default 0.05
+        Noise level ``sigma``.
+    noise_model : {"command", "states"}, default "command"
+        ``"command"``: the forcing term (the motor command) is perturbed in proportion
+        to its size, ``f^ = f (1 + sigma xi)``, ``xi ~ N(0, 1)`` per time step and
+        dimension (Harris & Wolpert 1998). ``"states"``: the hidden states, as in the
+        text's Eq. (6.4), ``h^ = h + epsilon``, ``epsilon ~ N(0, diag(theta^2))``,
+        ``theta = sigma std(H)``.
+    exploration : float, default 0.1
+        Initial std of each component of ``z`` (units of the forcing term's function
+        norm over the ``n_steps`` samples, i.e. ``exploration / sqrt(n_steps)`` per
+        sample on average).
+    min_exploration : float, default 0.005
+        Floor of the exploration std along every direction.
+    temperature : float, default 3
+        ``h`` of the PI^BB weights.
+    adaptation : float, default 0.2
+        ``c``, the rate at which the exploration covariance follows the weighted
+        perturbations.
+    settle : float, default 0.1
+        Seconds after the end at which the goal must still be held (see
+        :func:`task_cost`).
+    stiffness, n_steps, duration, epsilon, random_state
+        As for :class:`~mplearn.coarticulation.Coarticulation`.
+
+    Attributes
+    ----------
+    exploration_ : ndarray, shape (r, r)
+        Current exploration covariance ``C``.
+    history_ : list of dict
+        As for :class:`~mplearn.coarticulation.Coarticulation`, plus ``cost`` (mean
+        expected task cost of the epoch's candidates, weighted by ``p_k``) and
+        ``exploration`` (root mean of the diagonal of ``C``).
+
+    Notes
+    -----
+    The initial fit uses the noise-free states (``noisy_initial=False``): the noise here
+    scores candidates and is never harvested, so it does not regularise the read-out.
+    """
+
+    def __init__(self, encoding: str = "elm", *, n_features: int = 15, n_epochs: int = 100,
+                 n_rollouts: int = 10, n_samples: int = 10, noise: float = 0.05,
+                 noise_model: str = "command", exploration: float = 0.1, min_exploration: float = 0.005,
+                 temperature: float = 3.0, adaptation: float = 0.2, settle: float = 0.1,
+                 stiffness: float = 7.0, n_steps: int = 100, duration: float = 1.0,
+                 epsilon: float = REGULARISATION, random_state=None):
+        super().__init__(encoding, n_features=n_features, n_epochs=n_epochs, n_rollouts=n_rollouts,
+                         noise=noise, stiffness=stiffness, n_steps=n_steps, duration=duration,
+                         epsilon=epsilon, harvest="clean", noisy_initial=False, random_state=random_state)
+        self.n_samples = n_samples
+        self.noise_model = noise_model
+        self.exploration = exploration
+        self.min_exploration = min_exploration
+        self.temperature = temperature
+        self.adaptation = adaptation
+        self.settle = settle
+
+    def _validate(self) -> None:
+        super()._validate()
+        if self.noise_model not in NOISE_MODELS:
+            raise ValueError(f"noise_model must be one of {NOISE_MODELS}, got {self.noise_model!r}")
+        if isinstance(self.n_samples, bool) or not isinstance(self.n_samples, (int, np.integer)) \
+                or self.n_samples < 1:
+            raise ValueError(f"n_samples must be an integer >= 1, got {self.n_samples!r}")
+        for name in ("exploration", "min_exploration", "temperature", "settle"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a non-negative number, got {value!r}")
+        if not 0 < self.adaptation <= 1:
+            raise ValueError(f"adaptation must be in (0, 1], got {self.adaptation!r}")
+
+    def _prepare(self) -> None:
+        """Exploration basis and covariance for the states drawn by ``fit``."""
+        _, S, Vt = np.linalg.svd(self._H, full_matrices=False)
+        keep = S ** 2 > self.epsilon * 1e2                      # directions the ridge refit keeps
+        self._basis = Vt[keep].T / S[keep]                      # (R, r): unit z -> unit norm of H dW
+        self._basis_of = self._H
+        self.exploration_ = np.eye(int(keep.sum())) * self.exploration ** 2
+
+    @single_threaded
+    def partial_fit(self, n_epochs: int = 1) -> "ExpectedCostRefinement":
+        """Run ``n_epochs`` more epochs of candidate roll-outs and refinement."""
+        if not hasattr(self, "_readout"):
+            raise ValueError("this ExpectedCostRefinement is not fitted yet; call fit(points) first")
+        if isinstance(n_epochs, bool) or not isinstance(n_epochs, (int, np.integer)) or n_epochs < 1:
+            raise ValueError(f"n_epochs must be an integer >= 1, got {n_epochs!r}")
+        if getattr(self, "_basis_of", None) is not self._H:
+            self._prepare()
+        clock = time.perf_counter()
+        for _ in range(int(n_epochs)):
+            self._epoch()
+        self.seconds_ += time.perf_counter() - clock
+        return self
+
+    def _epoch(self) -> None:
+        rng, H, M, L = self._rng, self._H, self.n_rollouts, self.n_samples
+        n, d = self.n_steps, self.points_.shape[1]
+        root = np.linalg.cholesky(self.exploration_)
+        z = np.einsum("ij,kjd->kid", root, rng.standard_normal((M, len(root), d)))      # (M, r, d)
+        coef = self.coef_[None] + np.einsum("rj,kjd->krd", self._basis, z)               # (M, R, d)
+        f = np.einsum("nr,krd->nkd", H, coef)                                            # (n, M, d)
+        if self.noise_model == "command":
+            xi = rng.standard_normal((n, 1, L, d))
+            noisy = f[:, :, None, :] * (1.0 + self.noise * xi)                           # (n, M, L, d)
+        else:
+            states = H[:, None, :] + rng.standard_normal((n, L, H.shape[1])) * self.theta_
+            noisy = np.einsum("nlr,krd->nkld", states, coef)
+        # all candidates x noise samples in one batch
+        U, V = integrate_forcing(noisy.reshape(n, M * L, d), self.points_[0], self.points_[-1],
+                                 self.duration, self.stiffness)
+        indices = np.rint(self.times_[1:-1] / self.duration * (n - 1)).astype(int)
+        cost = task_cost(U, V, self.points_, indices, self.settle).reshape(M, L).mean(axis=1)
+        spread = np.ptp(cost)
+        p = np.exp(-self.temperature * (cost - cost.min()) / spread) if spread > 0 else np.ones(M)
+        p /= p.sum()
+        # OS-ELM refit (Eq. 5.10-5.11) to the candidates' noise-free commands, weighted by p
+        targets = np.swapaxes(f, 0, 1)                                                   # (M, n, d)
+        weights = np.sqrt(p)[:, None, None]
+        readout = OnlineReadout(H.shape[1], d, self.epsilon)
+        readout.update((weights * H[None]).reshape(-1, H.shape[1]),
+                       (weights * targets).reshape(-1, d))
+        self.coef_ = readout.W
+        self.coef_.setflags(write=False)
+        self._readout = readout
+        step = np.einsum("k,kid,kjd->ij", p, z, z) / d
+        covariance = (1 - self.adaptation) * self.exploration_ + self.adaptation * step
+        values, vectors = np.linalg.eigh(covariance)
+        self.exploration_ = (vectors * np.maximum(values, self.min_exploration ** 2)) @ vectors.T
+        best = int(p.argmax())
+        self.last_rollouts_ = np.swapaxes(U[:, best * L:(best + 1) * L], 0, 1)
+        self.n_epochs_ += 1
+        record = self._measure(self.n_epochs_, self.last_rollouts_)
+        record["cost"] = float(p @ cost)
+        record["exploration"] = float(np.sqrt(np.mean(np.diag(self.exploration_))))
+        self.history_.append(record)

@@ -1,0 +1,76 @@
+"""The expected-cost refinement loop (extension of Ch. 6): cost, batching, refinement."""
+
+import numpy as np
+import pytest
+
+from mplearn.coarticulation import (Coarticulation, ExpectedCostRefinement, integrate_forcing, noisy_rollouts,
+                                    task_cost)
+
+TASK = np.array([[-1.0, 0.0], [0.6510, -0.4276], [0.0, 0.0]])
+
+
+def test_integrate_forcing_matches_the_rollouts_of_the_text_loop():
+    model = Coarticulation("gbf", n_epochs=1, random_state=0).fit(TASK)
+    U, _ = noisy_rollouts(model.features_, model.coef_, TASK[0], TASK[-1], 0.0, 1)
+    f = (model._H @ model.coef_)[:, None, :]
+    V_U, V = integrate_forcing(f, TASK[0], TASK[-1])
+    assert np.allclose(V_U[:, 0], U[0]) and V.shape == V_U.shape
+    assert np.allclose(V[0], 0)  # starts at rest
+
+
+def test_task_cost_is_zero_only_on_the_task_and_dimensionless():
+    n = 11
+    U = np.zeros((n, 1, 2))
+    U[:, 0] = np.linspace(TASK[0], TASK[-1], n)
+    U[5, 0] = TASK[1]
+    V = np.zeros_like(U)
+    assert task_cost(U, V, TASK, [5]) == pytest.approx(0.0)
+    moved = U.copy()
+    moved[5, 0] += [0.1, 0.0]
+    length = np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1))
+    assert task_cost(moved, V, TASK, [5])[0] == pytest.approx(0.01 / length ** 2)
+    drifting = V.copy()
+    drifting[-1, 0] = [1.0, 0.0]  # at C but not at rest: 0.1 s later it is 0.1 away
+    assert task_cost(U, drifting, TASK, [5])[0] == pytest.approx(0.01 / length ** 2)
+    assert task_cost(2 * U, 2 * V, 2 * TASK, [5]) == pytest.approx(task_cost(U, V, TASK, [5]))
+
+
+def test_refinement_lowers_the_expected_cost_and_keeps_the_task():
+    model = ExpectedCostRefinement("elm", n_epochs=60, random_state=3).fit(TASK)
+    cost = np.array([h["cost"] for h in model.history_[1:]])
+    assert cost[-10:].mean() < 0.5 * cost[:5].mean()
+    x = model.trajectory()
+    length = np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1))
+    assert np.linalg.norm(x - TASK[1], axis=1).min() < 0.02 * length
+    assert model.history_[-1]["target_distance"] < 0.02 * length
+    assert model.last_rollouts_.shape == (model.n_samples, model.n_steps, 2)
+    eigen = np.linalg.eigvalsh(model.exploration_)
+    assert eigen.min() >= model.min_exploration ** 2 * (1 - 1e-9)
+
+
+def test_runs_are_seeded_and_partial_fit_continues():
+    a = ExpectedCostRefinement("gbf", n_epochs=6, random_state=1).fit(TASK)
+    b = ExpectedCostRefinement("gbf", n_epochs=3, random_state=1).fit(TASK).partial_fit(3)
+    assert np.allclose(a.coef_, b.coef_) and len(b.history_) == 7
+
+
+def test_state_noise_model_runs():
+    model = ExpectedCostRefinement("elm", n_epochs=3, noise_model="states", noise=0.005, random_state=0).fit(TASK)
+    assert np.isfinite(model.history_[-1]["r2_min_jerk"])
+
+
+@pytest.mark.parametrize("kw, needle", [
+    ({"noise_model": "muscle"}, "noise_model must be one of"),
+    ({"n_samples": 0}, "n_samples must be an integer"),
+    ({"temperature": -1.0}, "temperature must be"),
+    ({"adaptation": 0.0}, "adaptation must be in"),
+    ({"noise": -0.1}, "noise"),
+])
+def test_bad_parameters_name_themselves(kw, needle):
+    with pytest.raises(ValueError, match=needle):
+        ExpectedCostRefinement(**kw).fit(TASK)
+
+
+def test_partial_fit_before_fit_fails_clearly():
+    with pytest.raises(ValueError, match="not fitted"):
+        ExpectedCostRefinement().partial_fit(1)
