@@ -1,4 +1,7 @@
-"""Speed of the co-articulation loop: 100 epochs x 10 roll-outs, vectorised vs one roll-out at a time.
+"""Speed of the co-articulation loops: 100 epochs x 10 roll-outs, vectorised vs one roll-out at a time.
+
+The expected-cost loop (``ExpectedCostRefinement``) is timed beside it: 100 epochs x 10
+candidates x 10 noisy roll-outs each, all of an epoch's 100 roll-outs in one batch.
 
 Both variants run the same loop (same seed, same maths); the looped one integrates the
 M roll-outs of an epoch one after another instead of as one batch. Run with
@@ -12,7 +15,7 @@ import time
 
 import numpy as np
 
-from mplearn.coarticulation import Coarticulation, noisy_rollouts
+from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement, noisy_rollouts
 
 TASK = [[-1.0, 0.0], [0.6510, -0.4276], [0.0, 0.0]]
 
@@ -42,6 +45,13 @@ def main():
         fast, r2 = best(Coarticulation, encoding)
         slow, _ = best(Looped, encoding)
         print(f"| {encoding} | {fast:.3f} | {slow:.3f} | {slow / fast:.1f} | {r2:.4f} |")
+    print()
+    print("| encoding | expected loop, 100 epochs x 10 x 10 roll-outs (s) | ratio to the text's loop |")
+    print("|---|---|---|")
+    for encoding in ("elm", "gbf"):
+        fast, _ = best(Coarticulation, encoding)
+        search, _ = best(ExpectedCostRefinement, encoding)
+        print(f"| {encoding} | {search:.3f} | {search / fast:.1f} |")
 
 
 if __name__ == "__main__":

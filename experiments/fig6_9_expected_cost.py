@@ -32,7 +32,10 @@ from mplearn.data._synthetic import minimum_jerk_via_points
 EPOCHS = 100 if quick() else 1000
 SEEDS = range(2 if quick() else 5)
 CHECKPOINTS = tuple(e for e in (0, 10, 100, 1000) if e <= EPOCHS)
-N_GRID, GRID_SEEDS, GRID_EPOCHS = (4, range(1), 100) if quick() else (10, range(1), 100)
+N_GRID, GRID_SEEDS, GRID_EPOCHS = (4, range(1), 100) if quick() else (10, range(3), 100)
+#: Command-noise levels of the expected-cost loop: the default 0.3, above and below it (the
+#: thesis's state-noise levels, 0.05 and below, barely perturb a command).
+EXPECTED_NOISE = (0.5, 0.3, 0.1, 0.05, 0.01)
 DIAMOND = np.array([[0.0, 0.0], [0.5, 0.6], [1.0, 0.0], [0.5, -0.6], [0.0, 0.0]])
 LENGTH = float(np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1)))  # stroke length A -> B -> C
 
@@ -84,16 +87,18 @@ def optimum(encoding, seed, penalty):
 
 def main():
     clock = time.perf_counter()
-    single = [(loop, enc, sigma, seed, TASK, EPOCHS, kw) for enc in ("elm", "gbf") for sigma in NOISE_LEVELS
-              for seed in SEEDS for loop, kw in (("expected", {}), ("text", {}))]
+    single = [("expected", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
+              for sigma in EXPECTED_NOISE for seed in SEEDS]
+    single += [("text", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
+               for sigma in NOISE_LEVELS for seed in SEEDS]
     single += [("expected", enc, 0.005, seed, TASK, EPOCHS, {"noise_model": "states"})
                for enc in ("elm", "gbf") for seed in SEEDS[:2]]
     xs, ys = np.linspace(-1.5, 0.5, N_GRID), np.linspace(-0.95, 0.95, N_GRID)
     vias = np.array([(x, y) for y in ys for x in xs])
-    grid = [("expected", "elm", 0.05, seed, np.array([TASK[0], via, TASK[2]]), GRID_EPOCHS, {})
+    grid = [("expected", "elm", 0.3, seed, np.array([TASK[0], via, TASK[2]]), GRID_EPOCHS, {})
             for via in vias for seed in GRID_SEEDS]
-    diamond = [(loop, "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.05, 0.01, 0.001)
-               for loop in ("expected", "text")]
+    diamond = [("expected", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.5, 0.3, 0.1)]
+    diamond += [("text", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.01, 0.001, 0.0001)]
     jobs = single + grid + diamond
     workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
     with Pool(workers) as pool:
@@ -110,8 +115,8 @@ def main():
              f"{seconds:.0f} s). Single via-point task",
              "of Sec. 6.3.2, Park DMP K = 7, R = 15, epsilon = 1e-10. Loop `expected`",
              "(`ExpectedCostRefinement`): 10 candidate read-outs x 10 noisy roll-outs per epoch, scored by",
-             "their mean squared error at B (t = 0.5) and at C (and 0.1 s later, i.e. at rest), PI^BB",
-             "weights, OS-ELM refit; noise on the command f (Harris & Wolpert) unless 'states' (Eq. 6.4).",
+             "their mean squared error at B (t = 0.5) and at C (and 0.1 s later, i.e. at rest);",
+             "CMA-ES search, OS-ELM refit; noise on the command f (Harris & Wolpert) unless 'states' (Eq. 6.4).",
              f"Loop `text`: Fig. 6.2 as specified. {EPOCHS} epochs, seeds {list(SEEDS)}, mean +- std.",
              "B and C errors: closest distance of the noise-free primitive to B, distance of its end to C,",
              f"over the stroke length A -> B -> C ({LENGTH:.3f}).", "",
@@ -141,7 +146,7 @@ def main():
     offset = len(single)
     grid_r2 = np.array([out[offset + i]["r2"][-1] for i in range(len(grid))]).reshape(len(vias), len(GRID_SEEDS))
     mean = grid_r2.mean(axis=1)
-    lines += ["", f"## Grid of Fig. 6.7: {len(vias)} via points, {GRID_EPOCHS} epochs, ELM, sigma = 0.05, "
+    lines += ["", f"## Grid of Fig. 6.7: {len(vias)} via points, {GRID_EPOCHS} epochs, ELM, sigma = 0.3, "
               f"seeds {list(GRID_SEEDS)}", "",
               f"Via points with R^2 >= 0.96: {int(np.sum(mean >= 0.96))} of {len(vias)} (target >= 90; the "
               "thesis: all; the text's loop: 22, [fig6_7](fig6_7_via_point_grid.md)); min "
@@ -162,21 +167,21 @@ def figure(by, grid_mean, vias):
     plt = _pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(20, 4.6))
     for ax, enc in zip(axes[:2], ("elm", "gbf")):
-        for color, sigma in zip(("C0", "C1", "C2", "C3"), NOISE_LEVELS):
-            for loop, style in (("expected", "-"), ("text", ":")):
-                r2 = np.mean([r["r2"] for r in by[loop, enc, sigma, "command" if loop == "expected" else "states"]],
-                             axis=0)
+        for loop, style, levels, model_noise in (("expected", "-", EXPECTED_NOISE, "command"),
+                                                 ("text", ":", NOISE_LEVELS, "states")):
+            for color, sigma in zip(("C0", "C1", "C2", "C3", "C4"), levels):
+                r2 = np.mean([r["r2"] for r in by[loop, enc, sigma, model_noise]], axis=0)
                 ax.semilogx(np.arange(len(r2)) + 1, r2, style, color=color, label=f"{loop}, sigma = {sigma}")
         ax.set_ylim(0.85, 1.0)
         ax.set_xlabel("epoch + 1")
         ax.set_ylabel("R^2 to minimum jerk (mean of seeds)")
         ax.set_title(f"{enc.upper()}: solid expected-cost loop, dotted text's loop", fontsize=9)
         ax.legend(fontsize=6)
-    run = by["expected", "elm", 0.05, "command"][0]
+    run = by["expected", "elm", 0.3, "command"][0]
     ax = axes[2]
     ax.plot(*run["baseline"].T, color="tab:red", label="minimum jerk (yardstick)")
     ax.plot(*run["initial"].T, ":", color="gray", label="initial strokes")
-    ax.plot(*run["x"].T, color="tab:blue", label="expected loop, ELM, sigma = 0.05, seed 0")
+    ax.plot(*run["x"].T, color="tab:blue", label="expected loop, ELM, sigma = 0.3, seed 0")
     ax.plot(*by["text", "elm", 0.005, "states"][0]["x"].T, "--", color="tab:green",
             label="text's loop, ELM, sigma = 0.005, seed 0")
     ax.plot(*TASK.T, "ko", markersize=4)

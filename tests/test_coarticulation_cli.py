@@ -24,7 +24,7 @@ def test_expected_loop_json_has_the_same_fields(cli):
     assert status == 0, err
     report = json.loads(out)
     assert {"r2_min_jerk", "target_distance", "via_timing", "seconds", "history"} <= set(report)
-    assert report["loop"] == "expected" and report["noise"] == 0.05 and len(report["history"]) == 5
+    assert report["loop"] == "expected" and report["noise"] == 0.3 and len(report["history"]) == 5
     assert report["history"][-1]["cost"] >= 0
 
 

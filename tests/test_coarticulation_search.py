@@ -5,6 +5,7 @@ import pytest
 
 from mplearn.coarticulation import (Coarticulation, ExpectedCostRefinement, integrate_forcing, noisy_rollouts,
                                     task_cost)
+from mplearn.coarticulation._cma import Exploration
 
 TASK = np.array([[-1.0, 0.0], [0.6510, -0.4276], [0.0, 0.0]])
 
@@ -35,17 +36,38 @@ def test_task_cost_is_zero_only_on_the_task_and_dimensionless():
     assert task_cost(2 * U, 2 * V, 2 * TASK, [5]) == pytest.approx(task_cost(U, V, TASK, [5]))
 
 
+def expected_cost(model, coef, n=400):
+    """Monte-Carlo expected task cost of a read-out under the model's command noise (seeded)."""
+    f = model._H @ coef
+    xi = np.random.default_rng(0).standard_normal((model.n_steps, n, 2))
+    U, V = integrate_forcing(f[:, None, :] * (1 + model.noise * xi), TASK[0], TASK[-1])
+    return task_cost(U, V, TASK, [50]).mean()
+
+
 def test_refinement_lowers_the_expected_cost_and_keeps_the_task():
-    model = ExpectedCostRefinement("elm", n_epochs=60, random_state=3).fit(TASK)
-    cost = np.array([h["cost"] for h in model.history_[1:]])
-    assert cost[-10:].mean() < 0.5 * cost[:5].mean()
+    model = ExpectedCostRefinement("elm", n_epochs=1, random_state=3).fit(TASK)
+    first = model.coef_
+    model.partial_fit(80)
+    assert expected_cost(model, model.coef_) < 0.9 * expected_cost(model, first)
+    assert model.history_[-1]["r2_min_jerk"] > model.history_[0]["r2_min_jerk"]
     x = model.trajectory()
     length = np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1))
     assert np.linalg.norm(x - TASK[1], axis=1).min() < 0.02 * length
     assert model.history_[-1]["target_distance"] < 0.02 * length
     assert model.last_rollouts_.shape == (model.n_samples, model.n_steps, 2)
-    eigen = np.linalg.eigvalsh(model.exploration_)
-    assert eigen.min() >= model.min_exploration ** 2 * (1 - 1e-9)
+    f = model._H @ model.coef_
+    assert np.all(np.abs(f[0]) < 0.01 * np.abs(f).max())  # the onset command stays near its pin, 0
+
+
+def test_cma_exploration_finds_the_minimum_of_an_ill_conditioned_quadratic():
+    rng = np.random.default_rng(0)
+    scales = np.array([1.0, 10.0, 100.0])
+    search, mean = Exploration(3, 10, sigma=1.0, min_sigma=1e-6), np.array([3.0, 3.0, 3.0])
+    for _ in range(300):
+        steps = search.ask(rng, 10)
+        mean = mean + search.tell(steps, np.sum((scales * (mean + steps)) ** 2, axis=1))
+    assert np.all(np.abs(mean) < 1e-3)
+    assert search.C[2, 2] < search.C[0, 0]  # it learned to step less along the steep axis
 
 
 def test_runs_are_seeded_and_partial_fit_continues():
@@ -62,8 +84,8 @@ def test_state_noise_model_runs():
 @pytest.mark.parametrize("kw, needle", [
     ({"noise_model": "muscle"}, "noise_model must be one of"),
     ({"n_samples": 0}, "n_samples must be an integer"),
-    ({"temperature": -1.0}, "temperature must be"),
-    ({"adaptation": 0.0}, "adaptation must be in"),
+    ({"exploration": -1.0}, "exploration must be"),
+    ({"learning_rate": 0.0}, "learning_rate must be in"),
     ({"noise": -0.1}, "noise"),
 ])
 def test_bad_parameters_name_themselves(kw, needle):

@@ -27,22 +27,26 @@ def coarticulate(
                                                               "or gbf (local, Eq. 6.1)."),
         epochs: int = typer.Option(100, "--epochs", help="Epochs of exploration and refinement."),
         noise: float = typer.Option(None, "--noise", help="sigma of the signal-dependent noise (default "
-                                                          "0.005 for text, Eq. 6.4; 0.05 for expected)."),
+                                                          "0.3 for expected, on the command; 0.005 for text, Eq. 6.4)."),
         rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs (text) or candidate read-outs "
                                                             "(expected) per epoch."),
-        loop: str = typer.Option("text", "--loop", help="text: the loop of Fig. 6.2 as specified; expected: "
-                                                         "candidates scored by their mean noisy task error "
-                                                         "(extension, signal-dependent command noise)."),
+        loop: str = typer.Option("expected", "--loop", help="expected: candidate read-outs scored by the mean "
+                                                             "task error of their noisy roll-outs (extension, "
+                                                             "signal-dependent command noise); text: the loop "
+                                                             "of Fig. 6.2 as specified."),
         samples: int = typer.Option(10, "--samples", help="Noisy roll-outs per candidate (--loop expected)."),
         seed: int = seed_option("Seed of the ELM draw and the noise."),
         as_json: bool = JsonOption, quiet: bool = QuietOption):
-    """Refine a DMP on its own noisy roll-outs (Fig. 6.2) and compare it with minimum jerk.
+    """Refine a DMP learned from straight strokes and compare it with minimum jerk (Ch. 6).
 
     The initial data are straight minimum-jerk strokes start -> via points -> goal that
-    stop at every via point, passed at evenly spaced times. Reports R^2 of the
-    noise-free primitive to the minimum-jerk trajectory through the same points
-    (Eq. 6.5), its distance to the goal and when it passes each via point (fraction of
-    the duration), after every epoch in ``history``.
+    stop at every via point, passed at evenly spaced times. ``--loop expected`` (the
+    default) moves the read-out towards the candidates whose noisy roll-outs pass the
+    via points and reach the goal best on average; ``--loop text`` refines the DMP on
+    its own noisy roll-outs as Fig. 6.2 specifies. Reports R^2 of the noise-free
+    primitive to the minimum-jerk trajectory through the same points (Eq. 6.5), its
+    distance to the goal and when it passes each via point (fraction of the duration),
+    after every epoch in ``history``.
     """
     import numpy as np
 

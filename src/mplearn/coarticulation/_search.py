@@ -7,9 +7,10 @@ ingredients Sec. 6.1 points at:
 
 * **signal-dependent noise** (Harris & Wolpert 1998): the motor command is perturbed by
   noise that grows with it, and
-* **roll-out based optimisation** (Stulp & Schaal 2011, PI^BB): candidate read-outs,
-  perturbations of the current one, are rolled out and the read-out moves towards the
-  better ones.
+* **roll-out based optimisation** (Stulp & Schaal 2011, PI^BB with covariance
+  adaptation, here the CMA-ES updates it derives from): candidate read-outs,
+  perturbations of the current one, are rolled out and the read-out moves towards
+  the better ones.
 
 Each candidate is scored by the **mean over several of its noisy roll-outs** of how far
 they are from the via points at their passage times and from the goal at the end
@@ -20,18 +21,27 @@ minimum-jerk model never enters the loop, it is only the yardstick of ``history_
 
 One epoch (all candidates x noise samples in one batched roll-out):
 
-1. ``M`` candidates ``W_k = W + B z_k``, ``z_k ~ N(0, C)`` in the orthonormal coordinates
-   of the hidden states (``B = V_r S_r^-1`` from the SVD ``H = U S V^T``, so a unit step
-   of ``z`` changes the forcing term ``f = h W`` by a unit of function norm);
-2. ``L`` noisy roll-outs of each with the same noise draws (common random numbers,
-   so candidates are compared on the same noise);
-3. costs ``J_k`` (mean over the ``L``), weights ``p_k = exp(-h (J_k - min J) /
-   (max J - min J))`` normalised (PI^BB, temperature ``h``);
-4. the read-out is refitted by OS-ELM (Eq. 5.10-5.11) to the noise-free commands
-   ``f_k = h W_k`` of the candidates, each weighted by ``p_k`` (a ridge projection of
-   ``sum_k p_k W_k``), and the exploration
-   covariance follows the weighted perturbations, ``C <- (1 - c) C + c sum_k p_k z_k z_k^T``
-   (its eigenvalues kept above ``min_exploration^2``).
+1. ``M`` candidates ``W_k = W + B z_k``, ``z_k ~ N(0, sigma^2 C)`` (CMA-ES, Hansen 2016;
+   :class:`~mplearn.coarticulation._cma.Exploration`) in orthonormal coordinates of the
+   forcing term: from the SVD ``H = U S V^T`` over the directions that the ridge with
+   ``epsilon`` resolves (``S^2 > epsilon``), so a unit step of ``z`` changes ``f = h W``
+   by a unit of function norm over the samples. The candidates vary the movement
+   after its onset: ``B`` spans only the changes that leave the command at the start,
+   ``f(s = 1)``, as it is, and that is pinned to 0 once before the first epoch. The
+   primitive starts from rest without a step in its force, as the strokes it was first
+   fitted to do (Eq. 5.3 gives ``f(1) = 0`` for any demonstration that starts at rest
+   with zero acceleration; the ridge fit of the corner strokes misses it, ELM ``f(1)``
+   about 2); without the pin the cost's optimum starts with a force step and lies
+   further from minimum jerk (``docs/results/fig6_9_expected_cost.md``).
+2. ``L`` noisy roll-outs of each, with the same noise draws for every candidate
+   (common random numbers: candidates are compared on the same noise).
+3. Costs ``J_k`` = mean of :func:`task_cost` over the ``L``; the best ``M / 2`` are
+   recombined with log-rank weights, and the search distribution adapts (CMA-ES
+   rank-one and rank-mu updates, cumulative step-size control).
+4. The read-out moves ``learning_rate`` of the way to the recombined candidate, by an
+   OS-ELM fit (Eq. 5.10-5.11) of that change of the noise-free command (the ridge acts
+   on the step, not on the read-out, so it is not shrunk epoch by epoch). A learning
+   rate below 1 averages the noisy selection over epochs (Hansen's ``c_m``).
 """
 
 from __future__ import annotations
@@ -43,6 +53,7 @@ import numpy as np
 from mplearn._threads import single_threaded
 from mplearn.coarticulation._encoding import REGULARISATION
 from mplearn.coarticulation._loop import Coarticulation, integrate_forcing
+from mplearn.coarticulation._cma import Exploration
 from mplearn.elm import OnlineReadout
 
 __all__ = ["LOOPS", "NOISE_MODELS", "ExpectedCostRefinement", "task_cost"]
@@ -101,25 +112,23 @@ class ExpectedCostRefinement(Coarticulation):
         ``M`` candidate read-outs per epoch.
     n_samples : int, default 10
         ``L`` noisy roll-outs per candidate.
-    noise : float, default 0.05
+    noise : float, default 0.3
         Noise level ``sigma``.
     noise_model : {"command", "states"}, default "command"
         ``"command"``: the forcing term (the motor command) is perturbed in proportion
         to its size, ``f^ = f (1 + sigma xi)``, ``xi ~ N(0, 1)`` per time step and
         dimension (Harris & Wolpert 1998). ``"states"``: the hidden states, as in the
         text's Eq. (6.4), ``h^ = h + epsilon``, ``epsilon ~ N(0, diag(theta^2))``,
-        ``theta = sigma std(H)``.
-    exploration : float, default 0.1
-        Initial std of each component of ``z`` (units of the forcing term's function
+        ``theta = sigma std(H)``; its variance is a ridge on the read-out, whose
+        optimum is far from minimum jerk (``docs/results/fig6_9_expected_cost.md``).
+    exploration : float, default 0.5
+        Initial CMA-ES step size ``sigma`` of ``z`` (units of the forcing term's function
         norm over the ``n_steps`` samples, i.e. ``exploration / sqrt(n_steps)`` per
         sample on average).
     min_exploration : float, default 0.005
-        Floor of the exploration std along every direction.
-    temperature : float, default 3
-        ``h`` of the PI^BB weights.
-    adaptation : float, default 0.2
-        ``c``, the rate at which the exploration covariance follows the weighted
-        perturbations.
+        Floor of the search's largest standard deviation.
+    learning_rate : float, default 0.2
+        Share of the recombined step the read-out takes per epoch.
     settle : float, default 0.1
         Seconds after the end at which the goal must still be held (see
         :func:`task_cost`).
@@ -128,23 +137,26 @@ class ExpectedCostRefinement(Coarticulation):
 
     Attributes
     ----------
-    exploration_ : ndarray, shape (r, r)
-        Current exploration covariance ``C``.
     history_ : list of dict
         As for :class:`~mplearn.coarticulation.Coarticulation`, plus ``cost`` (mean
-        expected task cost of the epoch's candidates, weighted by ``p_k``) and
-        ``exploration`` (root mean of the diagonal of ``C``).
+        expected task cost of the epoch's candidates) and ``exploration`` (the search's
+        root-mean-square standard deviation).
+    last_rollouts_ : ndarray, shape (n_samples, n_steps, n_dims)
+        The noisy roll-outs of the epoch's best candidate.
 
     Notes
     -----
     The initial fit uses the noise-free states (``noisy_initial=False``): the noise here
     scores candidates and is never harvested, so it does not regularise the read-out.
+    The default noise is larger than the text's: a command noise of 0.05 or less costs
+    the corner strokes too little variance to be worth smoothing away (measured R^2
+    against the noise level in ``docs/results/fig6_9_expected_cost.md``).
     """
 
     def __init__(self, encoding: str = "elm", *, n_features: int = 15, n_epochs: int = 100,
-                 n_rollouts: int = 10, n_samples: int = 10, noise: float = 0.05,
-                 noise_model: str = "command", exploration: float = 0.1, min_exploration: float = 0.005,
-                 temperature: float = 3.0, adaptation: float = 0.2, settle: float = 0.1,
+                 n_rollouts: int = 10, n_samples: int = 10, noise: float = 0.3,
+                 noise_model: str = "command", exploration: float = 0.5, min_exploration: float = 0.005,
+                 learning_rate: float = 0.2, settle: float = 0.1,
                  stiffness: float = 7.0, n_steps: int = 100, duration: float = 1.0,
                  epsilon: float = REGULARISATION, random_state=None):
         super().__init__(encoding, n_features=n_features, n_epochs=n_epochs, n_rollouts=n_rollouts,
@@ -154,8 +166,7 @@ class ExpectedCostRefinement(Coarticulation):
         self.noise_model = noise_model
         self.exploration = exploration
         self.min_exploration = min_exploration
-        self.temperature = temperature
-        self.adaptation = adaptation
+        self.learning_rate = learning_rate
         self.settle = settle
 
     def _validate(self) -> None:
@@ -165,20 +176,37 @@ class ExpectedCostRefinement(Coarticulation):
         if isinstance(self.n_samples, bool) or not isinstance(self.n_samples, (int, np.integer)) \
                 or self.n_samples < 1:
             raise ValueError(f"n_samples must be an integer >= 1, got {self.n_samples!r}")
-        for name in ("exploration", "min_exploration", "temperature", "settle"):
+        for name in ("exploration", "min_exploration", "settle"):
             value = getattr(self, name)
             if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a non-negative number, got {value!r}")
-        if not 0 < self.adaptation <= 1:
-            raise ValueError(f"adaptation must be in (0, 1], got {self.adaptation!r}")
+        if isinstance(self.learning_rate, bool) or not np.isscalar(self.learning_rate) \
+                or not 0 < self.learning_rate <= 1:
+            raise ValueError(f"learning_rate must be in (0, 1], got {self.learning_rate!r}")
 
     def _prepare(self) -> None:
-        """Exploration basis and covariance for the states drawn by ``fit``."""
-        _, S, Vt = np.linalg.svd(self._H, full_matrices=False)
-        keep = S ** 2 > self.epsilon * 1e2                      # directions the ridge refit keeps
-        self._basis = Vt[keep].T / S[keep]                      # (R, r): unit z -> unit norm of H dW
+        """Search basis and distribution for the states drawn by ``fit``; pin the onset.
+
+        The basis spans the read-out changes that (a) the ridge with ``epsilon``
+        resolves (``S^2 > epsilon``) and (b) leave the command at the onset,
+        ``f(s = 1)``, as it is; it is orthonormal in the function norm of ``H dW``.
+        Before the first epoch the initial read-out is moved, by the smallest change of
+        ``f`` in (a), to ``f(s = 1) = 0`` (epoch 0 of ``history_`` is measured after it).
+        """
+        U, S, Vt = np.linalg.svd(self._H, full_matrices=False)
+        keep = S ** 2 > self.epsilon
+        onset = U[0, keep]                                      # f(s = 1) = onset @ z
+        to_coef = Vt[keep].T / S[keep]                          # (R, r): unit z -> unit norm of H dW
+        complement = np.linalg.svd(np.eye(len(onset)) - np.outer(onset, onset) / (onset @ onset))[0][:, :-1]
+        self._basis = to_coef @ complement                      # (R, r - 1)
         self._basis_of = self._H
-        self.exploration_ = np.eye(int(keep.sum())) * self.exploration ** 2
+        self._search = Exploration(complement.shape[1] * self.points_.shape[1], self.n_rollouts,
+                                   self.exploration, self.min_exploration)
+        if self.n_epochs_ == 0:
+            start = self._H[0] @ self.coef_                     # f(s = 1), (d,)
+            self.coef_ = self.coef_ - np.outer(to_coef @ onset, start) / (onset @ onset)
+            self.coef_.setflags(write=False)
+            self.history_[0] = self._measure(0, None)
 
     @single_threaded
     def partial_fit(self, n_epochs: int = 1) -> "ExpectedCostRefinement":
@@ -198,8 +226,8 @@ class ExpectedCostRefinement(Coarticulation):
     def _epoch(self) -> None:
         rng, H, M, L = self._rng, self._H, self.n_rollouts, self.n_samples
         n, d = self.n_steps, self.points_.shape[1]
-        root = np.linalg.cholesky(self.exploration_)
-        z = np.einsum("ij,kjd->kid", root, rng.standard_normal((M, len(root), d)))      # (M, r, d)
+        r = self._basis.shape[1]
+        z = self._search.ask(rng, M).reshape(M, r, d)                                    # (M, r, d)
         coef = self.coef_[None] + np.einsum("rj,kjd->krd", self._basis, z)               # (M, R, d)
         f = np.einsum("nr,krd->nkd", H, coef)                                            # (n, M, d)
         if self.noise_model == "command":
@@ -213,26 +241,16 @@ class ExpectedCostRefinement(Coarticulation):
                                  self.duration, self.stiffness)
         indices = np.rint(self.times_[1:-1] / self.duration * (n - 1)).astype(int)
         cost = task_cost(U, V, self.points_, indices, self.settle).reshape(M, L).mean(axis=1)
-        spread = np.ptp(cost)
-        p = np.exp(-self.temperature * (cost - cost.min()) / spread) if spread > 0 else np.ones(M)
-        p /= p.sum()
-        # OS-ELM refit (Eq. 5.10-5.11) to the candidates' noise-free commands, weighted by p
-        targets = np.swapaxes(f, 0, 1)                                                   # (M, n, d)
-        weights = np.sqrt(p)[:, None, None]
-        readout = OnlineReadout(H.shape[1], d, self.epsilon)
-        readout.update((weights * H[None]).reshape(-1, H.shape[1]),
-                       (weights * targets).reshape(-1, d))
-        self.coef_ = readout.W
+        step = self.learning_rate * self._search.tell(z.reshape(M, -1), cost).reshape(r, d)
+        # OS-ELM fit (Eq. 5.10-5.11) of the change of the noise-free command towards the
+        # recombined better candidates; the ridge acts on the step, not on the read-out
+        readout = OnlineReadout(H.shape[1], d, self.epsilon).update(H, H @ (self._basis @ step))
+        self.coef_ = self.coef_ + readout.W
         self.coef_.setflags(write=False)
-        self._readout = readout
-        step = np.einsum("k,kid,kjd->ij", p, z, z) / d
-        covariance = (1 - self.adaptation) * self.exploration_ + self.adaptation * step
-        values, vectors = np.linalg.eigh(covariance)
-        self.exploration_ = (vectors * np.maximum(values, self.min_exploration ** 2)) @ vectors.T
-        best = int(p.argmax())
+        best = int(cost.argmin())
         self.last_rollouts_ = np.swapaxes(U[:, best * L:(best + 1) * L], 0, 1)
         self.n_epochs_ += 1
         record = self._measure(self.n_epochs_, self.last_rollouts_)
-        record["cost"] = float(p @ cost)
-        record["exploration"] = float(np.sqrt(np.mean(np.diag(self.exploration_))))
+        record["cost"] = float(cost.mean())
+        record["exploration"] = float(self._search.sigma * np.sqrt(np.mean(np.diag(self._search.C))))
         self.history_.append(record)
