@@ -1,7 +1,8 @@
 """Speed of the co-articulation loops: 100 epochs x 10 roll-outs, vectorised vs one roll-out at a time.
 
 The expected-cost loop (``ExpectedCostRefinement``) is timed beside it: 100 epochs x 10
-candidates x 10 noisy roll-outs each, all of an epoch's 100 roll-outs in one batch.
+candidate read-outs x 10 noisy roll-outs each, all of an epoch's 100 roll-outs in one
+batch. Each loop runs at its own default noise.
 
 Both variants run the same loop (same seed, same maths); the looped one integrates the
 M roll-outs of an epoch one after another instead of as one batch. Run with
@@ -33,25 +34,20 @@ def best(cls, encoding, repeats=3):
     times = []
     for _ in range(repeats):
         clock = time.perf_counter()
-        model = cls(encoding, n_epochs=100, n_rollouts=10, noise=0.005, random_state=0).fit(TASK)
+        model = cls(encoding, n_epochs=100, n_rollouts=10, random_state=0).fit(TASK)  # each loop's default noise
         times.append(time.perf_counter() - clock)
     return min(times), model.history_[-1]["r2_min_jerk"]
 
 
 def main():
-    print("| encoding | vectorised (s) | looped (s) | ratio | R^2 (vectorised) |")
-    print("|---|---|---|---|---|")
+    print("| encoding | text loop, vectorised (s) | looped (s) | ratio | R^2 | expected loop (s) | R^2 |")
+    print("|---|---|---|---|---|---|---|")
     for encoding in ("elm", "gbf"):
         fast, r2 = best(Coarticulation, encoding)
         slow, _ = best(Looped, encoding)
-        print(f"| {encoding} | {fast:.3f} | {slow:.3f} | {slow / fast:.1f} | {r2:.4f} |")
-    print()
-    print("| encoding | expected loop, 100 epochs x 10 x 10 roll-outs (s) | ratio to the text's loop |")
-    print("|---|---|---|")
-    for encoding in ("elm", "gbf"):
-        fast, _ = best(Coarticulation, encoding)
-        search, _ = best(ExpectedCostRefinement, encoding)
-        print(f"| {encoding} | {search:.3f} | {search / fast:.1f} |")
+        search, r2_search = best(ExpectedCostRefinement, encoding)
+        print(f"| {encoding} | {fast:.3f} | {slow:.3f} | {slow / fast:.1f} | {r2:.4f} | {search:.3f} | "
+              f"{r2_search:.4f} |")
 
 
 if __name__ == "__main__":

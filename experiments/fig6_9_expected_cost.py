@@ -6,9 +6,9 @@ t = 50 of 100 steps): the loop of :class:`mplearn.coarticulation.ExpectedCostRef
 error at B and at C, nothing about smoothness) against the text's loop, ELM and GBF,
 the four noise levels of Fig. 6.6, 1000 epochs, five seeds. Then:
 
-* the exact optimum of the expected cost for small noise (B and C at rest as hard
-  constraints, the noise variance minimised), which bounds what any optimiser of that
-  cost reaches, for the two noise models and, as a yardstick, for a jerk penalty;
+* the exact optimum of the loop's expected cost under command noise in its search
+  space, which bounds what any optimiser of that cost reaches, with the onset command
+  pinned (the loop's design) or free;
 * the grid of Fig. 6.7 (100 via points, 100 epochs) for the ELM;
 * the three via points of Fig. 6.8.
 
@@ -54,35 +54,49 @@ def run(job):
             "baseline": model.baseline_, "initial": model.initial_}
 
 
-def optimum(encoding, seed, penalty):
-    """R^2 of the path minimising a quadratic penalty with B, C and rest at C as hard constraints."""
-    model = Coarticulation(encoding, n_epochs=1, random_state=seed).fit(TASK)
-    H, n = model._H, model.n_steps
+def response(points, n):
+    """Noise-free path and the responses of position and velocity to a unit command at each sample."""
     impulses = np.zeros((n, n + 1, 1))
-    impulses[np.arange(n), np.arange(n), 0] = 1.0                  # column n: no forcing
-    U, V = integrate_forcing(np.concatenate([impulses, impulses], axis=2), TASK[0], TASK[-1])
-    free_u, free_v = U[:, n], V[:, n]
-    G, Gv = U[:, :n, 0] - free_u[:, None, 0], V[:, :n, 0] - free_v[:, None, 0]   # (t, tau)
-    M, Mv = G @ H, Gv @ H
-    dt = model.t_[1]
-    if penalty == "command":                                       # variance of f (1 + sigma xi)
-        L, offset = H, np.zeros((n, 2))
-    elif penalty == "states":                                      # variance of (h + epsilon) W
-        L, offset = np.diag(model.features_.states(np.linspace(1, 0, n)).std(axis=0)), np.zeros((H.shape[1], 2))
-    else:                                                          # jerk: the yardstick's own criterion
-        jerk = lambda y: np.gradient(np.gradient(np.gradient(y, dt, axis=0, edge_order=2), dt, axis=0,  # noqa: E731
-                                                 edge_order=2), dt, axis=0, edge_order=2)
-        L, offset = jerk(M), jerk(free_u)
+    impulses[np.arange(n), np.arange(n), 0] = 1.0                  # column n: no command at all
+    U, V = integrate_forcing(np.repeat(impulses, points.shape[1], axis=2), points[0], points[-1])
+    return U[:, n], V[:, n], U[:, :n, 0] - U[:, n, None, 0], V[:, :n, 0] - V[:, n, None, 0]
+
+
+def optimum(encoding, seed, sigma, pinned):
+    """Exact minimiser of the loop's expected cost (quadratic in W) under command noise.
+
+    The cost of :func:`task_cost` at B (t = 0.5), at C and 0.1 s later, plus the
+    variance the noise adds there (propagated exactly through the integrator), over
+    the read-outs ``W0 + span(basis)``: the directions the ridge resolves, with the
+    onset command pinned at 0 (the loop's design) or free.
+    """
+    model = ExpectedCostRefinement(encoding, n_epochs=1, noise=sigma, random_state=seed).fit(TASK)
+    H, n, coef = model._H, model.n_steps, model.coef_
+    free_u, free_v, G, Gv = response(TASK, n)
     middle = int(round(0.5 * (n - 1)))
-    W = np.zeros((H.shape[1], 2))
+    rows = [G[middle], G[n - 1], G[n - 1] + model.settle * Gv[n - 1]]
+    free = [free_u[middle], free_u[n - 1], free_u[n - 1] + model.settle * free_v[n - 1]]
+    targets = [TASK[1], TASK[2], TASK[2]]
+    sensitivity = sum(g ** 2 for g in rows)                         # (n,): variance per unit command noise
+    if pinned:
+        basis = model._basis
+    else:
+        U, S, Vt = np.linalg.svd(H, full_matrices=False)
+        keep = S ** 2 > model.epsilon
+        basis = Vt[keep].T / S[keep]
+    Hb = H @ basis
+    A = np.array([g @ Hb for g in rows])
+    f0 = H @ coef
+    W = coef.copy()
     for d in range(2):
-        A = np.vstack([M[[middle, n - 1]], Mv[[n - 1]]])
-        b = np.array([TASK[1, d] - free_u[middle, d], TASK[2, d] - free_u[n - 1, d], -free_v[n - 1, d]])
-        Q, q = L.T @ L, L.T @ offset[:, d]
-        scale = np.trace(Q)
-        kkt = np.block([[Q / scale + 1e-13 * np.eye(len(Q)), A.T], [A, np.zeros((3, 3))]])
-        W[:, d] = np.linalg.lstsq(kkt, np.concatenate([-q / scale, b]), rcond=1e-14)[0][:len(Q)]
-    return r2_score(free_u + M @ W, model.baseline_)
+        b = np.array([t[d] - u[d] - g @ f0[:, d] for g, u, t in zip(rows, free, targets)])
+        Q = sigma ** 2 * (Hb * sensitivity[:, None]).T @ Hb          # variance sigma^2 sum_t s(t) f(t)^2
+        q = sigma ** 2 * (Hb * sensitivity[:, None]).T @ f0[:, d]
+        # least-norm step where the cost is flat (rcond), i.e. the smallest change of f
+        W[:, d] += basis @ np.linalg.lstsq(A.T @ A + Q, A.T @ b - q, rcond=1e-12)[0]
+    x = free_u + G @ (H @ W)
+    return (r2_score(x, model.baseline_), np.linalg.norm(x - TASK[1], axis=1).min() / LENGTH,
+            np.linalg.norm(x[-1] - TASK[2]) / LENGTH)
 
 
 def main():
@@ -135,14 +149,20 @@ def main():
     lines += ["", "Thesis (Fig. 6.6): the ELM rises to R^2 = 0.98, the GBF diverges; Tab. 6.1: the ELM passes",
               "B at 0.45, the GBF at 0.35-0.43. Targets of issue 19: R^2 >= 0.98, B within 0.02, C within 0.01.",
               "", "## The best any optimiser of these costs can do", "",
-              "Exact minimiser of the noise variance with B at t = 0.5 and C at rest as hard constraints",
-              "(the small-noise limit of the expected cost), R^2 to minimum jerk, seeds 0-4 (the GBF has",
-              "no random draw). 'jerk' minimises the jerk itself: what the noise would have to penalise.", "",
-              "| encoding | command noise, f (1 + sigma xi) | state noise, Eq. (6.4) | jerk (yardstick only) |",
-              "|---|---|---|---|"]
+              "Exact minimiser of the expected cost of the loop (quadratic in the read-out: the squared",
+              "errors at B, C and C 0.1 s later plus the variance the noise adds there, propagated through",
+              "the integrator) over the loop's search space, seeds 0-4 (the GBF has no random draw):",
+              "R^2 to minimum jerk / B error / C error (over the stroke length). 'pinned': the onset",
+              "command f(s = 1) held at 0 (the loop's design); 'free': all directions the ridge resolves.", "",
+              "| encoding | command noise sigma | pinned | free |", "|---|---|---|---|"]
     for enc in ("elm", "gbf"):
-        cells = [np.array([optimum(enc, seed, p) for seed in range(5)]) for p in ("command", "states", "jerk")]
-        lines.append(f"| {enc.upper()} | " + " | ".join(f"{c.mean():.4f} +- {c.std():.4f}" for c in cells) + " |")
+        for sigma in (0.5, 0.3, 0.1, 0.05):
+            cells = []
+            for pinned in (True, False):
+                v = np.array([optimum(enc, seed, sigma, pinned) for seed in range(5)])
+                cells.append(f"{v[:, 0].mean():.4f} (min {v[:, 0].min():.4f}) / {v[:, 1].mean():.4f} / "
+                             f"{v[:, 2].mean():.4f}")
+            lines.append(f"| {enc.upper()} | {sigma} | " + " | ".join(cells) + " |")
     offset = len(single)
     grid_r2 = np.array([out[offset + i]["r2"][-1] for i in range(len(grid))]).reshape(len(vias), len(GRID_SEEDS))
     mean = grid_r2.mean(axis=1)

@@ -96,3 +96,15 @@ def test_bad_parameters_name_themselves(kw, needle):
 def test_partial_fit_before_fit_fails_clearly():
     with pytest.raises(ValueError, match="not fitted"):
         ExpectedCostRefinement().partial_fit(1)
+
+
+def test_rollout_uses_the_command_noise_and_leaves_the_model_alone():
+    model = ExpectedCostRefinement("gbf", n_epochs=2, random_state=0).fit(TASK)
+    coef = model.coef_.copy()
+    clean = model.rollout()
+    noisy = model.rollout(50, noise=0.3, random_state=1)
+    assert clean.shape == (1, model.n_steps, 2) and noisy.shape == (50, model.n_steps, 2)
+    assert np.allclose(noisy.mean(axis=0), clean[0], atol=0.05)  # zero-mean multiplicative noise
+    assert np.allclose(noisy[:, 0], TASK[0])  # every roll-out starts at A
+    assert np.allclose(model.rollout(5, noise=0.3, random_state=1), model.rollout(5, noise=0.3, random_state=1))
+    assert np.array_equal(model.coef_, coef)

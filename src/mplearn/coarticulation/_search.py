@@ -53,6 +53,7 @@ import numpy as np
 from mplearn._threads import single_threaded
 from mplearn.coarticulation._encoding import REGULARISATION
 from mplearn.coarticulation._loop import Coarticulation, integrate_forcing
+from mplearn.coarticulation._noise import _check_sigma
 from mplearn.coarticulation._cma import Exploration
 from mplearn.elm import OnlineReadout
 
@@ -222,6 +223,25 @@ class ExpectedCostRefinement(Coarticulation):
             self._epoch()
         self.seconds_ += time.perf_counter() - clock
         return self
+
+    def rollout(self, n_rollouts: int | None = None, noise: float | None = None, random_state=None):
+        """Roll the current primitive out under this loop's noise model; the model is not changed.
+
+        As :meth:`Coarticulation.rollout`, but with ``noise_model="command"`` the noise
+        multiplies the command, ``f^ = f (1 + sigma xi)``.
+
+        Returns
+        -------
+        ndarray, shape (n_rollouts, n_steps, n_dims)
+        """
+        if self.noise_model == "states" or not noise:
+            return super().rollout(n_rollouts, noise, random_state)
+        sigma = _check_sigma(noise)
+        n_rollouts = self.n_samples if n_rollouts is None else int(n_rollouts)
+        xi = np.random.default_rng(random_state).standard_normal((self.n_steps, n_rollouts, self.points_.shape[1]))
+        f = (self._H @ self.coef_)[:, None, :] * (1.0 + sigma * xi)
+        U, _ = integrate_forcing(f, self.points_[0], self.points_[-1], self.duration, self.stiffness)
+        return np.swapaxes(U, 0, 1)
 
     def _epoch(self) -> None:
         rng, H, M, L = self._rng, self._H, self.n_rollouts, self.n_samples
