@@ -32,10 +32,14 @@ from mplearn.data._synthetic import minimum_jerk_via_points
 EPOCHS = 100 if quick() else 1000
 SEEDS = range(2 if quick() else 5)
 CHECKPOINTS = tuple(e for e in (0, 10, 100, 1000) if e <= EPOCHS)
-N_GRID, GRID_SEEDS, GRID_EPOCHS = (4, range(1), 100) if quick() else (10, range(3), 100)
-#: Command-noise levels of the expected-cost loop: the default 0.3, above and below it (the
+N_GRID, GRID_SEEDS, GRID_EPOCHS = (4, range(1), 100) if quick() else (10, range(2), 100)
+#: Command-noise levels of the expected-cost loop: the default 0.3 and below it (the
 #: thesis's state-noise levels, 0.05 and below, barely perturb a command).
-EXPECTED_NOISE = (0.5, 0.3, 0.1, 0.05, 0.01)
+EXPECTED_NOISE = (0.3, 0.1, 0.05)
+#: The text's loop on the same task, 1000 epochs, seeds 0-4, R^2 at the end (from
+#: ``docs/results/tab6_1_via_timing.md``, made by ``tab6_1_via_timing.py``), by sigma of Eq. 6.4.
+TEXT_LOOP = {"elm": {0.05: 0.8656, 0.01: 0.9153, 0.005: 0.9206, 0.001: 0.9611},
+             "gbf": {0.05: 0.9610, 0.01: 0.9572, 0.005: 0.9523, 0.001: 0.9373}}
 DIAMOND = np.array([[0.0, 0.0], [0.5, 0.6], [1.0, 0.0], [0.5, -0.6], [0.0, 0.0]])
 LENGTH = float(np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1)))  # stroke length A -> B -> C
 
@@ -103,16 +107,14 @@ def main():
     clock = time.perf_counter()
     single = [("expected", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
               for sigma in EXPECTED_NOISE for seed in SEEDS]
-    single += [("text", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
-               for sigma in NOISE_LEVELS for seed in SEEDS]
+    single += [("text", "elm", 0.005, seed, TASK, EPOCHS, {}) for seed in SEEDS[:1]]  # for the picture
     single += [("expected", enc, 0.005, seed, TASK, EPOCHS, {"noise_model": "states"})
                for enc in ("elm", "gbf") for seed in SEEDS[:2]]
     xs, ys = np.linspace(-1.5, 0.5, N_GRID), np.linspace(-0.95, 0.95, N_GRID)
     vias = np.array([(x, y) for y in ys for x in xs])
     grid = [("expected", "elm", 0.3, seed, np.array([TASK[0], via, TASK[2]]), GRID_EPOCHS, {})
             for via in vias for seed in GRID_SEEDS]
-    diamond = [("expected", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.5, 0.3, 0.1)]
-    diamond += [("text", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.01, 0.001, 0.0001)]
+    diamond = [("expected", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.3, 0.1)]
     jobs = single + grid + diamond
     workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
     with Pool(workers) as pool:
@@ -146,7 +148,11 @@ def main():
                      + f" | {cell([r['via'] for r in runs])} | {cell([r['goal'] for r in runs])} | "
                      f"{np.mean([r['timing'][0] for r in runs]):.3f} | "
                      f"{100 * np.mean([r['seconds'] for r in runs]) / EPOCHS:.2f} |")
-    lines += ["", "Thesis (Fig. 6.6): the ELM rises to R^2 = 0.98, the GBF diverges; Tab. 6.1: the ELM passes",
+    lines += ["", "The text's loop, same task, 1000 epochs, seeds 0-4, R^2 at the end "
+              "([tab6_1](tab6_1_via_timing.md)): "
+              + "; ".join(f"{enc.upper()} " + ", ".join(f"{v:.4f} (sigma = {k})" for k, v in TEXT_LOOP[enc].items())
+                          for enc in TEXT_LOOP) + ".",
+              "", "Thesis (Fig. 6.6): the ELM rises to R^2 = 0.98, the GBF diverges; Tab. 6.1: the ELM passes",
               "B at 0.45, the GBF at 0.35-0.43. Targets of issue 19: R^2 >= 0.98, B within 0.02, C within 0.01.",
               "", "## The best any optimiser of these costs can do", "",
               "Exact minimiser of the expected cost of the loop (quadratic in the read-out: the squared",
@@ -172,6 +178,7 @@ def main():
               "thesis: all; the text's loop: 22, [fig6_7](fig6_7_via_point_grid.md)); min "
               f"{mean.min():.4f}, median {np.median(mean):.4f}, max {mean.max():.4f}.", "",
               "## Three via points (Fig. 6.8 setting), ELM, seed 0", "",
+              "The text's loop on this task: [fig6_8](fig6_8_multi_via_points.md).", "",
               "| loop | sigma | R^2 @ 0 | R^2 @ end | mean via error / length | end error / length |",
               "|---|---|---|---|---|---|"]
     offset += len(grid)
@@ -187,15 +194,18 @@ def figure(by, grid_mean, vias):
     plt = _pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(20, 4.6))
     for ax, enc in zip(axes[:2], ("elm", "gbf")):
-        for loop, style, levels, model_noise in (("expected", "-", EXPECTED_NOISE, "command"),
-                                                 ("text", ":", NOISE_LEVELS, "states")):
-            for color, sigma in zip(("C0", "C1", "C2", "C3", "C4"), levels):
-                r2 = np.mean([r["r2"] for r in by[loop, enc, sigma, model_noise]], axis=0)
-                ax.semilogx(np.arange(len(r2)) + 1, r2, style, color=color, label=f"{loop}, sigma = {sigma}")
+        for color, sigma in zip(("C0", "C1", "C2"), EXPECTED_NOISE):
+            r2 = np.mean([r["r2"] for r in by["expected", enc, sigma, "command"]], axis=0)
+            ax.semilogx(np.arange(len(r2)) + 1, r2, color=color, label=f"command noise sigma = {sigma}")
+        r2 = np.mean([r["r2"] for r in by["expected", enc, 0.005, "states"]], axis=0)
+        ax.semilogx(np.arange(len(r2)) + 1, r2, color="C3", label="state noise (Eq. 6.4) sigma = 0.005")
+        if enc == "elm":
+            r2 = by["text", "elm", 0.005, "states"][0]["r2"]
+            ax.semilogx(np.arange(len(r2)) + 1, r2, ":", color="k", label="text's loop, sigma = 0.005, seed 0")
         ax.set_ylim(0.85, 1.0)
         ax.set_xlabel("epoch + 1")
         ax.set_ylabel("R^2 to minimum jerk (mean of seeds)")
-        ax.set_title(f"{enc.upper()}: solid expected-cost loop, dotted text's loop", fontsize=9)
+        ax.set_title(f"{enc.upper()}: expected-cost loop (mean of seeds)", fontsize=9)
         ax.legend(fontsize=6)
     run = by["expected", "elm", 0.3, "command"][0]
     ax = axes[2]
