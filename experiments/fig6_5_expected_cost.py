@@ -79,7 +79,13 @@ def main():
     write("fig6_5_expected_cost", lines, figure)
 
 
-COMMENT = ["(Discussion: see below.)"]
+COMMENT = [
+    "Beside the thesis (Fig. 6.5): as there, the two strokes that stop at B become one motion",
+    "through B. The speed profile keeps a shallower dip at B than",
+    "minimum jerk (0.95 against 1.72 task units/s for the ELM after 1000 epochs); the path moves",
+    "towards the minimum-jerk path, which overshoots B. The GBF follows more slowly. Learning curves, the grid and",
+    "three via points: [fig6_9_expected_cost](fig6_9_expected_cost.md).",
+]
 
 if __name__ == "__main__":
     main()

@@ -232,7 +232,37 @@ def figure(by, grid_mean, vias):
     return fig
 
 
-COMMENT = ["(Discussion: see below.)"]
+COMMENT = [
+    "**What the extension delivers.** With noise that grows with the motor command (sigma = 0.3) and",
+    "a cost that is only the expected error at B and C, the ELM primitive moves from its initial fit",
+    "(R^2 0.965) to 0.983 +- 0.004 after 1000 epochs (five seeds; target >= 0.98 met on the mean),",
+    "passing B within 0.3 % and ending within 0.5 % of the stroke length from C (targets 2 % and 1 %).",
+    "The text's loop on the same task falls to 0.92 and misses B by 8.6 % (ELM, sigma = 0.005). The",
+    "GBF rises too, less (0.942 -> 0.970): **the thesis's ELM/GBF difference appears in direction**",
+    "(the global encoding gets closer to minimum jerk) **but the GBF does not diverge**. The exact",
+    "optimum of the same cost shows this is the cost's, not the optimiser's, doing: 0.988 for the ELM",
+    "and 0.974 for the GBF in their search spaces. Smaller noise keeps the task more accurate but gives",
+    "less reason to smooth (sigma = 0.1 and 0.05: ELM 0.973 after 1000 epochs, still rising slowly),",
+    "the trade-off Fig. 6.8 describes. The co-articulation is partial: the speed at B rises from 0.01",
+    "(strokes) to 0.95 but stays below minimum jerk's 1.72 ([fig6_5_expected_cost](fig6_5_expected_cost.md)).",
+    "",
+    "**Two findings behind the design.** (1) Eq. (6.4)'s noise on the hidden states does not do it:",
+    "its variance is a ridge on the read-out, and the ill-conditioned corner fit has weights of",
+    "1e3-1e5, so the expected-cost search shrinks them and loses the task (R^2 -0.65 for the ELM, 'states'",
+    "rows). Noise proportional to the command f itself (Harris & Wolpert's model) prices large",
+    "commands instead. (2) The onset matters: with the first command f(s = 1) free, the cost's optimum",
+    "starts with a force step and stays at R^2 0.95 ('free' column); pinned at 0, the value Eq. (5.3)",
+    "gives for strokes that start at rest, it reaches 0.988. Neither uses the minimum-jerk model.",
+    "",
+    "**Missed.** The grid of Fig. 6.7 after the thesis's 100 epochs: 34 of 100 via points reach 0.96",
+    "(target 90; the text's loop 22). After 100 epochs the single-task ELM is at 0.974 too: the",
+    "search needs several hundred epochs, the thesis's grid budget is too short for it. Speed: an",
+    "epoch rolls out 10 x 10 = 100 noisy paths in one batch; 100 epochs took 0.9-2.2 s on this",
+    "machine under a load of ~15 on 2 cores, 0.5-1.1x the text loop's time in the same run",
+    "(`benchmarks/coarticulation_speed.py`); the per-row seconds above were measured with two workers",
+    "in parallel. Three via points: the ELM primitive goes from 0.50 to 0.94-0.95, passing B, C, D",
+    "within 2.6 % of the path length (the text's loop, fig6_8: 0.52-0.92, via errors 4-13 %).",
+]
 
 if __name__ == "__main__":
     main()
