@@ -82,11 +82,13 @@ def coarticulate(
     last = model.history_[-1]
     document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
                 "via_timing": last["via_timing"], "seconds": model.seconds_,
-                "loop": loop, "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
+                "loop": loop, "samples": samples if loop == "expected" else None,
+                "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
                 "seed": seed, "points": points.tolist(),
                 "history": model.history_}
     timing = ", ".join(f"{v:.2f}" for v in last["via_timing"])
-    lines = [f"{encoding.upper()} DMP, {loop} loop, {epochs} epochs x {rollouts} roll-outs, sigma = {noise:g} "
+    per_epoch = f"{rollouts} roll-outs" if loop == "text" else f"{rollouts} candidates x {samples} roll-outs"
+    lines = [f"{encoding.upper()} DMP, {loop} loop, {epochs} epochs x {per_epoch}, sigma = {noise:g} "
              f"({model.seconds_:.2f} s)",
              f"  R^2 to minimum jerk {model.history_[0]['r2_min_jerk']:.4f} -> {last['r2_min_jerk']:.4f}",
              f"  distance to the goal {last['target_distance']:.4f}; via point(s) passed at {timing} "
