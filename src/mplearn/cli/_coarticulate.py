@@ -26,29 +26,49 @@ def coarticulate(
         encoding: str = typer.Option("elm", "--encoding", help="Forcing term: elm (global, Eq. 6.2) "
                                                               "or gbf (local, Eq. 6.1)."),
         epochs: int = typer.Option(100, "--epochs", help="Epochs of exploration and refinement."),
-        noise: float = typer.Option(0.005, "--noise", help="sigma of the signal-dependent noise, Eq. (6.4)."),
-        rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs per epoch."),
+        noise: float = typer.Option(None, "--noise", help="sigma of the signal-dependent noise (default "
+                                                          "0.3 for expected, on the command; 0.005 for text, Eq. 6.4)."),
+        rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs (text) or candidate read-outs "
+                                                            "(expected) per epoch."),
+        loop: str = typer.Option("expected", "--loop", help="expected: candidate read-outs scored by the mean "
+                                                             "task error of their noisy roll-outs (extension, "
+                                                             "signal-dependent command noise); text: the loop "
+                                                             "of Fig. 6.2 as specified."),
+        samples: int = typer.Option(10, "--samples", help="Noisy roll-outs per candidate (--loop expected)."),
         seed: int = seed_option("Seed of the ELM draw and the noise."),
         as_json: bool = JsonOption, quiet: bool = QuietOption):
-    """Refine a DMP on its own noisy roll-outs (Fig. 6.2) and compare it with minimum jerk.
+    """Refine a DMP learned from straight strokes and compare it with minimum jerk (Ch. 6).
 
     The initial data are straight minimum-jerk strokes start -> via points -> goal that
-    stop at every via point, passed at evenly spaced times. Reports R^2 of the
-    noise-free primitive to the minimum-jerk trajectory through the same points
-    (Eq. 6.5), its distance to the goal and when it passes each via point (fraction of
-    the duration), after every epoch in ``history``.
+    stop at every via point, passed at evenly spaced times. ``--loop expected`` (the
+    default) moves the read-out towards the candidates whose noisy roll-outs pass the
+    via points and reach the goal best on average; ``--loop text`` refines the DMP on
+    its own noisy roll-outs as Fig. 6.2 specifies. Reports R^2 of the noise-free
+    primitive to the minimum-jerk trajectory through the same points (Eq. 6.5), its
+    distance to the goal and when it passes each via point (fraction of the duration),
+    after every epoch in ``history``.
     """
     import numpy as np
 
-    from mplearn.coarticulation import Coarticulation
+    from mplearn.coarticulation import LOOPS, Coarticulation, ExpectedCostRefinement
+    if loop not in LOOPS:
+        raise ValueError(f"--loop must be one of {LOOPS}, got {loop!r}")
     if epochs < 1:
         raise ValueError(f"--epochs must be an integer >= 1, got {epochs}")
     if rollouts < 1:
         raise ValueError(f"--rollouts must be an integer >= 1, got {rollouts}")
+    if samples < 1:
+        raise ValueError(f"--samples must be an integer >= 1, got {samples}")
+    if noise is None:
+        noise = Coarticulation().noise if loop == "text" else ExpectedCostRefinement().noise
     if not math.isfinite(noise) or noise < 0:
         raise ValueError(f"--noise must be a non-negative number, got {noise}")
     points = np.array([_point("--start", start)] + [_point("--via", v) for v in via] + [_point("--goal", goal)])
-    model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)
+    if loop == "text":
+        model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)
+    else:
+        model = ExpectedCostRefinement(encoding, n_epochs=epochs, n_rollouts=rollouts, n_samples=samples,
+                                       noise=noise, random_state=seed)
     model._validate()  # bad options fail before any work
     with progress(quiet) as bar:
         task = bar.add_task("co-articulation", total=epochs)
@@ -62,11 +82,13 @@ def coarticulate(
     last = model.history_[-1]
     document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
                 "via_timing": last["via_timing"], "seconds": model.seconds_,
+                "loop": loop, "samples": samples if loop == "expected" else None,
                 "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
                 "seed": seed, "points": points.tolist(),
                 "history": model.history_}
     timing = ", ".join(f"{v:.2f}" for v in last["via_timing"])
-    lines = [f"{encoding.upper()} DMP, {epochs} epochs x {rollouts} roll-outs, sigma = {noise:g} "
+    per_epoch = f"{rollouts} roll-outs" if loop == "text" else f"{rollouts} candidates x {samples} roll-outs"
+    lines = [f"{encoding.upper()} DMP, {loop} loop, {epochs} epochs x {per_epoch}, sigma = {noise:g} "
              f"({model.seconds_:.2f} s)",
              f"  R^2 to minimum jerk {model.history_[0]['r2_min_jerk']:.4f} -> {last['r2_min_jerk']:.4f}",
              f"  distance to the goal {last['target_distance']:.4f}; via point(s) passed at {timing} "

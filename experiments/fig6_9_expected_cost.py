@@ -1,0 +1,268 @@
+"""Expected-cost refinement (extension of Ch. 6) beside the text's loop: Fig. 6.6-6.8 on it.
+
+Single via-point task of Sec. 6.3.2 (A = (-1, 0), B = (0.6510, -0.4276), C = (0, 0), B at
+t = 50 of 100 steps): the loop of :class:`mplearn.coarticulation.ExpectedCostRefinement`
+(M = 10 candidate read-outs x L = 10 noisy roll-outs per epoch, cost = mean squared
+error at B and at C, nothing about smoothness) against the text's loop, ELM and GBF,
+the four noise levels of Fig. 6.6, 1000 epochs, five seeds. Then:
+
+* the exact optimum of the loop's expected cost under command noise in its search
+  space, which bounds what any optimiser of that cost reaches, with the onset command
+  pinned (the loop's design) or free;
+* the grid of Fig. 6.7 (100 via points, 100 epochs) for the ELM;
+* the three via points of Fig. 6.8.
+
+Writes ``docs/results/fig6_9_expected_cost.{md,png}``. ``MPLEARN_QUICK=1``: 100 epochs,
+two seeds, a 4 x 4 grid. At most two worker processes.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from multiprocessing import Pool
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from _fig6 import NOISE_LEVELS, TASK, quick, write
+from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement, integrate_forcing, r2_score
+from mplearn.data._synthetic import minimum_jerk_via_points
+
+EPOCHS = 100 if quick() else 1000
+SEEDS = range(2 if quick() else 5)
+CHECKPOINTS = tuple(e for e in (0, 10, 100, 1000) if e <= EPOCHS)
+N_GRID, GRID_SEEDS, GRID_EPOCHS = (4, range(1), 100) if quick() else (10, range(2), 100)
+#: Command-noise levels of the expected-cost loop: the default 0.3 and below it (the
+#: thesis's state-noise levels, 0.05 and below, barely perturb a command).
+EXPECTED_NOISE = (0.3, 0.1, 0.05)
+#: The text's loop on the same task, 1000 epochs, seeds 0-4, R^2 at the end (from
+#: ``docs/results/tab6_1_via_timing.md``, made by ``tab6_1_via_timing.py``), by sigma of Eq. 6.4.
+TEXT_LOOP = {"elm": {0.05: 0.8656, 0.01: 0.9153, 0.005: 0.9206, 0.001: 0.9611},
+             "gbf": {0.05: 0.9610, 0.01: 0.9572, 0.005: 0.9523, 0.001: 0.9373}}
+DIAMOND = np.array([[0.0, 0.0], [0.5, 0.6], [1.0, 0.0], [0.5, -0.6], [0.0, 0.0]])
+LENGTH = float(np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1)))  # stroke length A -> B -> C
+
+
+def run(job):
+    loop, encoding, sigma, seed, points, epochs, model_kw = job
+    with threadpool_limits(1, user_api="blas"):
+        cls = Coarticulation if loop == "text" else ExpectedCostRefinement
+        model = cls(encoding, noise=sigma, n_epochs=epochs, random_state=seed, **model_kw).fit(points)
+    x = model.trajectory()
+    length = np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))
+    via = float(np.mean([np.linalg.norm(x - p, axis=1).min() for p in points[1:-1]]) / length)
+    r2 = np.array([h["r2_min_jerk"] for h in model.history_])
+    return {"r2": r2, "via": via, "goal": model.history_[-1]["target_distance"] / length,
+            "timing": model.history_[-1]["via_timing"], "seconds": model.seconds_, "x": x,
+            "baseline": model.baseline_, "initial": model.initial_}
+
+
+def response(points, n):
+    """Noise-free path and the responses of position and velocity to a unit command at each sample."""
+    impulses = np.zeros((n, n + 1, 1))
+    impulses[np.arange(n), np.arange(n), 0] = 1.0                  # column n: no command at all
+    U, V = integrate_forcing(np.repeat(impulses, points.shape[1], axis=2), points[0], points[-1])
+    return U[:, n], V[:, n], U[:, :n, 0] - U[:, n, None, 0], V[:, :n, 0] - V[:, n, None, 0]
+
+
+def optimum(encoding, seed, sigma, pinned):
+    """Exact minimiser of the loop's expected cost (quadratic in W) under command noise.
+
+    The cost of :func:`task_cost` at B (t = 0.5), at C and 0.1 s later, plus the
+    variance the noise adds there (propagated exactly through the integrator), over
+    the read-outs ``W0 + span(basis)``: the directions the ridge resolves, with the
+    onset command pinned at 0 (the loop's design) or free.
+    """
+    model = ExpectedCostRefinement(encoding, n_epochs=1, noise=sigma, random_state=seed).fit(TASK)
+    H, n, coef = model._H, model.n_steps, model.coef_
+    free_u, free_v, G, Gv = response(TASK, n)
+    middle = int(round(0.5 * (n - 1)))
+    rows = [G[middle], G[n - 1], G[n - 1] + model.settle * Gv[n - 1]]
+    free = [free_u[middle], free_u[n - 1], free_u[n - 1] + model.settle * free_v[n - 1]]
+    targets = [TASK[1], TASK[2], TASK[2]]
+    sensitivity = sum(g ** 2 for g in rows)                         # (n,): variance per unit command noise
+    if pinned:
+        basis = model._basis
+    else:
+        U, S, Vt = np.linalg.svd(H, full_matrices=False)
+        keep = S ** 2 > model.epsilon
+        basis = Vt[keep].T / S[keep]
+    Hb = H @ basis
+    A = np.array([g @ Hb for g in rows])
+    f0 = H @ coef
+    W = coef.copy()
+    for d in range(2):
+        b = np.array([t[d] - u[d] - g @ f0[:, d] for g, u, t in zip(rows, free, targets)])
+        Q = sigma ** 2 * (Hb * sensitivity[:, None]).T @ Hb          # variance sigma^2 sum_t s(t) f(t)^2
+        q = sigma ** 2 * (Hb * sensitivity[:, None]).T @ f0[:, d]
+        # least-norm step where the cost is flat (rcond), i.e. the smallest change of f
+        W[:, d] += basis @ np.linalg.lstsq(A.T @ A + Q, A.T @ b - q, rcond=1e-12)[0]
+    x = free_u + G @ (H @ W)
+    return (r2_score(x, model.baseline_), np.linalg.norm(x - TASK[1], axis=1).min() / LENGTH,
+            np.linalg.norm(x[-1] - TASK[2]) / LENGTH)
+
+
+def main():
+    clock = time.perf_counter()
+    single = [("expected", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
+              for sigma in EXPECTED_NOISE for seed in SEEDS]
+    single += [("text", "elm", 0.005, seed, TASK, EPOCHS, {}) for seed in SEEDS[:1]]  # for the picture
+    single += [("expected", enc, 0.005, seed, TASK, EPOCHS, {"noise_model": "states"})
+               for enc in ("elm", "gbf") for seed in SEEDS[:2]]
+    xs, ys = np.linspace(-1.5, 0.5, N_GRID), np.linspace(-0.95, 0.95, N_GRID)
+    vias = np.array([(x, y) for y in ys for x in xs])
+    grid = [("expected", "elm", 0.3, seed, np.array([TASK[0], via, TASK[2]]), GRID_EPOCHS, {})
+            for via in vias for seed in GRID_SEEDS]
+    diamond = [("expected", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.3, 0.1)]
+    jobs = single + grid + diamond
+    workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
+    with Pool(workers) as pool:
+        results = pool.map(run, jobs, chunksize=4)
+    seconds = time.perf_counter() - clock
+    out = dict(zip(range(len(jobs)), results))
+    by = {}
+    for i, job in enumerate(single):
+        key = (job[0], job[1], job[2], job[6].get("noise_model", "command" if job[0] == "expected" else "states"))
+        by.setdefault(key, []).append(out[i])
+
+    lines = ["# Expected-cost refinement: co-articulation from noisy roll-outs (extension of Ch. 6)", "",
+             "Made by `experiments/fig6_9_expected_cost.py` (shared 2-core machine, two workers, "
+             f"{seconds:.0f} s). Single via-point task",
+             "of Sec. 6.3.2, Park DMP K = 7, R = 15, epsilon = 1e-10. Loop `expected`",
+             "(`ExpectedCostRefinement`): 10 candidate read-outs x 10 noisy roll-outs per epoch, scored by",
+             "their mean squared error at B (t = 0.5) and at C (and 0.1 s later, i.e. at rest);",
+             "CMA-ES search, OS-ELM refit; noise on the command f (Harris & Wolpert) unless 'states' (Eq. 6.4).",
+             f"Loop `text`: Fig. 6.2 as specified. {EPOCHS} epochs, seeds {list(SEEDS)}, mean +- std.",
+             "B and C errors: closest distance of the noise-free primitive to B, distance of its end to C,",
+             f"over the stroke length A -> B -> C ({LENGTH:.3f}).", "",
+             "![learning curves and paths](fig6_9_expected_cost.png)", "",
+             "| loop | noise on | encoding | sigma | " + " | ".join(f"R^2 @ {e}" for e in CHECKPOINTS)
+             + " | B error | C error | via timing | s / 100 epochs |",
+             "|---|---|---|---|" + "---|" * (len(CHECKPOINTS) + 4)]
+    for (loop, enc, sigma, model_noise), runs in by.items():
+        r2 = np.array([r["r2"] for r in runs])
+        cell = lambda v: f"{np.mean(v):.4f} +- {np.std(v):.4f}"  # noqa: E731
+        lines.append(f"| {loop} | {model_noise} | {enc.upper()} | {sigma} | "
+                     + " | ".join(cell(r2[:, e]) for e in CHECKPOINTS)
+                     + f" | {cell([r['via'] for r in runs])} | {cell([r['goal'] for r in runs])} | "
+                     f"{np.mean([r['timing'][0] for r in runs]):.3f} | "
+                     f"{100 * np.mean([r['seconds'] for r in runs]) / EPOCHS:.2f} |")
+    lines += ["", "The text's loop, same task, 1000 epochs, seeds 0-4, R^2 at the end "
+              "([tab6_1](tab6_1_via_timing.md)): "
+              + "; ".join(f"{enc.upper()} " + ", ".join(f"{v:.4f} (sigma = {k})" for k, v in TEXT_LOOP[enc].items())
+                          for enc in TEXT_LOOP) + ".",
+              "", "Thesis (Fig. 6.6): the ELM rises to R^2 = 0.98, the GBF diverges; Tab. 6.1: the ELM passes",
+              "B at 0.45, the GBF at 0.35-0.43. Targets of issue 19: R^2 >= 0.98, B within 0.02, C within 0.01.",
+              "", "## The best any optimiser of these costs can do", "",
+              "Exact minimiser of the expected cost of the loop (quadratic in the read-out: the squared",
+              "errors at B, C and C 0.1 s later plus the variance the noise adds there, propagated through",
+              "the integrator) over the loop's search space, seeds 0-4 (the GBF has no random draw):",
+              "R^2 to minimum jerk / B error / C error (over the stroke length). 'pinned': the onset",
+              "command f(s = 1) held at 0 (the loop's design); 'free': all directions the ridge resolves.", "",
+              "| encoding | command noise sigma | pinned | free |", "|---|---|---|---|"]
+    for enc in ("elm", "gbf"):
+        for sigma in (0.5, 0.3, 0.1, 0.05):
+            cells = []
+            for pinned in (True, False):
+                v = np.array([optimum(enc, seed, sigma, pinned) for seed in range(5)])
+                cells.append(f"{v[:, 0].mean():.4f} (min {v[:, 0].min():.4f}) / {v[:, 1].mean():.4f} / "
+                             f"{v[:, 2].mean():.4f}")
+            lines.append(f"| {enc.upper()} | {sigma} | " + " | ".join(cells) + " |")
+    offset = len(single)
+    grid_r2 = np.array([out[offset + i]["r2"][-1] for i in range(len(grid))]).reshape(len(vias), len(GRID_SEEDS))
+    mean = grid_r2.mean(axis=1)
+    lines += ["", f"## Grid of Fig. 6.7: {len(vias)} via points, {GRID_EPOCHS} epochs, ELM, sigma = 0.3, "
+              f"seeds {list(GRID_SEEDS)}", "",
+              f"Via points with R^2 >= 0.96: {int(np.sum(mean >= 0.96))} of {len(vias)} (target >= 90; the "
+              "thesis: all; the text's loop: 22, [fig6_7](fig6_7_via_point_grid.md)); min "
+              f"{mean.min():.4f}, median {np.median(mean):.4f}, max {mean.max():.4f}.", "",
+              "## Three via points (Fig. 6.8 setting), ELM, seed 0", "",
+              "The text's loop on this task: [fig6_8](fig6_8_multi_via_points.md).", "",
+              "| loop | sigma | R^2 @ 0 | R^2 @ end | mean via error / length | end error / length |",
+              "|---|---|---|---|---|---|"]
+    offset += len(grid)
+    for i, job in enumerate(diamond):
+        r = out[offset + i]
+        lines.append(f"| {job[0]} | {job[2]} | {r['r2'][0]:.4f} | {r['r2'][-1]:.4f} | {r['via']:.4f} | "
+                     f"{r['goal']:.4f} |")
+    write("fig6_9_expected_cost", lines + ["", *COMMENT], figure(by, mean, vias))
+
+
+def figure(by, grid_mean, vias):
+    from mplearn.plot import _pyplot
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 4, figsize=(20, 4.6))
+    for ax, enc in zip(axes[:2], ("elm", "gbf")):
+        for color, sigma in zip(("C0", "C1", "C2"), EXPECTED_NOISE):
+            r2 = np.mean([r["r2"] for r in by["expected", enc, sigma, "command"]], axis=0)
+            ax.semilogx(np.arange(len(r2)) + 1, r2, color=color, label=f"command noise sigma = {sigma}")
+        r2 = np.mean([r["r2"] for r in by["expected", enc, 0.005, "states"]], axis=0)
+        ax.semilogx(np.arange(len(r2)) + 1, r2, color="C3", label="state noise (Eq. 6.4) sigma = 0.005")
+        if enc == "elm":
+            r2 = by["text", "elm", 0.005, "states"][0]["r2"]
+            ax.semilogx(np.arange(len(r2)) + 1, r2, ":", color="k", label="text's loop, sigma = 0.005, seed 0")
+        ax.set_ylim(0.85, 1.0)
+        ax.set_xlabel("epoch + 1")
+        ax.set_ylabel("R^2 to minimum jerk (mean of seeds)")
+        ax.set_title(f"{enc.upper()}: expected-cost loop (mean of seeds)", fontsize=9)
+        ax.legend(fontsize=6)
+    run = by["expected", "elm", 0.3, "command"][0]
+    ax = axes[2]
+    ax.plot(*run["baseline"].T, color="tab:red", label="minimum jerk (yardstick)")
+    ax.plot(*run["initial"].T, ":", color="gray", label="initial strokes")
+    ax.plot(*run["x"].T, color="tab:blue", label="expected loop, ELM, sigma = 0.3, seed 0")
+    ax.plot(*by["text", "elm", 0.005, "states"][0]["x"].T, "--", color="tab:green",
+            label="text's loop, ELM, sigma = 0.005, seed 0")
+    ax.plot(*TASK.T, "ko", markersize=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (task units)")
+    ax.set_ylabel("y (task units)")
+    ax.legend(fontsize=6)
+    ax.set_title(f"paths after {EPOCHS} epochs", fontsize=9)
+    ax = axes[3]
+    points = ax.scatter(vias[:, 0], vias[:, 1], c=grid_mean, cmap="viridis", vmin=0.8, vmax=1.0, s=60)
+    ax.plot(*TASK[[0, 2]].T, "rs")
+    ax.set_aspect("equal")
+    ax.set_xlabel("via point x")
+    ax.set_ylabel("via point y")
+    ax.set_title(f"grid: R^2 after {GRID_EPOCHS} epochs (expected loop, ELM)", fontsize=9)
+    fig.colorbar(points, ax=ax, shrink=0.8)
+    fig.tight_layout()
+    return fig
+
+
+COMMENT = [
+    "**What the extension delivers.** With noise that grows with the motor command (sigma = 0.3) and",
+    "a cost that is only the expected error at B and C, the ELM primitive moves from its initial fit",
+    "(R^2 0.965) to 0.983 +- 0.004 after 1000 epochs (five seeds; target >= 0.98 met on the mean),",
+    "passing B within 0.3 % and ending within 0.5 % of the stroke length from C (targets 2 % and 1 %).",
+    "The text's loop on the same task falls to 0.92 and misses B by 8.6 % (ELM, sigma = 0.005). The",
+    "GBF rises too, less (0.942 -> 0.970): **the thesis's ELM/GBF difference appears in direction**",
+    "(the global encoding gets closer to minimum jerk) **but the GBF does not diverge**. The exact",
+    "optimum of the same cost shows this is the cost's, not the optimiser's, doing: 0.988 for the ELM",
+    "and 0.974 for the GBF in their search spaces. Smaller noise keeps the task more accurate but gives",
+    "less reason to smooth (sigma = 0.1 and 0.05: ELM 0.973 after 1000 epochs, still rising slowly),",
+    "the trade-off Fig. 6.8 describes. The co-articulation is partial: the speed at B rises from 0.01",
+    "(strokes) to 0.95 but stays below minimum jerk's 1.72 ([fig6_5_expected_cost](fig6_5_expected_cost.md)).",
+    "",
+    "**Two findings behind the design.** (1) Eq. (6.4)'s noise on the hidden states does not do it:",
+    "its variance is a ridge on the read-out, and the ill-conditioned corner fit has weights of",
+    "1e3-1e5, so the expected-cost search shrinks them and loses the task (R^2 -0.65 for the ELM, 'states'",
+    "rows). Noise proportional to the command f itself (Harris & Wolpert's model) prices large",
+    "commands instead. (2) The onset matters: with the first command f(s = 1) free, the cost's optimum",
+    "starts with a force step and stays at R^2 0.95 ('free' column); pinned at 0, the value Eq. (5.3)",
+    "gives for strokes that start at rest, it reaches 0.988. Neither uses the minimum-jerk model.",
+    "",
+    "**Missed.** The grid of Fig. 6.7 after the thesis's 100 epochs: 34 of 100 via points reach 0.96",
+    "(target 90; the text's loop 22). After 100 epochs the single-task ELM is at 0.974 too: the",
+    "search needs several hundred epochs, the thesis's grid budget is too short for it. Speed: an",
+    "epoch rolls out 10 x 10 = 100 noisy paths in one batch; 100 epochs took 0.9-2.2 s on this",
+    "machine under a load of ~15 on 2 cores, 0.5-1.1x the text loop's time in the same run",
+    "(`benchmarks/coarticulation_speed.py`); the per-row seconds above were measured with two workers",
+    "in parallel. Three via points: the ELM primitive goes from 0.50 to 0.94-0.95, passing B, C, D",
+    "within 2.6 % of the path length (the text's loop, fig6_8: 0.52-0.92, via errors 4-13 %).",
+]
+
+if __name__ == "__main__":
+    main()
