@@ -33,6 +33,35 @@ OTHER_WORDS = ("minimum", "lemma", "Amarsi", "dog", "the", "python", "motion", "
                "learning", "vexed", "zigzag")
 
 
+#: The probes behind the closing section (scripts outside this one; numbers as measured).
+TRANSFER_NOTES = """## Why the libraries do not transfer, and what was tried
+
+On the words it learned from, the library wins on both counts. On unseen words it needs
+*fewer* via points than mjm51 on most words (the several-word library on 16 of 17, e.g.
+minimum 34 against 44, motion 23 against 31) but its PMSE is 1.0-2.8 times mjm51's: the
+decomposition of Ch. 7 finalises a segment as soon as the word stays within the primitives'
+thickness, so a library of many handwriting pieces lets it stop at longer, looser segments,
+and buys compactness rather than accuracy, as the hand-made set cannot. The pieces it holds
+are cut where the training words' decompositions put their segmentation points, which an
+unseen word's decomposition does not reproduce. Probes (four training words Hello, world,
+quick, brown; G = 20; seed 0; the same ten unseen words each; wins = lower PMSE and no more
+via points than mjm51 under the same settings), none of which reached 80 %:
+
+| variant | wins |
+|---|---|
+| default cycle | 2 of 10 |
+| no refinement against the demonstration | 2 of 10 |
+| chunks from the reproduction, with refinement | 1 of 10 |
+| the text's cycle (`--cycle thesis`) | 0 of 10 |
+| learned at p = 60, decomposed at p = 40 (a precision schedule) | 2 of 10 |
+| max-error stop rule (epsilon = 0.025 of the drawing size) for learning and decomposing | 3 of 10 |
+| primitives never used in training dropped at the end | 3 of 10 |
+| only the primitives of the final decomposition kept | 0 of 10 |
+| decomposition that deletes a segmentation point only when the longer part is at least as accurate (applied to both libraries) | 3 of 10 |
+
+The target (≥ 80 % of unseen words) is not met."""
+
+
 def test_words() -> dict:
     amarsi = amarsi_demonstrations()
     words = {f"Amarsi {i + 2} (variation)": demo for i, demo in enumerate(amarsi[1:])}
@@ -81,7 +110,7 @@ def main():
              "each word under the same settings (p = 40, intersection stop rule, reach 2); PMSE in mm² "
              "(25 mm letters); mean ± std over the trials. Thesis: Fig. 8.5 shows only that the RMSE on "
              "three further Amarsi recordings is similar to the training one; it compares no static set "
-             "on unseen words.", "", *sections]
+             "on unseen words.", "", *sections, *TRANSFER_NOTES.splitlines()]
     write("fig8_generalisation", lines)
 
 

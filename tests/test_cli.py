@@ -68,9 +68,16 @@ def test_demo_quick_writes_pictures_and_a_summary(cli, tmp_path):
     assert status == 0
     summary = json.loads(out)
     assert summary["history"][0]["n_library"] == 1 and summary["n_library"] > 1
-    assert summary["n_via_points"] < summary["before"]["n_via_points"]
-    assert {row["uri"].split(" (")[0] for row in summary["test"]} >= {"Amarsi 2", "Hello"}
-    assert set(summary["pictures"]) == {"library", "decompositions", "learning_curves", "generalisation"}
+    trained = [row for row in summary["words"] if row["trained"]]
+    unseen = [row for row in summary["words"] if not row["trained"]]
+    assert [row["word"] for row in trained] == summary["train"] and len(unseen) == len(summary["test"]) > 0
+    # the learned library needs fewer via points than the straight primitive it grew from
+    assert trained[0]["n_via_points"] < summary["before"]["n_via_points"]
+    for row in summary["words"]:        # every learned number beside mjm51's, under the same settings
+        assert row["pmse_ratio_mjm51"] == pytest.approx(row["pmse"] / row["static"]["mjm51"]["pmse"])
+    assert summary["training"]["n_wins"] == sum(row["wins"] for row in trained)
+    assert summary["settings"]["precision"] == 40 and summary["settings"]["stop_rule"] == "intersection"
+    assert set(summary["pictures"]) == {"library", "decompositions", "learning_curves", "payoff"}
     assert all((tmp_path / name).read_bytes()[:4] == b"\x89PNG" for name in summary["pictures"].values())
     assert "<img" in (tmp_path / "report.html").read_text()
     assert json.loads((tmp_path / "summary.json").read_text()) == summary

@@ -14,11 +14,12 @@ td:first-child,th:first-child{text-align:left}.win{color:#1a7f37;font-weight:bol
 
 
 def _row(r: dict) -> str:
+    mjm51, mjm7 = r["static"]["mjm51"], r["static"]["mjm7"]
     verdict = '<span class="win">learned wins</span>' if r["wins"] else '<span class="lose">mjm51 wins</span>'
     return (f"<tr><td>{html.escape(r['word'])}</td><td>{'training' if r['trained'] else 'unseen'}</td>"
-            f"<td>{r['pmse']:.3f} &plusmn; {r['pmse_std']:.3f}</td><td>{r['mjm51']['pmse']:.3f}</td>"
+            f"<td>{r['pmse']:.3f} &plusmn; {r['pmse_std']:.3f}</td><td>{mjm51['pmse']:.3f}</td>"
             f"<td>{r['pmse_ratio_mjm51']:.2f}</td><td>{r['n_via_points']:.1f} &plusmn; {r['n_via_points_std']:.1f}</td>"
-            f"<td>{r['mjm51']['n_via_points']:g}</td><td>{r['mjm7']['pmse']:.3f} / {r['mjm7']['n_via_points']:g}</td>"
+            f"<td>{mjm51['n_via_points']:g}</td><td>{mjm7['pmse']:.3f} / {mjm7['n_via_points']:g}</td>"
             f"<td>{verdict}</td></tr>")
 
 

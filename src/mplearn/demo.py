@@ -31,7 +31,6 @@ TEST_WORDS = ("world", "minimum", "lemma", "Amarsi", "Hello@scriptc")
 #: The reference the demo reproduces.
 THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajectories</i>, "
           "doctoral thesis, Bielefeld University")
-STATIC = ("mjm51", "mjm7")
 
 
 def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None) -> dict:
@@ -89,19 +88,8 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
 
 def _compare(model, results, word: str, demos, trained: bool) -> dict:
     """One word: every trial's library and the static sets under the cycle's settings."""
-    from mplearn.decompose import compare_libraries
-    decomposer = model.decomposer(results[0].library)
-    learned = [compare_libraries(demos, [r.library], decomposer)[0] for r in results]
-    static = {row["library"]: row for row in compare_libraries(demos, STATIC, decomposer)}
-    row = {"word": word, "trained": trained}
-    for key in ("pmse", "n_via_points"):
-        values = [entry[key] for entry in learned]
-        row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))
-    for name in STATIC:
-        row[name] = {key: static[name][key] for key in ("pmse", "n_via_points")}
-    row["pmse_ratio_mjm51"] = row["pmse"] / row["mjm51"]["pmse"]
-    row["wins"] = bool(row["pmse"] <= row["mjm51"]["pmse"] and row["n_via_points"] <= row["mjm51"]["n_via_points"])
-    return row
+    from mplearn.bootstrap import compare_with_static
+    return {"word": word, "trained": trained, **compare_with_static(model, [r.library for r in results], demos)}
 
 
 def _totals(rows: list[dict]) -> dict:
@@ -110,7 +98,7 @@ def _totals(rows: list[dict]) -> dict:
         return {}
     return {"n_words": len(rows), "pmse_ratio_mjm51": float(np.mean([r["pmse_ratio_mjm51"] for r in rows])),
             "n_via_points": float(np.mean([r["n_via_points"] for r in rows])),
-            "n_via_points_mjm51": float(np.mean([r["mjm51"]["n_via_points"] for r in rows])),
+            "n_via_points_mjm51": float(np.mean([r["static"]["mjm51"]["n_via_points"] for r in rows])),
             "n_wins": int(sum(r["wins"] for r in rows))}
 
 
@@ -136,8 +124,8 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
                            (axes[1], "n_via_points", "via points (fewer is more compact)")):
         ax.bar(x - 0.27, [r[key] for r in rows], 0.27, yerr=[r[f"{key}_std"] for r in rows], capsize=2,
                label=f"learned (mean ± std of {len(results)} trials)", color="tab:green")
-        ax.bar(x, [r["mjm51"][key] for r in rows], 0.27, label="static mjm51", color="tab:gray")
-        ax.bar(x + 0.27, [r["mjm7"][key] for r in rows], 0.27, label="static mjm7", color="0.8")
+        ax.bar(x, [r["static"]["mjm51"][key] for r in rows], 0.27, label="static mjm51", color="tab:gray")
+        ax.bar(x + 0.27, [r["static"]["mjm7"][key] for r in rows], 0.27, label="static mjm7", color="0.8")
         ax.set_xticks(x, names, rotation=45, ha="right", fontsize=8)
         ax.set_ylabel(label)
         ax.set_xlabel("word (* = never seen in training)")

@@ -12,8 +12,6 @@ from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_op
 
 #: Bound on ``--iterations`` (one iteration on a word takes about 0.2 s).
 MAX_ITERATIONS = 10_000
-#: The static sets every bootstrapping report is compared with (Tab. 8.2).
-STATIC_LIBRARIES = ("mjm7", "mjm51")
 
 
 def _demos(uri: str, demo: Optional[int]):
@@ -38,27 +36,6 @@ def check_out_folder(out: Optional[Path]) -> None:
     import os
     if not os.access(parent, os.W_OK):
         raise ValueError(f"--out {out}: {parent} is not writable")
-
-
-def compare_rows(model, libraries, demos_by_uri: dict) -> list[dict]:
-    """Per URI: each learned library and the static sets, decomposed under the cycle's settings."""
-    import numpy as np
-
-    from mplearn.decompose import compare_libraries
-    rows = []
-    decomposer = model.decomposer(libraries[0])
-    for uri, demos in demos_by_uri.items():
-        learned = [compare_libraries(demos, [library], decomposer)[0] for library in libraries]
-        static = {row["library"]: row for row in compare_libraries(demos, STATIC_LIBRARIES, decomposer)}
-        row = {"uri": uri}
-        for key in ("pmse", "rmse", "n_via_points"):
-            values = [entry[key] for entry in learned]
-            row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))
-        row["static"] = {name: {key: entry[key] for key in ("pmse", "rmse", "n_via_points")}
-                         for name, entry in static.items()}
-        row["pmse_ratio_mjm51"] = row["pmse"] / max(static["mjm51"]["pmse"], 1e-300)
-        rows.append(row)
-    return rows
 
 
 def bootstrap(
@@ -92,7 +69,7 @@ def bootstrap(
 
     import numpy as np
 
-    from mplearn.bootstrap import CYCLES, Bootstrapper, run_trials
+    from mplearn.bootstrap import CYCLES, Bootstrapper, compare_with_static, run_trials
     if cycle is not None and cycle not in CYCLES:
         raise ValueError(f"--cycle must be one of {', '.join(CYCLES)}, got {cycle!r}")
     if not 1 <= iterations <= MAX_ITERATIONS:
@@ -131,8 +108,8 @@ def bootstrap(
                 entry[f"{key}_std"] = float(np.std(values))
         history.append(entry)
     libraries = [r.library for r in results]
-    training = compare_rows(model, libraries, {" + ".join(data): X})[0]
-    test_rows = compare_rows(model, libraries, tests)
+    training = compare_with_static(model, libraries, X)
+    test_rows = [{"uri": uri, **compare_with_static(model, libraries, demos)} for uri, demos in tests.items()]
 
     def stat(name):
         values = [float(getattr(r, name)) for r in results]
