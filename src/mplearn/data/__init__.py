@@ -15,4 +15,13 @@
 from mplearn.data._lasa import LASA_SHAPES, load_lasa
 from mplearn.data._uri import list_sources, load
 
-__all__ = ["LASA_SHAPES", "list_sources", "load", "load_lasa"]
+__all__ = ["LASA_SHAPES", "join_strokes", "list_sources", "load", "load_lasa"]
+
+
+def __getattr__(name):
+    # join_strokes lives with the words source, whose imports (Hershey fonts, scipy.signal)
+    # take half a second: it is imported on first use only
+    if name == "join_strokes":
+        from mplearn.data._words import join_strokes
+        return join_strokes
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -21,7 +21,7 @@ from scipy.signal import savgol_filter
 
 from mplearn.trajectory import Trajectory, arc_length_path, path_length
 
-__all__ = ["DEFAULT_WORDS", "load_words", "word_trajectory"]
+__all__ = ["DEFAULT_WORDS", "join_strokes", "load_words", "word_trajectory"]
 
 DEFAULT_WORDS = ("Hello", "Amarsi")
 
@@ -78,16 +78,64 @@ def _bridge(end: np.ndarray, end_tangent: np.ndarray, start: np.ndarray,
             + (-2 * u**3 + 3 * u**2) * start + (u**3 - u**2) * m1)
 
 
-def _pen_path(strokes: list[np.ndarray]) -> np.ndarray:
-    """Strokes in the font's order (left to right) joined by Hermite bridges."""
-    pieces = [strokes[0]]
-    for previous, following in zip(strokes, strokes[1:]):
+def _end_tangent(stroke: np.ndarray, fallback: np.ndarray, last: bool) -> np.ndarray:
+    """The direction in which ``stroke`` ends (``last``) or starts: its last (first) nonzero step.
+
+    A stroke of one point, or of repeated points only (a dot), has no direction of its
+    own and takes ``fallback``, the direction of the gap.
+    """
+    steps = np.diff(stroke, axis=0)
+    moving = np.flatnonzero(np.any(steps != 0, axis=1))
+    if not len(moving):
+        return fallback
+    return steps[moving[-1] if last else moving[0]]
+
+
+def join_strokes(strokes, times=None):
+    """Join pen strokes into one continuous pen path, the way ``words:`` joins a word.
+
+    Strokes are joined in their order; every pen lift (a stroke that does not start
+    where the previous one ended) becomes an explicit pen-up move: the interior points
+    of a cubic Hermite curve from the end of one stroke to the start of the next, with
+    both end tangents matched and scaled to the gap length, so that the path has no
+    corner there. A stroke that starts exactly where the previous one ended continues
+    it (its first point is dropped).
+
+    Parameters
+    ----------
+    strokes : sequence of array-like, each of shape (n_i, d)
+        Pen-down strokes, at least one; a stroke may be a single point (a dot).
+    times : sequence of array-like, each of shape (n_i,), optional
+        Sample times of the strokes, strictly increasing within and across strokes.
+        The points of a bridge are timed at equal steps between the lift and the next
+        touch.
+
+    Returns
+    -------
+    path : ndarray, shape (n_steps, d)
+    t : ndarray, shape (n_steps,), or None
+        The times of the path's points; None when ``times`` is not given.
+    """
+    strokes = [np.asarray(stroke, dtype=float) for stroke in strokes]
+    if not strokes or any(stroke.ndim != 2 or len(stroke) == 0 for stroke in strokes):
+        raise ValueError("strokes must be a non-empty list of arrays of shape (n_i, d), n_i >= 1")
+    if times is not None:
+        times = [np.asarray(t, dtype=float) for t in times]
+        if len(times) != len(strokes) or any(t.shape != (len(s),) for t, s in zip(times, strokes)):
+            raise ValueError("times must hold one array of shape (n_i,) per stroke")
+    pieces, stamps = [strokes[0]], [times[0] if times is not None else None]
+    for k, (previous, following) in enumerate(zip(strokes, strokes[1:]), start=1):
         if np.array_equal(previous[-1], following[0]):
             pieces.append(following[1:])
-        else:
-            pieces += [_bridge(previous[-1], previous[-1] - previous[-2],
-                               following[0], following[1] - following[0]), following]
-    return np.concatenate(pieces)
+            stamps.append(times[k][1:] if times is not None else None)
+            continue
+        gap = following[0] - previous[-1]
+        pieces += [_bridge(previous[-1], _end_tangent(previous, gap, last=True),
+                           following[0], _end_tangent(following, gap, last=False)), following]
+        if times is not None:
+            stamps += [np.linspace(times[k - 1][-1], times[k][0], _BRIDGE_POINTS + 2)[1:-1], times[k]]
+    path = np.concatenate(pieces)
+    return path, (np.concatenate(stamps) if times is not None else None)
 
 
 def _dense_path(pen: np.ndarray, step: float) -> np.ndarray:
@@ -189,7 +237,7 @@ def word_trajectory(text: str, font: str = "scripts", *, height_mm: float = 25.0
         raise ValueError(f"ramp_duration must be in [0, {duration / 2:.4g}] s (half the "
                          f"duration), got {ramp_duration}")
 
-    pen = _pen_path(strokes)
+    pen, _ = join_strokes(strokes)
     step = _STEP * height_mm
     dense = _dense_path(pen, step)
     smooth, d1, d2 = (savgol_filter(dense, _WINDOW, 3, deriv=k, delta=step, axis=0)
