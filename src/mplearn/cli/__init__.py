@@ -25,6 +25,7 @@ from mplearn.cli._dmp import dmp_app
 from mplearn.cli._nivf import nivf_app
 from mplearn.cli._robot import robot_app
 from mplearn.cli._seds import seds_app
+from mplearn.cli._serve import serve
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
                   rich_markup_mode="markdown",
@@ -39,6 +40,7 @@ app.command("demo")(demo)
 app.command("decompose")(decompose)
 app.command("coarticulate")(coarticulate)
 app.command("bootstrap")(bootstrap)
+app.command("serve")(serve)
 
 
 @app.command("version")

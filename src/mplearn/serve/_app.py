@@ -1,0 +1,256 @@
+"""The FastAPI app of ``mplearn serve``: the pad's page and its JSON API.
+
+Routes (all JSON unless said otherwise)::
+
+    GET  /                                   the pad (static HTML/JS, no build step)
+    GET  /api/collections                    collections with their number of recordings
+    POST /api/collections                    {"name"} -> the collection (created when new)
+    GET  /api/collections/{id}/recordings    ?strokes=true adds the raw strokes
+    POST /api/collections/{id}/recordings    {"label", "strokes": [{"t", "x", "y", "p", "pointer"}]}
+    GET  /api/collections/{id}/download      ?format=csv|npz: a file for `file:` URIs
+    POST /api/collections/{id}/runs          {"kind": "bootstrap"|"nivf"|"dmp", ...}: queue a run
+    GET  /api/recordings/{id}                one recording with its strokes
+    POST /api/recordings/{id}/decompose      {"library": "mjm7"|"mjm51"|"lib:<id>", "criterion"}
+    GET  /api/runs, /api/runs/{id}           runs (?collection=id); one run with progress and result
+    GET  /api/runs/{id}/events               server-sent events: "progress" per iteration, "end"
+    GET  /api/libraries                      learned libraries
+    GET  /api/libraries/{id}/download        the library file (`mplearn decompose --library`)
+    GET  /api/health                         store check: recordings verified against their hashes
+
+Bad input answers 4xx with ``{"error": "<one line>"}``; a full server 503 (decompositions)
+or 429 (runs). No client-supplied string ever names a file: files are addressed by ids.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import uuid
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+from fastapi.staticfiles import StaticFiles
+from starlette.middleware.trustedhost import TrustedHostMiddleware
+
+from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
+from mplearn.serve._runs import Busy, Decompositions, Runner
+from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RunIn
+from mplearn.serve._store import Store
+
+__all__ = ["create_app"]
+
+_STATIC = Path(__file__).parent / "static"
+_LOOPBACK = ("127.0.0.1", "localhost", "::1", "[::1]")
+_POLL_SECONDS = 0.2        # how often an event stream looks at its run in the store
+_KEEPALIVE_SECONDS = 15.0
+
+
+def _error(status: int, message: str) -> JSONResponse:
+    return JSONResponse({"error": message}, status_code=status)
+
+
+def _validation_message(error: RequestValidationError) -> str:
+    parts = []
+    for item in error.errors():
+        where = ".".join(str(part) for part in item.get("loc", ()) if part != "body")
+        message = item.get("msg", "invalid").removeprefix("Value error, ")
+        parts.append(f"{where}: {message}" if where else message)
+    return "; ".join(parts[:5]) + (f" (and {len(parts) - 5} more)" if len(parts) > 5 else "")
+
+
+def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
+               allowed_hosts=_LOOPBACK, run_seconds: float = 900.0) -> FastAPI:
+    """The pad's app on the store ``db``.
+
+    Parameters
+    ----------
+    db : str or Path
+        The SQLite file (created when missing).
+    workers : int, optional
+        Decomposition worker processes (default: the CPUs, at most 4).
+    run_slots : int, default 1
+        Runs (bootstraps, fits) that work at the same time.
+    max_runs : int, default 8
+        Runs queued or running at once; more are refused with 429.
+    allowed_hosts : sequence of str or None
+        ``Host`` headers accepted (a DNS-rebinding guard); None accepts any.
+    run_seconds : float, default 900
+        Wall-time bound of one run.
+    """
+    store = Store(db, owner=uuid.uuid4().hex)
+    workers = workers or min(os.cpu_count() or 1, 4)
+
+    @asynccontextmanager
+    async def lifespan(app):
+        app.state.interrupted = store.interrupt_others()
+        app.state.runner = Runner(store, run_slots, run_seconds)
+        app.state.decompositions = Decompositions(store, workers)
+        app.state.decompositions.warm()
+        try:
+            yield
+        finally:
+            app.state.runner.close()
+            app.state.decompositions.close()
+
+    app = FastAPI(title="mplearn pad", lifespan=lifespan, docs_url="/api/docs", redoc_url=None)
+    app.state.store = store
+    if allowed_hosts is not None:
+        app.add_middleware(TrustedHostMiddleware, allowed_hosts=[h.strip("[]") for h in allowed_hosts])
+
+    @app.middleware("http")
+    async def bounded_body(request: Request, call_next):
+        length = request.headers.get("content-length")
+        if length is not None and (not length.isdigit() or int(length) > LIMITS["body_bytes"]):
+            return _error(413, f"the request body may hold at most {LIMITS['body_bytes']} bytes")
+        return await call_next(request)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid(request, error: RequestValidationError):
+        return _error(422, _validation_message(error))
+
+    @app.exception_handler(KeyError)
+    async def missing(request, error: KeyError):
+        return _error(404, str(error.args[0]) if error.args else "not found")
+
+    @app.exception_handler(ValueError)
+    async def bad_value(request, error: ValueError):
+        return _error(400, " ".join(str(error).split()) or "bad input")
+
+    @app.exception_handler(Busy)
+    async def busy(request, error: Busy):
+        return JSONResponse({"error": str(error)}, status_code=503, headers={"Retry-After": "1"})
+
+    def call(function, *args):
+        return asyncio.to_thread(function, *args)
+
+    # ------------------------------------------------------------ page
+    @app.get("/", include_in_schema=False)
+    async def index():
+        return FileResponse(_STATIC / "index.html", headers={"Cache-Control": "no-cache"})
+
+    app.mount("/static", StaticFiles(directory=_STATIC), name="static")
+
+    @app.get("/api/health")
+    async def health():
+        return {"ok": True, "schema_version": 1, "limits": LIMITS,
+                "interrupted_at_start": app.state.interrupted, **await call(store.check)}
+
+    # ------------------------------------------------------------ collections
+    @app.get("/api/collections")
+    async def collections():
+        return {"collections": await call(store.collections)}
+
+    @app.post("/api/collections", status_code=201)
+    async def add_collection(body: CollectionIn):
+        return await call(store.collection_info, await call(store.collection, body.name.strip()))
+
+    @app.get("/api/collections/{collection_id}/recordings")
+    async def recordings(collection_id: int, strokes: bool = False):
+        await call(store.collection_info, collection_id)
+        return {"recordings": await call(store.recordings, collection_id, strokes)}
+
+    @app.post("/api/collections/{collection_id}/recordings", status_code=201)
+    async def add_recording(collection_id: int, body: RecordingIn):
+        strokes = [stroke.model_dump() for stroke in body.strokes]
+        trajectory = recording_trajectory(strokes)     # a ValueError here is a 400
+        recording_id = await call(store.add_recording, collection_id, body.label, strokes)
+        return {"id": recording_id, "collection_id": collection_id, "label": body.label,
+                "n_points": sum(len(s["t"]) for s in strokes), "n_steps": trajectory.n_steps,
+                "duration": trajectory.duration}
+
+    @app.get("/api/collections/{collection_id}/download")
+    async def download(collection_id: int, format: str = "csv"):
+        if format not in FILE_TYPES:
+            return _error(400, f"format must be one of {', '.join(FILE_TYPES)}, got {format!r}")
+        info = await call(store.collection_info, collection_id)
+        rows = await call(store.recordings, collection_id, True)
+        if not rows:
+            return _error(404, f"collection {info['name']!r} holds no recording yet")
+        data = await call(collection_file, [recording_trajectory(r["strokes"]) for r in rows], format)
+        return Response(data, media_type=FILE_TYPES[format], headers={
+            "Content-Disposition": f'attachment; filename="collection-{collection_id}.{format}"'})
+
+    # ------------------------------------------------------------ recordings
+    @app.get("/api/recordings/{recording_id}")
+    async def recording(recording_id: int):
+        return await call(store.recording, recording_id)
+
+    @app.post("/api/recordings/{recording_id}/decompose")
+    async def decompose(recording_id: int, body: DecomposeIn):
+        row = await call(store.recording, recording_id)
+        data, key = None, f"{body.library}:{body.criterion}"
+        if body.library.startswith("lib:"):
+            library = await call(store.library, int(body.library[4:]))
+            data, key = library["data"], f"lib:{library['sha256']}:{body.criterion}"
+        result, cached = await app.state.decompositions.decompose(
+            f"{recording_id}:{key}", recording_id, row["strokes"], body.library, body.criterion, data)
+        return {**result, "recording_id": recording_id, "cached": cached}
+
+    # ------------------------------------------------------------ runs
+    @app.post("/api/collections/{collection_id}/runs", status_code=202)
+    async def add_run(collection_id: int, body: RunIn):
+        rows = await call(store.recordings, collection_id)
+        if not rows:
+            return _error(400, "the collection holds no recording yet")
+        inputs = [row["id"] for row in rows][-LIMITS["recordings_per_run"]:]
+        params = body.model_dump(exclude={"kind"})
+        try:
+            run_id = await call(store.add_run, body.kind, collection_id, params, inputs, max_runs)
+        except OverflowError as error:
+            return _error(429, str(error))
+        app.state.runner.submit(run_id)
+        return await call(store.run, run_id, False)
+
+    @app.get("/api/runs")
+    async def runs(collection: int | None = None):
+        return {"runs": await call(store.runs, collection)}
+
+    @app.get("/api/runs/{run_id}")
+    async def run(run_id: int):
+        return await call(store.run, run_id)
+
+    @app.get("/api/runs/{run_id}/events")
+    async def events(run_id: int, request: Request, after: int = 0):
+        await call(store.run, run_id, False)
+        last = request.headers.get("last-event-id", "")
+        sent = max(after, int(last) if last.isdigit() else 0)
+
+        async def stream():
+            nonlocal sent
+            quiet = 0.0
+            yield "retry: 2000\n\n"
+            while not await request.is_disconnected():
+                current = await call(store.run, run_id)
+                for index, entry in enumerate(current["progress"][sent:], start=sent + 1):
+                    snapshot = current["snapshot"] if index == len(current["progress"]) else None
+                    yield f"id: {index}\nevent: progress\ndata: {json.dumps({**entry, 'snapshot': snapshot})}\n\n"
+                    sent, quiet = index, 0.0
+                if current["state"] not in ("queued", "running"):
+                    end = {key: current[key] for key in ("id", "kind", "state", "error", "result")}
+                    yield f"event: end\ndata: {json.dumps(end)}\n\n"
+                    return
+                await asyncio.sleep(_POLL_SECONDS)
+                quiet += _POLL_SECONDS
+                if quiet >= _KEEPALIVE_SECONDS:
+                    yield ": keep-alive\n\n"
+                    quiet = 0.0
+
+        return StreamingResponse(stream(), media_type="text/event-stream",
+                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
+
+    # ------------------------------------------------------------ libraries
+    @app.get("/api/libraries")
+    async def libraries():
+        return {"libraries": await call(store.libraries)}
+
+    @app.get("/api/libraries/{library_id}/download")
+    async def download_library(library_id: int):
+        library = await call(store.library, library_id)
+        return Response(library["data"], media_type="application/octet-stream", headers={
+            "Content-Disposition": f'attachment; filename="library-{library_id}.npz"'})
+
+    return app

@@ -1,0 +1,198 @@
+"""The work behind the pad's buttons, run in worker processes.
+
+Decompositions (Ch. 7) answer a request; fits of an NiVF (Ch. 3) or a DMP (Ch. 5)
+and bootstraps (Ch. 8) are *runs*: each in its own process (lowered priority, so
+that the pad stays responsive), which reads its inputs from the store, appends its
+progress there after every iteration (the library as it grows included) and writes
+its result, so that nothing the browser sees lives only in memory. A worker whose
+server died (its parent changed) or whose run was marked interrupted stops.
+
+Libraries travel as the bytes of a regular decomposition library file (the format
+that ``mplearn decompose --library FILE`` loads); :func:`export_library` is the one
+place that turns a learned library into such a file.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mplearn.serve._ink import recording_trajectory, to_pixels
+
+__all__ = ["BUILTIN", "RUN_KINDS", "decompose_recording", "export_library", "library_bytes",
+           "init_worker", "load_library_bytes", "run_job"]
+
+BUILTIN = ("mjm7", "mjm51")
+RUN_KINDS = ("bootstrap", "nivf", "dmp")
+_THUMB_POINTS = 40          # points of each primitive's path in a progress snapshot
+_FIELD_GRID = 21            # arrows per side of a drawn vector field
+_REPRODUCTION_POINTS = 400  # at most this many points of a drawn reproduction
+
+
+def export_library(library, path) -> None:
+    """Write a learned library to ``path`` as a file that ``mplearn decompose --library`` loads.
+
+    Parameters
+    ----------
+    library : mplearn.bootstrap.BootstrapLibrary
+        A bootstrapped library.
+    path : str or Path
+        The ``.npz`` file to write (atomically).
+    """
+    library.snapshot().save(path)
+
+
+def library_bytes(library) -> bytes:
+    """The bytes of the file :func:`export_library` writes."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "library.npz"
+        export_library(library, path)
+        return path.read_bytes()
+
+
+def load_library_bytes(data: bytes):
+    """A :class:`~mplearn.decompose.PrimitiveLibrary` from the bytes of a library file."""
+    from mplearn.decompose import PrimitiveLibrary
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "library.npz"
+        path.write_bytes(data)
+        return PrimitiveLibrary.load(path)
+
+
+@functools.lru_cache(maxsize=8)
+def _library(spec: str, data: bytes | None):
+    from mplearn.decompose import builtin_library
+    return builtin_library(spec) if data is None else load_library_bytes(data)
+
+
+def decompose_recording(strokes: list[dict], library: str, criterion: str,
+                        data: bytes | None = None) -> dict:
+    """Decompose one recording (Sec. 7.2) and return what the pad draws.
+
+    Parameters
+    ----------
+    strokes : list of dict
+        The recording's raw strokes.
+    library : str
+        ``"mjm7"``, ``"mjm51"`` or a learned library's key (then ``data`` holds its file).
+    criterion : str
+        Matching criterion, Eq. (7.1)-(7.4).
+
+    Returns
+    -------
+    dict
+        The ``decompose --json`` document plus ``points`` (segmentation points, both
+        ends included) and ``reproduction`` (the primitives joined), in pad pixels.
+    """
+    from mplearn.decompose import Decomposer
+    trajectory = recording_trajectory(strokes)
+    result = Decomposer(_library(library, data), criterion=criterion).fit(trajectory).result_
+    return {**result.to_dict(), "points": to_pixels(result.segmentation_points),
+            "reproduction": to_pixels(result.reproduce(30))}
+
+
+def init_worker(nice: int = 0) -> None:
+    """Set up a worker process: one BLAS thread (see :mod:`mplearn._threads`), lower priority."""
+    from mplearn._threads import single_thread
+    single_thread()     # applies the limit to the whole process
+    if nice:
+        os.nice(nice)
+
+
+# ------------------------------------------------------------------- runs
+def run_job(db_path: str, run_id: int, owner: str) -> None:
+    """Entry point of a run's worker process: do the run and record everything in the store."""
+    from mplearn.serve._store import Store
+    init_worker(nice=10)
+    store = Store(db_path, owner)
+    parent = os.getppid()
+    if not store.start_run(run_id):
+        return
+    run = store.run(run_id)
+    try:
+        demos = [recording_trajectory(store.recording(i)["strokes"]) for i in run["inputs"]]
+
+        def report(entry, snapshot=None):
+            if os.getppid() != parent or not store.report(run_id, entry, snapshot):
+                os._exit(3)     # the server is gone or gave the run up: stop, write nothing more
+
+        job = {"bootstrap": _bootstrap, "nivf": _nivf, "dmp": _dmp}[run["kind"]]
+        result, library = job(demos, run["params"], report)
+        if library is not None:
+            library = (f"{run['params'].get('name') or 'bootstrap'} (run {run_id})",
+                       library_bytes(library), len(library))
+        store.finish_run(run_id, "done", result, library=library)
+    except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as error:
+        store.finish_run(run_id, "failed", error=" ".join(str(error).split()) or type(error).__name__)
+
+
+def _snapshot(library) -> dict:
+    """The library as the pad draws it: each primitive's normalised path and its state."""
+    paths = library.primitives.stacked(_THUMB_POINTS)
+    return {"primitives": [{**row, "path": np.round(path, 4).tolist()}
+                           for row, path in zip(library.table(), paths)]}
+
+
+def _bootstrap(demos, params, report):
+    """Bootstrap a library (Fig. 8.1), reporting each iteration and the library after it."""
+    from mplearn.bootstrap import Bootstrapper
+
+    class Live(Bootstrapper):
+        # the cycle decomposes with the current library at the start of every iteration
+        # (Fig. 8.1, block 1): that is where the live library is seen
+        def decompose(self, X, library=None):
+            if library is not None:
+                self.live_ = library
+            return super().decompose(X, library)
+
+    started = time.perf_counter()
+    model = Live(params["iterations"], random_state=params["seed"])
+
+    def on_iteration(entry):
+        report({**entry, "seconds": time.perf_counter() - started}, _snapshot(model.live_))
+
+    model.fit(demos, callback=on_iteration)
+    result = model.result_
+    summary = {key: value for key, value in result.summary().items() if key != "library"}
+    decompositions = [{"points": to_pixels(d.segmentation_points), "reproduction": to_pixels(d.reproduce(30))}
+                      for d in result.decompositions]
+    return {**summary, "decompositions": decompositions, **_snapshot(result.library)}, result.library
+
+
+def _thin(x) -> list:
+    x = np.asarray(x)
+    step = max(1, int(np.ceil(len(x) / _REPRODUCTION_POINTS)))
+    return to_pixels(np.vstack([x[::step], x[-1:]]))
+
+
+def _nivf(demos, params, report):
+    """Fit an NiVF (Ch. 3) and return its field on a grid over Omega and its reproductions."""
+    from mplearn.stable import NiVF, reproduce
+    report({"stage": "fitting"})
+    model = NiVF(params["lyapunov"], random_state=params["seed"], on_unstable="ignore").fit(demos)
+    low, high = model.workspace_.low, model.workspace_.high
+    grid = np.stack(np.meshgrid(*(np.linspace(a, b, _FIELD_GRID) for a, b in zip(low, high))), -1).reshape(-1, 2)
+    velocity = model.predict(grid)
+    tips = grid + velocity * (0.6 * np.min(high - low) / _FIELD_GRID
+                              / max(float(np.max(np.linalg.norm(velocity, axis=1))), 1e-12))
+    summary = model.summary()
+    return {"model": "nivf", "lyapunov": params["lyapunov"], "stable": bool(summary["stable"]),
+            "violation": summary["violation"], "train_seconds": summary["train_seconds"],
+            "field": {"from": to_pixels(grid), "to": to_pixels(tips)},
+            "target": to_pixels(model.target_[None])[0],
+            "reproductions": [_thin(path) for path in reproduce(model.predict, demos)]}, None
+
+
+def _dmp(demos, params, report):
+    """Fit one DMP (Ch. 5) on the collection and return its reproductions from each start."""
+    from mplearn.dmp import DMP
+    report({"stage": "fitting"})
+    model = DMP(random_state=params["seed"]).fit(demos)
+    copies = model.reproduce(demos)
+    return {"model": "dmp", "rmse": float(model.rmse(demos)),
+            "reproductions": [_thin(copy.x) for copy in copies]}, None

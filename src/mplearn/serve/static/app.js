@@ -1,0 +1,327 @@
+// mplearn pad: records pointer strokes (pen, mouse, touch) with timestamps and pressure,
+// stores them through the JSON API and draws what mplearn makes of them.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const SVG = "http://www.w3.org/2000/svg";
+const pad = $("pad"), ctx = pad.getContext("2d"), overlay = $("overlay");
+const state = { collection: null, strokes: [], current: null, recording: null, recordings: [],
+                stats: { events: 0, samples: 0, handlerMs: 0, maxHandlerMs: 0 } };
+window.padState = state;   // read by the end-to-end test and the input benchmark
+
+function status(text, error) {
+  $("status").textContent = text;
+  $("status").className = error ? "error" : "";
+}
+
+async function api(method, path, body) {
+  const response = await fetch(path, { method, headers: body ? { "Content-Type": "application/json" } : {},
+                                       body: body ? JSON.stringify(body) : undefined });
+  const data = await response.json().catch(() => ({}));
+  if (!response.ok) throw new Error(data.error || `${response.status} ${response.statusText}`);
+  return data;
+}
+
+// ------------------------------------------------------------------ drawing the ink
+function inkStyle() {
+  ctx.lineCap = "round"; ctx.lineJoin = "round"; ctx.strokeStyle = "#1a237e";
+}
+
+function segment(stroke, i) {       // one piece of ink, width from pressure
+  const p = stroke.p ? stroke.p[i] : 0.5;
+  ctx.lineWidth = 1 + 3 * p;
+  ctx.beginPath();
+  ctx.moveTo(stroke.x[i - 1], stroke.y[i - 1]);
+  ctx.lineTo(stroke.x[i], stroke.y[i]);
+  ctx.stroke();
+}
+
+function drawStrokes(strokes, upTo) {
+  ctx.clearRect(0, 0, pad.width, pad.height);
+  inkStyle();
+  for (const stroke of strokes) {
+    for (let i = 0; i < stroke.t.length && (upTo === undefined || stroke.t[i] <= upTo); i++) {
+      if (i === 0) { ctx.fillStyle = "#1a237e"; ctx.fillRect(stroke.x[0] - 1, stroke.y[0] - 1, 2, 2); }
+      else segment(stroke, i);
+    }
+  }
+}
+
+function clearOverlay() { overlay.replaceChildren(); }
+
+function svg(tag, attrs, parent = overlay) {
+  const node = document.createElementNS(SVG, tag);
+  for (const [key, value] of Object.entries(attrs)) node.setAttribute(key, value);
+  parent.appendChild(node);
+  return node;
+}
+
+const pointsAttr = (xy) => xy.map(([x, y]) => `${x},${y}`).join(" ");
+
+// ------------------------------------------------------------------ recording
+// Every pointer sample counts: getCoalescedEvents() gives the samples the browser merged
+// into one pointermove (pens and mice report at 120 Hz or more); times are the events' own
+// high-resolution timestamps in ms.
+function addSample(stroke, e) {
+  const rect = pad.getBoundingClientRect();
+  const t = e.timeStamp, last = stroke.t.length ? stroke.t[stroke.t.length - 1] : -Infinity;
+  const previousEnd = state.strokes.length ? state.strokes[state.strokes.length - 1].t.slice(-1)[0] : -Infinity;
+  if (t <= last || t <= previousEnd) return false;       // the API needs strictly increasing times
+  stroke.t.push(t);
+  stroke.x.push(Math.round((e.clientX - rect.left) * 100) / 100);
+  stroke.y.push(Math.round((e.clientY - rect.top) * 100) / 100);
+  stroke.p.push(e.pointerType === "mouse" && e.pressure === 0 ? 0.5 : Math.min(Math.max(e.pressure, 0), 1));
+  return true;
+}
+
+pad.addEventListener("pointerdown", (e) => {
+  if (state.recording) newInk();
+  pad.setPointerCapture(e.pointerId);
+  const stroke = { t: [], x: [], y: [], p: [], pointer: ["pen", "touch"].includes(e.pointerType) ? e.pointerType : "mouse" };
+  if (addSample(stroke, e)) { state.current = stroke; inkStyle(); }
+  e.preventDefault();
+});
+
+pad.addEventListener("pointermove", (e) => {
+  const stroke = state.current;
+  if (!stroke) return;
+  const started = performance.now();
+  const samples = e.getCoalescedEvents ? e.getCoalescedEvents() : [e];
+  inkStyle();
+  for (const sample of (samples.length ? samples : [e])) {
+    if (addSample(stroke, sample)) {
+      state.stats.samples++;
+      if (stroke.t.length > 1) segment(stroke, stroke.t.length - 1);
+    }
+  }
+  const spent = performance.now() - started;
+  state.stats.events++; state.stats.handlerMs += spent;
+  state.stats.maxHandlerMs = Math.max(state.stats.maxHandlerMs, spent);
+});
+
+function endStroke(e) {
+  const stroke = state.current;
+  if (!stroke) return;
+  if (e.type === "pointerup") addSample(stroke, e);
+  state.current = null;
+  state.strokes.push(stroke);
+  inkInfo();
+}
+pad.addEventListener("pointerup", endStroke);
+pad.addEventListener("pointercancel", endStroke);
+
+function inkInfo() {
+  const n = state.strokes.reduce((sum, s) => sum + s.t.length, 0);
+  const first = state.strokes[0], last = state.strokes[state.strokes.length - 1];
+  const seconds = n ? (last.t[last.t.length - 1] - first.t[0]) / 1000 : 0;
+  $("ink-info").textContent = n ? `${state.strokes.length} strokes, ${n} samples, ${seconds.toFixed(2)} s` : "";
+}
+
+function newInk() {
+  state.strokes = []; state.recording = null;
+  drawStrokes([]); clearOverlay(); inkInfo();
+  $("decompose").disabled = $("replay").disabled = true;
+  for (const li of document.querySelectorAll("#recordings li")) li.classList.remove("selected");
+}
+
+$("clear").onclick = newInk;
+
+$("save").onclick = async () => {
+  if (!state.strokes.length) return status("draw something first", true);
+  try {
+    const saved = await api("POST", `/api/collections/${state.collection}/recordings`,
+                            { label: $("label").value, strokes: state.strokes });
+    status(`saved recording ${saved.id}: ${saved.n_points} samples, ${saved.duration.toFixed(2)} s`);
+    await loadRecordings(saved.id);
+  } catch (error) { status(error.message, true); }
+};
+
+// ------------------------------------------------------------------ replay at real speed
+$("replay").onclick = () => {
+  const strokes = state.strokes;
+  if (!strokes.length) return;
+  const t0 = strokes[0].t[0], end = strokes[strokes.length - 1].t.slice(-1)[0], started = performance.now();
+  clearOverlay();
+  const frame = (now) => {
+    const elapsed = t0 + (now - started);
+    drawStrokes(strokes, elapsed);
+    if (elapsed < end) requestAnimationFrame(frame); else status(`replayed ${((end - t0) / 1000).toFixed(2)} s`);
+  };
+  requestAnimationFrame(frame);
+};
+
+// ------------------------------------------------------------------ collections and recordings
+async function loadCollections(select) {
+  let { collections } = await api("GET", "/api/collections");
+  if (!collections.length) collections = [await api("POST", "/api/collections", { name: "my recordings" })];
+  const box = $("collection");
+  box.replaceChildren(...collections.map((c) => new Option(`${c.name} (${c.n_recordings ?? 0})`, c.id)));
+  state.collection = select ?? Number(localStorage.getItem("collection")) ?? collections[0].id;
+  if (!collections.some((c) => c.id === state.collection)) state.collection = collections[0].id;
+  box.value = state.collection;
+  $("csv").href = `/api/collections/${state.collection}/download?format=csv`;
+  $("npz").href = `/api/collections/${state.collection}/download?format=npz`;
+  await loadRecordings();
+}
+
+$("collection").onchange = async () => {
+  localStorage.setItem("collection", $("collection").value);
+  newInk(); await loadCollections(Number($("collection").value));
+};
+
+$("new-collection").onsubmit = async (e) => {
+  e.preventDefault();
+  try {
+    const c = await api("POST", "/api/collections", { name: $("collection-name").value });
+    localStorage.setItem("collection", c.id);
+    $("collection-name").value = ""; newInk(); await loadCollections(c.id);
+  } catch (error) { status(error.message, true); }
+};
+
+function thumbnail(strokes, width, height) {
+  const xs = strokes.flatMap((s) => s.x), ys = strokes.flatMap((s) => s.y);
+  const x0 = Math.min(...xs), y0 = Math.min(...ys);
+  const scale = Math.min(width / Math.max(Math.max(...xs) - x0, 1), height / Math.max(Math.max(...ys) - y0, 1)) * 0.9;
+  const root = document.createElementNS(SVG, "svg");
+  root.setAttribute("width", width); root.setAttribute("height", height);
+  for (const s of strokes) {
+    svg("polyline", { points: pointsAttr(s.x.map((x, i) => [(x - x0) * scale + 2, (s.y[i] - y0) * scale + 2])),
+                      fill: "none", stroke: "#1a237e", "stroke-width": 1 }, root);
+  }
+  return root;
+}
+
+async function loadRecordings(selectId) {
+  const { recordings } = await api("GET", `/api/collections/${state.collection}/recordings?strokes=true`);
+  state.recordings = recordings;
+  const list = $("recordings");
+  list.replaceChildren(...recordings.map((r) => {
+    const li = document.createElement("li");
+    li.dataset.id = r.id;
+    const caption = document.createElement("small");
+    caption.textContent = `#${r.id} ${r.label || ""} · ${r.n_points} samples`;
+    li.append(thumbnail(r.strokes, 230, 70), document.createElement("br"), caption);
+    li.onclick = () => showRecording(r);
+    return li;
+  }));
+  const selected = recordings.find((r) => r.id === selectId);
+  if (selected) showRecording(selected);
+  await loadLibraries();
+}
+
+function showRecording(r) {
+  state.strokes = r.strokes; state.recording = r.id;
+  drawStrokes(r.strokes); clearOverlay(); inkInfo();
+  $("decompose").disabled = $("replay").disabled = false;
+  for (const li of document.querySelectorAll("#recordings li")) li.classList.toggle("selected", Number(li.dataset.id) === r.id);
+}
+
+// ------------------------------------------------------------------ decomposition
+function drawDecomposition(result) {
+  clearOverlay();
+  svg("polyline", { points: pointsAttr(result.reproduction), class: "reproduction" });
+  for (const [x, y] of result.points) svg("circle", { cx: x, cy: y, r: 4, class: "segpoint" });
+}
+
+$("decompose").onclick = async () => {
+  if (!state.recording) return;
+  status("decomposing ...");
+  try {
+    const result = await api("POST", `/api/recordings/${state.recording}/decompose`,
+                             { library: $("library").value, criterion: $("criterion").value });
+    drawDecomposition(result);
+    $("result-info").textContent = `${result.n_segments} primitives of ${result.library}, ` +
+      `${result.n_via_points} via points, RMSE ${Math.sqrt(result.pmse).toFixed(3)} mm`;
+    status(`decomposed in ${(result.seconds * 1000).toFixed(0)} ms${result.cached ? " (stored)" : ""}`);
+  } catch (error) { status(error.message, true); }
+};
+
+async function loadLibraries() {
+  const { libraries } = await api("GET", "/api/libraries");
+  const box = $("library"), keep = box.value;
+  box.replaceChildren(new Option("mjm7"), new Option("mjm51"),
+                      ...libraries.map((l) => new Option(`${l.name}: ${l.n_primitives} primitives`, `lib:${l.id}`)));
+  box.value = [...box.options].some((o) => o.value === keep) ? keep : "mjm51";
+}
+
+// ------------------------------------------------------------------ runs: fits and bootstraps
+function drawPrimitives(snapshot) {
+  const box = $("primitives");
+  box.replaceChildren(...snapshot.primitives.map((p) => {
+    const figure = document.createElement("figure");
+    const root = document.createElementNS(SVG, "svg");
+    root.setAttribute("width", 72); root.setAttribute("height", 48);
+    svg("polyline", { points: pointsAttr(p.path.map(([x, y]) => [6 + 60 * x, 24 - 60 * y])),
+                      fill: "none", stroke: "#1565c0", "stroke-width": 1.5 }, root);
+    const caption = document.createElement("figcaption");
+    caption.textContent = `${p.id} ·${p.usage}`;
+    figure.append(root, caption);
+    return figure;
+  }));
+}
+
+function drawCollection() {
+  clearOverlay(); drawStrokes([]);
+  for (const r of state.recordings) {
+    for (const s of r.strokes) svg("polyline", { points: pointsAttr(s.x.map((x, i) => [x, s.y[i]])), class: "demo" });
+  }
+}
+
+function drawModel(result) {
+  drawCollection();
+  if (result.field) {
+    result.field.from.forEach(([x, y], i) => svg("line", { x1: x, y1: y, x2: result.field.to[i][0], y2: result.field.to[i][1], class: "field" }));
+    svg("circle", { cx: result.target[0], cy: result.target[1], r: 5, class: "target" });
+  }
+  for (const copy of result.reproductions) svg("polyline", { points: pointsAttr(copy), class: "model-copy" });
+}
+
+async function startRun(body) {
+  try {
+    const run = await api("POST", `/api/collections/${state.collection}/runs`, body);
+    status(`run ${run.id} (${run.kind}) queued`);
+    follow(run);
+  } catch (error) { status(error.message, true); }
+}
+
+function follow(run) {
+  const progress = $("progress"), total = run.params.iterations;
+  progress.hidden = run.kind !== "bootstrap"; progress.value = 0;
+  const events = new EventSource(`/api/runs/${run.id}/events`);
+  events.addEventListener("progress", (e) => {
+    const entry = JSON.parse(e.data);
+    if (entry.stage) return status(`run ${run.id}: ${entry.stage} ...`);
+    progress.value = entry.iteration / total;
+    $("progress-text").textContent = `iteration ${entry.iteration} / ${total}: ${entry.n_library_after} primitives, ` +
+      `RMSE ${entry.rmse.toFixed(3)} mm`;
+    if (entry.snapshot) drawPrimitives(entry.snapshot);
+    status(`run ${run.id}: bootstrapping ...`);
+  });
+  events.addEventListener("end", async (e) => {
+    events.close();
+    const end = JSON.parse(e.data);
+    if (end.state !== "done") return status(`run ${run.id} ${end.state}: ${end.error || ""}`, true);
+    const result = end.result;
+    if (run.kind === "bootstrap") {
+      drawPrimitives(result);
+      $("library-file").href = `/api/libraries/${result.library_id}/download`;
+      $("library-file").hidden = false;
+      await loadLibraries();
+      $("library").value = `lib:${result.library_id}`;
+      const index = run.inputs.indexOf(state.recording);
+      if (index >= 0) drawDecomposition(result.decompositions[index]);
+      $("result-info").textContent = `learned ${result.n_library} primitives, RMSE ${result.rmse.toFixed(3)} mm`;
+    } else {
+      drawModel(result);
+      $("result-info").textContent = run.kind === "dmp" ? `DMP: RMSE ${result.rmse.toFixed(3)} mm`
+        : `NiVF (${result.lyapunov}): violation ${result.violation.toFixed(4)}, ${result.stable ? "stable" : "not verified stable"}`;
+    }
+    status(`run ${run.id} done`);
+  });
+}
+
+$("fit-nivf").onclick = () => startRun({ kind: "nivf" });
+$("fit-dmp").onclick = () => startRun({ kind: "dmp" });
+$("bootstrap").onclick = () => startRun({ kind: "bootstrap", iterations: Number($("iterations").value) });
+
+loadCollections().then(() => status("ready: draw with a pen, a mouse or a finger")).catch((error) => status(error.message, true));
