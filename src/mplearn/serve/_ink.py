@@ -18,7 +18,7 @@ import numpy as np
 
 from mplearn.trajectory import Trajectory
 
-__all__ = ["MM_PER_PX", "collection_file", "recording_trajectory", "to_pixels"]
+__all__ = ["MM_PER_PX", "collection_file", "recording_trajectory", "to_pixels", "word_strokes"]
 
 MM_PER_PX = 25.4 / 96.0
 FILE_TYPES = {"csv": "text/csv", "npz": "application/octet-stream"}
@@ -60,3 +60,31 @@ def collection_file(trajectories: list[Trajectory], kind: str) -> bytes:
         path = Path(folder) / f"collection.{kind}"
         save_trajectories(trajectories, path)
         return path.read_bytes()
+
+
+def word_strokes(text: str = "Hello", *, rate_hz: float = 120.0, n_lifts: int = 2,
+                 origin=(60.0, 300.0), px_per_mm: float = 8.0) -> list[dict]:
+    """Strokes as the pad would record ``words:<text>`` written at ``rate_hz``.
+
+    The word ( timed like handwriting, the ``words:`` source) is
+    sampled at ``rate_hz`` and cut into ``n_lifts + 1`` strokes by lifting the pen over
+    about a fifth of a letter at evenly spaced places, so that the recording has pen-up
+    gaps to bridge. For tests, benchmarks and demonstrations of the pad.
+
+    Returns
+    -------
+    list of dict
+        ``{"t": [ms], "x": [px], "y": [px], "p": [...], "pointer": "pen"}`` per stroke.
+    """
+    from mplearn.data import load
+    word = load(f"words:{text}")[0]
+    t = np.arange(0.0, word.duration, 1.0 / rate_hz)
+    x = np.column_stack([np.interp(t, word.t, word.x[:, d]) for d in range(2)])
+    px = np.column_stack([origin[0] + px_per_mm * x[:, 0], origin[1] - px_per_mm * x[:, 1]])
+    n, gap = len(t), max(2, len(t) // (5 * max(len(text), 1)))
+    cuts = [int(n * (k + 1) / (n_lifts + 1)) for k in range(n_lifts)]
+    bounds = [0] + [c for cut in cuts for c in (cut, cut + gap)] + [n]
+    pressure = 0.4 + 0.3 * np.sin(np.linspace(0.0, 3 * np.pi, n)) ** 2
+    return [{"t": np.round(1000.0 * t[a:b], 3).tolist(), "x": np.round(px[a:b, 0], 2).tolist(),
+             "y": np.round(px[a:b, 1], 2).tolist(), "p": np.round(pressure[a:b], 3).tolist(),
+             "pointer": "pen"} for a, b in zip(bounds[::2], bounds[1::2])]

@@ -1,0 +1,191 @@
+"""``mplearn serve``: the pad's API through httpx (FastAPI's TestClient) on a real store."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("fastapi")
+pytest.importorskip("httpx")
+
+from fastapi.testclient import TestClient  # noqa: E402
+
+from mplearn.serve import LIMITS, Store, create_app, recording_trajectory  # noqa: E402
+from mplearn.serve._ink import word_strokes  # noqa: E402
+
+BASE = "http://127.0.0.1"
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    db = tmp_path_factory.mktemp("pad") / "pad.sqlite"
+    with TestClient(create_app(db, workers=1, max_runs=2), base_url=BASE) as client:
+        collection = client.post("/api/collections", json={"name": "my Hello"}).json()
+        yield client, collection["id"], db
+
+
+def post_recording(client, collection, strokes, label="Hello"):
+    return client.post(f"/api/collections/{collection}/recordings", json={"label": label, "strokes": strokes})
+
+
+def stroke(t, x, y, **extra):
+    return {"t": t, "x": x, "y": y, **extra}
+
+
+@pytest.mark.parametrize("strokes, message", [
+    ([], "at least 1 item"),
+    ([stroke([], [], [])], "at least 1 item"),
+    ([stroke([0, 5, 3], [0, 1, 2], [0, 1, 2])], "strictly increasing"),
+    ([stroke([0, 5], [0, 1], [0])], "one length each"),
+    ([stroke([0, 5], [0, 1], [0, 1]), stroke([4, 9], [5, 6], [5, 6])], "not after stroke 0"),
+    ([stroke([0, 5], [0, 0], [1, 1])], "does not move"),
+    ([stroke([0, 5], [0, 1], [0, 1], p=[0.5, 2.0])], "less than or equal to 1"),
+    ([stroke([0, 5], [0, 1], [0, 1], pointer="laser")], "pointer"),
+    ([stroke(list(range(LIMITS["points"] + 1)), [0] * (LIMITS["points"] + 1), list(range(LIMITS["points"] + 1)))],
+     "at most 20000"),
+])
+def test_bad_recordings_answer_422_naming_the_problem(served, strokes, message):
+    client, collection, _ = served
+    response = post_recording(client, collection, strokes)
+    assert response.status_code == 422
+    assert message in response.json()["error"]
+
+
+def test_nan_and_unknown_fields_are_refused(served):
+    client, collection, _ = served
+    body = '{"strokes": [{"t": [0, NaN], "x": [0, 1], "y": [0, 1]}]}'
+    response = client.post(f"/api/collections/{collection}/recordings", content=body,
+                           headers={"content-type": "application/json"})
+    assert response.status_code == 422 and "finite number" in response.json()["error"]
+    response = post_recording(client, collection, [stroke([0, 1], [0, 1], [0, 1], path="/etc/passwd")])
+    assert response.status_code == 422 and "path" in response.json()["error"]
+
+
+def test_bounds_missing_ids_and_foreign_hosts(served):
+    client, collection, _ = served
+    big = client.post(f"/api/collections/{collection}/recordings", content=b"x",
+                      headers={"content-type": "application/json",
+                               "content-length": str(LIMITS["body_bytes"] + 1)})
+    assert big.status_code == 413
+    assert client.get("/api/recordings/999999").status_code == 404
+    assert post_recording(client, 999999, word_strokes("a")).status_code == 404
+    response = client.post("/api/recordings/1/decompose", json={"library": "../../x.npz"})
+    assert response.status_code == 422 and "library" in response.json()["error"]
+    assert client.get("/api/collections", headers={"host": "attacker.example"}).status_code == 400
+    response = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 10**6})
+    assert response.status_code == 422 and "iterations" in response.json()["error"]
+
+
+def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_path):
+    from mplearn.data import load
+    client, _, _ = served
+    collection = client.post("/api/collections", json={"name": "downloads"}).json()["id"]
+    strokes = [word_strokes("Hi"), word_strokes("ab", n_lifts=0)]
+    for s in strokes:
+        saved = post_recording(client, collection, s).json()
+        # every pen lift becomes an explicit pen-up move of 24 bridge points
+        assert saved["n_steps"] == saved["n_points"] + 24 * (len(s) - 1)
+    row = client.get(f"/api/collections/{collection}/recordings", params={"strokes": True}).json()["recordings"][0]
+    assert row["strokes"][1]["p"] == strokes[0][1]["p"]     # pressure and times kept as sent
+    for kind in ("csv", "npz"):
+        response = client.get(f"/api/collections/{collection}/download", params={"format": kind})
+        assert response.status_code == 200
+        path = tmp_path / f"pad.{kind}"
+        path.write_bytes(response.content)
+        demos = load(f"file:{path}")
+        assert len(demos) == 2
+        expected = recording_trajectory(strokes[0])
+        np.testing.assert_allclose(demos[0].x, expected.x, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(demos[0].t, expected.t, rtol=0, atol=1e-12)
+    assert client.get(f"/api/collections/{collection}/download", params={"format": "pickle"}).status_code == 400
+
+
+def test_decomposition_draws_points_and_is_stored(served):
+    client, collection, _ = served
+    recording = post_recording(client, collection, word_strokes("Hello")).json()["id"]
+    first = client.post(f"/api/recordings/{recording}/decompose", json={"library": "mjm7"})
+    assert first.status_code == 200
+    result = first.json()
+    assert not result["cached"] and result["n_segments"] >= 3
+    assert len(result["points"]) == result["n_segments"] + 1
+    points = np.array(result["points"])
+    ink = np.array([[x, y] for s in word_strokes("Hello") for x, y in zip(s["x"], s["y"])])
+    # segmentation points are in pad pixels: the first is the first touch
+    np.testing.assert_allclose(points[0], ink[0], atol=1.0)
+    again = client.post(f"/api/recordings/{recording}/decompose", json={"library": "mjm7"}).json()
+    assert again["cached"] and again["segments"] == result["segments"]
+
+
+def test_bootstrap_streams_progress_and_its_library_loads_in_the_cli(served, tmp_path, capsys):
+    from mplearn.cli import main
+    from mplearn.decompose import PrimitiveLibrary
+    client, _, db = served
+    collection = client.post("/api/collections", json={"name": "boot"}).json()["id"]
+    recording = post_recording(client, collection, word_strokes("ab")).json()["id"]
+    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 3}).json()
+    assert run["state"] == "queued" and run["inputs"] == [recording]
+    progress, end = [], None
+    with client.stream("GET", f"/api/runs/{run['id']}/events") as stream:
+        event = None
+        for line in stream.iter_lines():
+            if line.startswith("event: "):
+                event = line[7:]
+            elif line.startswith("data: "):
+                data = json.loads(line[6:])
+                if event == "progress":
+                    progress.append(data)
+                else:
+                    end = data
+                    break
+    assert end["state"] == "done", end
+    assert [entry["iteration"] for entry in progress] == [1, 2, 3]
+    assert progress[-1]["snapshot"]["primitives"][0]["id"] == "line"
+    library_id = end["result"]["library_id"]
+    file = tmp_path / "learned.npz"
+    file.write_bytes(client.get(f"/api/libraries/{library_id}/download").content)
+    assert len(PrimitiveLibrary.load(file)) == end["result"]["n_library"]
+    data = tmp_path / "ab.csv"
+    data.write_bytes(client.get(f"/api/collections/{collection}/download").content)
+    capsys.readouterr()
+    main(["decompose", "--data", f"file:{data}", "--library", str(file), "--json"])
+    document = json.loads(capsys.readouterr().out)
+    assert math.isfinite(document["pmse"]) and document["segments"]
+    decomposed = client.post(f"/api/recordings/{recording}/decompose", json={"library": f"lib:{library_id}"})
+    assert decomposed.status_code == 200 and decomposed.json()["library"] == "bootstrapped"
+
+
+def test_run_queue_is_bounded(served):
+    client, collection, _ = served
+    store = client.app.state.store
+    store.add_run("dmp", collection, {"seed": 0}, [1], max_active=2)
+    store.add_run("dmp", collection, {"seed": 0}, [1], max_active=2)   # held, not submitted
+    response = client.post(f"/api/collections/{collection}/runs", json={"kind": "dmp"})
+    assert response.status_code == 429 and "queued or running" in response.json()["error"]
+
+
+def test_store_marks_runs_of_a_dead_server_interrupted_and_keeps_inputs(tmp_path):
+    first = Store(tmp_path / "pad.sqlite", owner="dead")
+    collection = first.collection("c")
+    recording = first.add_recording(collection, "w", word_strokes("a"))
+    run = first.add_run("bootstrap", collection, {"iterations": 5, "seed": 0}, [recording], 8)
+    assert first.start_run(run)
+    second = Store(tmp_path / "pad.sqlite", owner="alive")
+    assert second.interrupt_others() == 1
+    assert second.run(run)["state"] == "interrupted"
+    assert not first.report(run, {"iteration": 1})          # the orphan's writes are refused
+    assert not first.finish_run(run, "done", {"x": 1})
+    assert second.check() == {"n_recordings": 1, "integrity": "ok", "corrupted": []}
+    assert second.recording(recording)["strokes"] == word_strokes("a")
+
+
+def test_store_refuses_foreign_files_and_other_versions(tmp_path):
+    junk = tmp_path / "junk.sqlite"
+    junk.write_bytes(b"not a database" * 100)
+    with pytest.raises(ValueError, match="not an mplearn pad database"):
+        Store(junk)
+    store = Store(tmp_path / "old.sqlite")
+    with store.connect() as db:
+        db.execute("UPDATE meta SET value='99' WHERE key='schema_version'")
+    with pytest.raises(ValueError, match="schema version 99"):
+        Store(tmp_path / "old.sqlite")
