@@ -133,6 +133,8 @@ $("save").onclick = async () => {
                             { label: $("label").value, strokes: state.strokes });
     status(`saved recording ${saved.id}: ${saved.n_points} samples, ${saved.duration.toFixed(2)} s`);
     await loadRecordings(saved.id);
+    const option = $("collection").selectedOptions[0];
+    option.textContent = option.textContent.replace(/\(\d+\)$/, `(${state.recordings.length})`);
   } catch (error) { status(error.message, true); }
 };
 
@@ -251,7 +253,11 @@ function drawPrimitives(snapshot) {
     const figure = document.createElement("figure");
     const root = document.createElementNS(SVG, "svg");
     root.setAttribute("width", 72); root.setAttribute("height", 48);
-    svg("polyline", { points: pointsAttr(p.path.map(([x, y]) => [6 + 60 * x, 24 - 60 * y])),
+    // the normalised path runs from (0, 0) to (1, 0); fit its bounding box, y up
+    const xs = p.path.map((q) => q[0]), ys = p.path.map((q) => q[1]);
+    const x0 = Math.min(...xs), y1 = Math.max(...ys);
+    const scale = Math.min(64 / Math.max(Math.max(...xs) - x0, 1e-9), 40 / Math.max(y1 - Math.min(...ys), 1e-9));
+    svg("polyline", { points: pointsAttr(p.path.map(([x, y]) => [4 + scale * (x - x0), 4 + scale * (y1 - y)])),
                       fill: "none", stroke: "#1565c0", "stroke-width": 1.5 }, root);
     const caption = document.createElement("figcaption");
     caption.textContent = `${p.id} ·${p.usage}`;

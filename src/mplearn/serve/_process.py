@@ -1,0 +1,65 @@
+"""``mplearn serve`` as a child process on a free loopback port (for tests and benchmarks)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["ServerProcess"]
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+class ServerProcess:
+    """Start ``mplearn serve --db DB`` on 127.0.0.1 and wait until it answers.
+
+    The server runs in its own session, so :meth:`kill` (``kill -9``) takes its worker
+    processes down with it, as a crash of the machine's server would.
+    """
+
+    def __init__(self, db, *extra: str, timeout: float = 60.0):
+        import httpx
+        self.db, self.port = Path(db), _free_port()
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.process = subprocess.Popen(
+            [sys.executable, "-c", "from mplearn.cli import main; main()", "serve",
+             "--port", str(self.port), "--db", str(self.db), *extra],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and self.process.poll() is None:
+            try:
+                if httpx.get(self.url + "/api/health", timeout=2).status_code == 200:
+                    return
+            except httpx.TransportError:
+                time.sleep(0.2)
+        self.stop()
+        raise RuntimeError("the server did not start: " + self.process.stderr.read().decode()[-2000:])
+
+    def kill(self) -> None:
+        """``kill -9`` the server and its workers."""
+        os.killpg(self.process.pid, signal.SIGKILL)
+        self.process.wait()
+
+    def stop(self) -> None:
+        """Stop the server as Ctrl-C would (SIGTERM), or kill it after 10 s."""
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGTERM)
+            try:
+                self.process.wait(10)
+            except subprocess.TimeoutExpired:
+                self.kill()
+
+    def __enter__(self) -> "ServerProcess":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

@@ -1,0 +1,140 @@
+"""``mplearn serve`` end to end: a real server process, Debian's headless Chromium, kill -9, load.
+
+The browser test draws a word on the pad with pointer events, decomposes it, checks
+that the segmentation appears over the ink and that the recording is still there
+after a reload. With ``MPLEARN_SCREENSHOTS=DIR`` it saves the README's screenshots
+there. Only loopback traffic.
+"""
+
+import asyncio
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("fastapi")
+httpx = pytest.importorskip("httpx")
+
+from mplearn.serve import Store  # noqa: E402
+from mplearn.serve._ink import word_strokes  # noqa: E402
+from mplearn.serve._process import ServerProcess  # noqa: E402
+
+CHROMIUM = "/usr/bin/chromium"
+
+
+@pytest.fixture
+def server(tmp_path):
+    running = ServerProcess(tmp_path / "pad.sqlite")
+    yield running
+    running.stop()
+
+
+def draw(page, strokes):
+    """Draw strokes on the pad with the mouse, one pointer move per sample."""
+    box = page.locator("#pad").bounding_box()
+    for stroke in strokes:
+        points = list(zip(stroke["x"], stroke["y"]))
+        page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
+        page.mouse.down()
+        for x, y in points[1::2]:
+            page.mouse.move(box["x"] + x, box["y"] + y)
+        page.mouse.up()
+
+
+@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
+                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path):
+    playwright = pytest.importorskip("playwright.sync_api")
+    shots = os.environ.get("MPLEARN_SCREENSHOTS")
+    with playwright.sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1240, "height": 900})
+            page.goto(server.url)
+            page.wait_for_selector("#status:has-text('ready')")
+            draw(page, word_strokes("Hello"))
+            page.fill("#label", "Hello")
+            page.click("#save")
+            page.wait_for_selector("#recordings li.selected")
+            state = page.evaluate("({n: padState.strokes.length, samples: padState.stats.samples})")
+            assert state["n"] == 3 and state["samples"] > 150
+            page.click("#decompose")
+            page.wait_for_selector("#overlay circle.segpoint")
+            n_points = page.locator("#overlay circle.segpoint").count()
+            assert n_points >= 4
+            assert "primitives of mjm51" in page.inner_text("#result-info")
+            if shots:
+                page.screenshot(path=str(Path(shots) / "pad_decomposed.png"))
+            page.reload()
+            page.wait_for_selector("#recordings li")
+            assert page.locator("#recordings li").count() == 1
+            assert "Hello" in page.inner_text("#recordings li")
+            if shots:   # the library growing: a short bootstrap on the recording
+                page.click("#recordings li")
+                page.fill("#iterations", "15")
+                page.click("#bootstrap")
+                page.wait_for_selector("#status:has-text('done')", timeout=120_000)
+                page.screenshot(path=str(Path(shots) / "pad_bootstrapped.png"))
+        finally:
+            browser.close()
+    csv = tmp_path / "hello.csv"
+    csv.write_bytes(httpx.get(server.url + "/api/collections/1/download?format=csv").content)
+    out = subprocess.run([sys.executable, "-c", "from mplearn.cli import main; main()", "decompose",
+                          "--data", f"file:{csv}", "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(out.stdout)["n_via_points"] >= 3
+
+
+def test_kill_9_during_a_bootstrap_loses_no_recording(server):
+    client = httpx.Client(base_url=server.url, timeout=30)
+    collection = client.post("/api/collections", json={"name": "kill"}).json()["id"]
+    ids = [client.post(f"/api/collections/{collection}/recordings",
+                       json={"label": text, "strokes": word_strokes(text)}).json()["id"] for text in ("ab", "ba")]
+    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 200}).json()
+    deadline = time.monotonic() + 60
+    while client.get(f"/api/runs/{run['id']}").json()["progress"] == [] and time.monotonic() < deadline:
+        time.sleep(0.2)
+    server.kill()
+    store = Store(server.db, owner="after")
+    assert store.interrupt_others() == 1
+    assert store.check() == {"n_recordings": 2, "integrity": "ok", "corrupted": []}
+    assert [store.recording(i)["strokes"] for i in ids] == [word_strokes("ab"), word_strokes("ba")]
+    interrupted = store.run(run["id"])
+    assert interrupted["state"] == "interrupted" and interrupted["inputs"] == ids
+    assert interrupted["progress"][0]["iteration"] == 1
+
+
+def test_short_loopback_load_leaves_every_record_intact(server):
+    async def load(seconds=2.0, clients=10):
+        async with httpx.AsyncClient(base_url=server.url, timeout=60) as client:
+            collection = (await client.post("/api/collections", json={"name": "load"})).json()["id"]
+            recordings = [(await client.post(f"/api/collections/{collection}/recordings",
+                                             json={"strokes": word_strokes(text)})).json()["id"]
+                          for text in ("Hello", "ab")]
+            runs = [(await client.post(f"/api/collections/{collection}/runs",
+                                       json={"kind": "bootstrap", "iterations": 2})).json()]
+            statuses = []
+
+            async def decompose(k):
+                end = time.monotonic() + seconds
+                while time.monotonic() < end:
+                    response = await client.post(f"/api/recordings/{recordings[k % 2]}/decompose",
+                                                 json={"library": ["mjm7", "mjm51"][k % 2]})
+                    statuses.append(response.status_code)
+
+            await asyncio.gather(*(decompose(k) for k in range(clients)))
+            return statuses, runs, recordings
+
+    statuses, runs, recordings = asyncio.run(load())
+    assert statuses and set(statuses) == {200}
+    client = httpx.Client(base_url=server.url, timeout=30)
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and any(
+            client.get(f"/api/runs/{run['id']}").json()["state"] in ("queued", "running") for run in runs):
+        time.sleep(0.5)
+    assert [client.get(f"/api/runs/{run['id']}").json()["state"] for run in runs] == ["done"]
+    health = client.get("/api/health").json()
+    assert health["corrupted"] == [] and health["integrity"] == "ok" and health["n_recordings"] == 2
