@@ -62,6 +62,35 @@ def _validation_message(error: RequestValidationError) -> str:
     return "; ".join(parts[:5]) + (f" (and {len(parts) - 5} more)" if len(parts) > 5 else "")
 
 
+class _BoundedBody:
+    """ASGI middleware: refuse (413) a request whose body is, or says it is, over ``limit`` bytes."""
+
+    def __init__(self, app, limit: int):
+        self.app, self.limit = app, limit
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        length = dict(scope["headers"]).get(b"content-length", b"0")
+        if not length.isdigit() or int(length) > self.limit:
+            return await self._refuse(scope, receive, send)
+        received = 0
+
+        async def bounded():
+            nonlocal received
+            message = await receive()
+            received += len(message.get("body", b""))
+            if received > self.limit:
+                raise ValueError(f"the request body may hold at most {self.limit} bytes")
+            return message
+
+        return await self.app(scope, bounded, send)
+
+    async def _refuse(self, scope, receive, send):
+        response = _error(413, f"the request body may hold at most {self.limit} bytes")
+        await response(scope, receive, send)
+
+
 def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
                allowed_hosts=_LOOPBACK, run_seconds: float = 900.0) -> FastAPI:
     """The pad's app on the store ``db``.
@@ -101,12 +130,7 @@ def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: 
     if allowed_hosts is not None:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=[h.strip("[]") for h in allowed_hosts])
 
-    @app.middleware("http")
-    async def bounded_body(request: Request, call_next):
-        length = request.headers.get("content-length")
-        if length is not None and (not length.isdigit() or int(length) > LIMITS["body_bytes"]):
-            return _error(413, f"the request body may hold at most {LIMITS['body_bytes']} bytes")
-        return await call_next(request)
+    app.add_middleware(_BoundedBody, limit=LIMITS["body_bytes"])
 
     @app.exception_handler(RequestValidationError)
     async def invalid(request, error: RequestValidationError):
@@ -181,14 +205,16 @@ def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: 
 
     @app.post("/api/recordings/{recording_id}/decompose")
     async def decompose(recording_id: int, body: DecomposeIn):
-        row = await call(store.recording, recording_id)
         data, key = None, f"{body.library}:{body.criterion}"
         if body.library.startswith("lib:"):
             library = await call(store.library, int(body.library[4:]))
             data, key = library["data"], f"lib:{library['sha256']}:{body.criterion}"
-        result, cached = await app.state.decompositions.decompose(
-            f"{recording_id}:{key}", recording_id, row["strokes"], body.library, body.criterion, data)
-        return {**result, "recording_id": recording_id, "cached": cached}
+        text, cached = await app.state.decompositions.decompose(
+            f"{recording_id}:{key}", recording_id, lambda: store.recording(recording_id)["strokes"],
+            body.library, body.criterion, data)
+        # the stored JSON text goes out as it is, with the recording's id added
+        return Response(f'{{"recording_id":{recording_id},"cached":{json.dumps(cached)},{text[1:]}',
+                        media_type="application/json")
 
     # ------------------------------------------------------------ runs
     @app.post("/api/collections/{collection_id}/runs", status_code=202)

@@ -5,7 +5,8 @@
 (:func:`mplearn.serve._work.run_job`), at most ``slots`` at a time and each for at
 most ``max_seconds``. :class:`Decompositions` answers decomposition requests from a
 process pool: identical requests in flight share one computation, finished ones are
-cached in the store (a recording never changes), and at most ``max_pending`` wait.
+cached in the store (a recording never changes; the last ``max_recent`` results also in
+memory), and at most ``max_pending`` wait.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import asyncio
 import multiprocessing
 import queue
 import threading
+from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -77,10 +79,13 @@ class Runner:
 class Decompositions:
     """Decompositions in a process pool, shared while in flight, cached when done."""
 
-    def __init__(self, store, workers: int = 2, max_pending: int = 64, timeout: float = 30.0):
+    def __init__(self, store, workers: int = 2, max_pending: int = 64, timeout: float = 30.0,
+                 max_recent: int = 256):
         self.store, self.workers, self.max_pending, self.timeout = store, workers, max_pending, timeout
         self.pool = self._pool()
         self.flights: dict[str, asyncio.Future] = {}
+        self.recent: OrderedDict[str, str] = OrderedDict()   # the last results, besides the store
+        self.max_recent = max_recent
 
     def _pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(self.workers, mp_context=_CONTEXT, initializer=init_worker)
@@ -91,10 +96,17 @@ class Decompositions:
             self.pool.submit(init_worker)
 
     async def decompose(self, key: str, recording_id: int, strokes, library: str, criterion: str,
-                        data: bytes | None) -> tuple[dict, bool]:
-        """The decomposition of a recording: ``(result, cached)``."""
-        cached = await asyncio.to_thread(self.store.cached, key)
+                        data: bytes | None) -> tuple[str, bool]:
+        """The decomposition of a recording as JSON text, and whether it was stored already.
+
+        ``strokes`` is a callable that returns the recording's strokes; it is called
+        only when the result is not stored yet.
+        """
+        cached = self.recent.get(key)
+        if cached is None:
+            cached = await asyncio.to_thread(self.store.cached, key)
         if cached is not None:
+            self._remember(key, cached)
             return cached, True
         if key in self.flights:
             return await asyncio.shield(self.flights[key]), False
@@ -103,8 +115,8 @@ class Decompositions:
         flight = asyncio.get_running_loop().create_future()
         self.flights[key] = flight
         try:
-            result = await self._compute(strokes, library, criterion, data)
-            await asyncio.to_thread(self.store.cache, key, recording_id, result)
+            result = await self._compute(await asyncio.to_thread(strokes), library, criterion, data)
+            result = await asyncio.to_thread(self.store.cache, key, recording_id, result)
         except asyncio.CancelledError:
             flight.cancel()
             raise
@@ -113,10 +125,17 @@ class Decompositions:
             flight.exception()      # retrieved: no "never retrieved" warning without waiters
             raise
         else:
+            self._remember(key, result)
             flight.set_result(result)
             return result, False
         finally:
             del self.flights[key]
+
+    def _remember(self, key: str, text: str) -> None:
+        self.recent[key] = text
+        self.recent.move_to_end(key)
+        if len(self.recent) > self.max_recent:
+            self.recent.popitem(last=False)
 
     async def _compute(self, strokes, library: str, criterion: str, data: bytes | None) -> dict:
         try:

@@ -18,6 +18,7 @@ import contextlib
 import hashlib
 import json
 import sqlite3
+import threading
 import time
 from pathlib import Path
 
@@ -80,6 +81,7 @@ class Store:
     def __init__(self, path, owner: str = "local"):
         self.path = Path(path)
         self.owner = owner
+        self._local = threading.local()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             setup = sqlite3.connect(self.path, timeout=30.0)
@@ -99,22 +101,27 @@ class Store:
             raise ValueError(f"{self.path} is not an mplearn pad database ({error})") from None
 
     @contextlib.contextmanager
-    def connect(self):
-        """A connection in one transaction: committed on success, rolled back on error."""
-        db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-        try:
+    def connect(self, write: bool = True):
+        """A connection in one transaction: committed on success, rolled back on error.
+
+        A writing transaction takes the write lock at once (``BEGIN IMMEDIATE``), so
+        that it never fails half-way on a busy database; readers do not take it (WAL
+        lets them read beside one writer).
+        """
+        db = getattr(self._local, "db", None)
+        if db is None:      # one connection per thread, opened on first use
+            db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None, check_same_thread=False)
             db.row_factory = sqlite3.Row
             db.execute("PRAGMA synchronous=FULL")
             db.execute("PRAGMA foreign_keys=ON")
-            db.execute("BEGIN IMMEDIATE")
-            try:
-                yield db
-            except BaseException:
-                db.execute("ROLLBACK")
-                raise
-            db.execute("COMMIT")
-        finally:
-            db.close()
+            self._local.db = db
+        db.execute("BEGIN IMMEDIATE" if write else "BEGIN")
+        try:
+            yield db
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
+        db.execute("COMMIT")
 
     # ------------------------------------------------------------ collections
     def collection(self, name: str) -> int:
@@ -125,14 +132,14 @@ class Store:
             return db.execute("SELECT id FROM collections WHERE name=?", (name,)).fetchone()[0]
 
     def collections(self) -> list[dict]:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             rows = db.execute("SELECT c.id, c.name, c.created, COUNT(r.id) AS n_recordings "
                               "FROM collections c LEFT JOIN recordings r ON r.collection_id=c.id "
                               "GROUP BY c.id ORDER BY c.id").fetchall()
         return [dict(row) for row in rows]
 
     def collection_info(self, collection_id: int) -> dict:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             row = db.execute("SELECT id, name, created FROM collections WHERE id=?",
                              (collection_id,)).fetchone()
         if row is None:
@@ -154,13 +161,13 @@ class Store:
 
     def recordings(self, collection_id: int, with_strokes: bool = False) -> list[dict]:
         columns = "id, collection_id, label, created, n_points" + (", strokes" if with_strokes else "")
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             rows = db.execute(f"SELECT {columns} FROM recordings WHERE collection_id=? ORDER BY id",
                               (collection_id,)).fetchall()
         return [self._recording(row) for row in rows]
 
     def recording(self, recording_id: int) -> dict:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             row = db.execute("SELECT id, collection_id, label, created, n_points, strokes "
                              "FROM recordings WHERE id=?", (recording_id,)).fetchone()
         if row is None:
@@ -176,22 +183,26 @@ class Store:
 
     def check(self) -> dict:
         """Verify every recording against its SHA-256: ``{"n_recordings", "corrupted": [ids]}``."""
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             rows = db.execute("SELECT id, strokes, sha256 FROM recordings").fetchall()
             integrity = db.execute("PRAGMA integrity_check").fetchone()[0]
         return {"n_recordings": len(rows), "integrity": integrity,
                 "corrupted": [row["id"] for row in rows if _digest(row["strokes"]) != row["sha256"]]}
 
     # ------------------------------------------------------------ decompositions
-    def cached(self, key: str):
-        with self.connect() as db:
+    def cached(self, key: str) -> str | None:
+        """The stored result of decomposition ``key`` as its JSON text, or None."""
+        with self.connect(write=False) as db:
             row = db.execute("SELECT result FROM decompositions WHERE key=?", (key,)).fetchone()
-        return None if row is None else json.loads(row[0])
+        return None if row is None else row[0]
 
-    def cache(self, key: str, recording_id: int, result: dict) -> None:
+    def cache(self, key: str, recording_id: int, result: dict) -> str:
+        """Store the result of decomposition ``key``; return its JSON text."""
+        text = canonical_json(result)
         with self.connect() as db:
             db.execute("INSERT OR REPLACE INTO decompositions VALUES (?, ?, ?, ?)",
-                       (key, recording_id, canonical_json(result), time.time()))
+                       (key, recording_id, text, time.time()))
+        return text
 
     # ------------------------------------------------------------ libraries
     def add_library(self, name: str, data: bytes, n_primitives: int, run_id: int | None = None) -> int:
@@ -202,13 +213,13 @@ class Store:
             return cursor.lastrowid
 
     def libraries(self) -> list[dict]:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             rows = db.execute("SELECT id, name, created, run_id, n_primitives, sha256 FROM libraries "
                               "ORDER BY id").fetchall()
         return [dict(row) for row in rows]
 
     def library(self, library_id: int) -> dict:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             row = db.execute("SELECT * FROM libraries WHERE id=?", (library_id,)).fetchone()
         if row is None:
             raise KeyError(f"no library {library_id}")
@@ -237,7 +248,7 @@ class Store:
             return cursor.lastrowid
 
     def run(self, run_id: int, with_snapshot: bool = True) -> dict:
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             row = db.execute("SELECT * FROM runs WHERE id=?", (run_id,)).fetchone()
         if row is None:
             raise KeyError(f"no run {run_id}")
@@ -245,7 +256,7 @@ class Store:
 
     def runs(self, collection_id: int | None = None) -> list[dict]:
         query = "SELECT * FROM runs" + (" WHERE collection_id=?" if collection_id is not None else "")
-        with self.connect() as db:
+        with self.connect(write=False) as db:
             rows = db.execute(query + " ORDER BY id", () if collection_id is None else (collection_id,))
             return [self._run(row, False) for row in rows.fetchall()]
 

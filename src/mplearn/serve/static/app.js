@@ -76,7 +76,7 @@ function addSample(stroke, e) {
 
 pad.addEventListener("pointerdown", (e) => {
   if (state.recording) newInk();
-  pad.setPointerCapture(e.pointerId);
+  try { pad.setPointerCapture(e.pointerId); } catch (error) { /* a synthetic pointer: nothing to capture */ }
   const stroke = { t: [], x: [], y: [], p: [], pointer: ["pen", "touch"].includes(e.pointerType) ? e.pointerType : "mouse" };
   if (addSample(stroke, e)) { state.current = stroke; inkStyle(); }
   e.preventDefault();
