@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("fastapi")
@@ -31,6 +32,14 @@ def server(tmp_path):
     running = ServerProcess(tmp_path / "pad.sqlite")
     yield running
     running.stop()
+
+
+def arc_stroke(k: int, n: int = 120) -> dict:
+    """A J-shaped movement towards a common target (for fitting a vector field), variant k."""
+    u = np.linspace(0.0, 1.0, n)
+    x = 150 + 40 * k + (550 - 40 * k) * u
+    y = 90 + 30 * k + (260 - 30 * k) * np.sin(0.5 * np.pi * u) ** 2 - 120 * np.sin(np.pi * u) * (1 + 0.3 * k)
+    return {"t": (1000 * 1.5 * u).tolist(), "x": x.tolist(), "y": (y + 60).tolist()}
 
 
 def draw(page, strokes):
@@ -79,6 +88,16 @@ def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path):
                 page.click("#bootstrap")
                 page.wait_for_selector("#status:has-text('done')", timeout=120_000)
                 page.screenshot(path=str(Path(shots) / "pad_bootstrapped.png"))
+                page.fill("#collection-name", "my arc x 3")
+                page.click("#new-collection button")
+                page.wait_for_selector("#collection option:has-text('my arc x 3')", state="attached")
+                for k in range(3):
+                    draw(page, [arc_stroke(k)])
+                    page.click("#save")
+                    page.wait_for_selector(f"#recordings li >> nth={k}")
+                page.click("#fit-nivf")
+                page.wait_for_selector("#status:has-text('done')", timeout=120_000)
+                page.screenshot(path=str(Path(shots) / "pad_nivf.png"))
         finally:
             browser.close()
     csv = tmp_path / "hello.csv"

@@ -178,8 +178,9 @@ def _nivf(demos, params, report):
     low, high = model.workspace_.low, model.workspace_.high
     grid = np.stack(np.meshgrid(*(np.linspace(a, b, _FIELD_GRID) for a, b in zip(low, high))), -1).reshape(-1, 2)
     velocity = model.predict(grid)
-    tips = grid + velocity * (0.6 * np.min(high - low) / _FIELD_GRID
-                              / max(float(np.max(np.linalg.norm(velocity, axis=1))), 1e-12))
+    # directions only (speeds near the target are orders of magnitude below those far away)
+    cell = float(np.min(high - low)) / (_FIELD_GRID - 1)
+    tips = grid + 0.6 * cell * velocity / np.maximum(np.linalg.norm(velocity, axis=1, keepdims=True), 1e-12)
     summary = model.summary()
     return {"model": "nivf", "lyapunov": params["lyapunov"], "stable": bool(summary["stable"]),
             "violation": summary["violation"], "train_seconds": summary["train_seconds"],

@@ -276,6 +276,9 @@ function drawCollection() {
 function drawModel(result) {
   drawCollection();
   if (result.field) {
+    const marker = svg("marker", { id: "arrow", viewBox: "0 0 6 6", refX: 5, refY: 3, markerWidth: 5, markerHeight: 5, orient: "auto" },
+                       svg("defs", {}));
+    svg("path", { d: "M0,0 L6,3 L0,6 z", fill: "#7e57c2" }, marker);
     result.field.from.forEach(([x, y], i) => svg("line", { x1: x, y1: y, x2: result.field.to[i][0], y2: result.field.to[i][1], class: "field" }));
     svg("circle", { cx: result.target[0], cy: result.target[1], r: 5, class: "target" });
   }
