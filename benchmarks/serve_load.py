@@ -166,7 +166,7 @@ _PEN = """([rate, seconds]) => new Promise((done) => {
 })"""
 
 
-def pad_input(url: str, rates=(120.0, 240.0), seconds: float = 3.0) -> list | None:
+def pad_input(url: str, rates=(120.0,), seconds: float = 3.0) -> list | None:
     """Pen samples at each rate in ``rates``: how many the pad recorded, how long its handler took."""
     if not Path("/usr/bin/chromium").is_file():
         return None

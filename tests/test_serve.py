@@ -189,3 +189,13 @@ def test_store_refuses_foreign_files_and_other_versions(tmp_path):
         db.execute("UPDATE meta SET value='99' WHERE key='schema_version'")
     with pytest.raises(ValueError, match="schema version 99"):
         Store(tmp_path / "old.sqlite")
+
+
+def test_cli_serve_is_registered_and_checks_its_port(capsys):
+    from mplearn.cli import main
+    with pytest.raises(SystemExit) as stop:
+        main(["serve", "--help"])
+    assert stop.value.code == 0 and "--db" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as stop:
+        main(["serve", "--port", "0"])
+    assert stop.value.code == 2 and "--port" in capsys.readouterr().err
