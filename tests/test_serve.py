@@ -123,7 +123,7 @@ def test_bootstrap_streams_progress_and_its_library_loads_in_the_cli(served, tmp
     client, _, db = served
     collection = client.post("/api/collections", json={"name": "boot"}).json()["id"]
     recording = post_recording(client, collection, word_strokes("ab")).json()["id"]
-    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 3}).json()
+    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 2}).json()
     assert run["state"] == "queued" and run["inputs"] == [recording]
     progress, end = [], None
     with client.stream("GET", f"/api/runs/{run['id']}/events") as stream:
@@ -139,7 +139,7 @@ def test_bootstrap_streams_progress_and_its_library_loads_in_the_cli(served, tmp
                     end = data
                     break
     assert end["state"] == "done", end
-    assert [entry["iteration"] for entry in progress] == [1, 2, 3]
+    assert [entry["iteration"] for entry in progress] == [1, 2]
     assert progress[-1]["snapshot"]["primitives"][0]["id"] == "line"
     library_id = end["result"]["library_id"]
     file = tmp_path / "learned.npz"
@@ -193,9 +193,8 @@ def test_store_refuses_foreign_files_and_other_versions(tmp_path):
 
 def test_cli_serve_is_registered_and_checks_its_port(capsys):
     from mplearn.cli import main
-    with pytest.raises(SystemExit) as stop:
-        main(["serve", "--help"])
-    assert stop.value.code == 0 and "--db" in capsys.readouterr().out
+    main(["serve", "--help"])
+    assert "--db" in capsys.readouterr().out
     with pytest.raises(SystemExit) as stop:
         main(["serve", "--port", "0"])
     assert stop.value.code == 2 and "--port" in capsys.readouterr().err

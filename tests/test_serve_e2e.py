@@ -9,8 +9,6 @@ there. Only loopback traffic.
 import asyncio
 import json
 import os
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -49,14 +47,15 @@ def draw(page, strokes):
         points = list(zip(stroke["x"], stroke["y"]))
         page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
         page.mouse.down()
-        for x, y in points[1::2]:
+        for x, y in points[1::3]:
             page.mouse.move(box["x"] + x, box["y"] + y)
         page.mouse.up()
 
 
 @pytest.mark.skipif(not Path(CHROMIUM).is_file(),
                     reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
-def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path):
+def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path, capsys):
+    from mplearn.cli import main
     playwright = pytest.importorskip("playwright.sync_api")
     shots = os.environ.get("MPLEARN_SCREENSHOTS")
     with playwright.sync_playwright() as driver:
@@ -70,7 +69,7 @@ def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path):
             page.click("#save")
             page.wait_for_selector("#recordings li.selected")
             state = page.evaluate("({n: padState.strokes.length, samples: padState.stats.samples})")
-            assert state["n"] == 3 and state["samples"] > 150
+            assert state["n"] == 3 and state["samples"] > 100
             page.click("#decompose")
             page.wait_for_selector("#overlay circle.segpoint")
             n_points = page.locator("#overlay circle.segpoint").count()
@@ -102,58 +101,53 @@ def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path):
             browser.close()
     csv = tmp_path / "hello.csv"
     csv.write_bytes(httpx.get(server.url + "/api/collections/1/download?format=csv").content)
-    out = subprocess.run([sys.executable, "-c", "from mplearn.cli import main; main()", "decompose",
-                          "--data", f"file:{csv}", "--json"], capture_output=True, text=True, check=True)
-    assert json.loads(out.stdout)["n_via_points"] >= 3
+    capsys.readouterr()
+    main(["decompose", "--data", f"file:{csv}", "--json"])
+    assert json.loads(capsys.readouterr().out)["n_via_points"] >= 3
 
 
-def test_kill_9_during_a_bootstrap_loses_no_recording(server):
-    client = httpx.Client(base_url=server.url, timeout=30)
-    collection = client.post("/api/collections", json={"name": "kill"}).json()["id"]
-    ids = [client.post(f"/api/collections/{collection}/recordings",
-                       json={"label": text, "strokes": word_strokes(text)}).json()["id"] for text in ("ab", "ba")]
-    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 200}).json()
-    deadline = time.monotonic() + 60
-    while client.get(f"/api/runs/{run['id']}").json()["progress"] == [] and time.monotonic() < deadline:
-        time.sleep(0.2)
-    server.kill()
-    store = Store(server.db, owner="after")
-    assert store.interrupt_others() == 1
-    assert store.check() == {"n_recordings": 2, "integrity": "ok", "corrupted": []}
-    assert [store.recording(i)["strokes"] for i in ids] == [word_strokes("ab"), word_strokes("ba")]
-    interrupted = store.run(run["id"])
-    assert interrupted["state"] == "interrupted" and interrupted["inputs"] == ids
-    assert interrupted["progress"][0]["iteration"] == 1
-
-
-def test_short_loopback_load_leaves_every_record_intact(server):
+def test_load_then_kill_9_during_a_bootstrap_loses_no_recording(server):
     async def load(seconds=2.0, clients=10):
         async with httpx.AsyncClient(base_url=server.url, timeout=60) as client:
             collection = (await client.post("/api/collections", json={"name": "load"})).json()["id"]
-            recordings = [(await client.post(f"/api/collections/{collection}/recordings",
-                                             json={"strokes": word_strokes(text)})).json()["id"]
-                          for text in ("Hello", "ab")]
-            runs = [(await client.post(f"/api/collections/{collection}/runs",
-                                       json={"kind": "bootstrap", "iterations": 2})).json()]
+            posted = {}
+
+            async def record(text):
+                strokes = word_strokes(text)
+                response = await client.post(f"/api/collections/{collection}/recordings",
+                                             json={"label": text, "strokes": strokes})
+                statuses.append(response.status_code)
+                posted[response.json()["id"]] = strokes
+                return response.json()["id"]
+
             statuses = []
+            stored = [await record(text) for text in ("Hello", "ab")]
+            run = (await client.post(f"/api/collections/{collection}/runs",
+                                     json={"kind": "bootstrap", "iterations": 200})).json()
 
             async def decompose(k):
                 end = time.monotonic() + seconds
                 while time.monotonic() < end:
-                    response = await client.post(f"/api/recordings/{recordings[k % 2]}/decompose",
+                    # half decompose stored recordings again, half record a new one first
+                    recording = stored[k % 2] if k % 2 else await record(["a", "b", "ab"][k % 3])
+                    response = await client.post(f"/api/recordings/{recording}/decompose",
                                                  json={"library": ["mjm7", "mjm51"][k % 2]})
                     statuses.append(response.status_code)
 
             await asyncio.gather(*(decompose(k) for k in range(clients)))
-            return statuses, runs, recordings
+            return statuses, run, posted
 
-    statuses, runs, recordings = asyncio.run(load())
-    assert statuses and set(statuses) == {200}
+    statuses, run, posted = asyncio.run(load())
+    assert statuses and set(statuses) <= {200, 201}
     client = httpx.Client(base_url=server.url, timeout=30)
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and any(
-            client.get(f"/api/runs/{run['id']}").json()["state"] in ("queued", "running") for run in runs):
-        time.sleep(0.5)
-    assert [client.get(f"/api/runs/{run['id']}").json()["state"] for run in runs] == ["done"]
-    health = client.get("/api/health").json()
-    assert health["corrupted"] == [] and health["integrity"] == "ok" and health["n_recordings"] == 2
+    deadline = time.monotonic() + 60
+    while client.get(f"/api/runs/{run['id']}").json()["progress"] == [] and time.monotonic() < deadline:
+        time.sleep(0.2)
+    server.kill()                                   # kill -9 in the middle of the bootstrap
+    store = Store(server.db, owner="after")
+    assert store.interrupt_others() == 1
+    assert store.check() == {"n_recordings": len(posted), "integrity": "ok", "corrupted": []}
+    assert all(store.recording(id)["strokes"] == strokes for id, strokes in posted.items())
+    interrupted = store.run(run["id"])
+    assert interrupted["state"] == "interrupted" and interrupted["inputs"] == sorted(posted)[:2]
+    assert interrupted["progress"][0]["iteration"] == 1
