@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import os
+import signal
 import tempfile
 import time
 from pathlib import Path
@@ -97,9 +98,11 @@ def decompose_recording(strokes: list[dict], library: str, criterion: str,
 
 
 def init_worker(nice: int = 0) -> None:
-    """Set up a worker process: one BLAS thread (see :mod:`mplearn._threads`), lower priority."""
+    """Set up a worker process: one BLAS thread (see :mod:`mplearn._threads`), lower priority,
+    deaf to Ctrl-C (the terminal sends it to the whole process group)."""
     from mplearn._threads import single_thread
     single_thread()     # applies the limit to the whole process
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C stops the server, which stops its workers
     if nice:
         os.nice(nice)
 
