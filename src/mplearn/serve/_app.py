@@ -39,7 +39,7 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
 from mplearn.serve._runs import Busy, Decompositions, Runner
 from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RunIn
-from mplearn.serve._store import Store
+from mplearn.serve._store import SCHEMA_VERSION, Store
 
 __all__ = ["create_app"]
 
@@ -160,7 +160,7 @@ def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: 
 
     @app.get("/api/health")
     async def health():
-        return {"ok": True, "schema_version": 1, "limits": LIMITS,
+        return {"ok": True, "schema_version": SCHEMA_VERSION, "limits": LIMITS,
                 "interrupted_at_start": app.state.interrupted, **await call(store.check)}
 
     # ------------------------------------------------------------ collections
