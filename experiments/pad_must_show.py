@@ -21,7 +21,7 @@ from playwright.sync_api import sync_playwright
 
 from _results import write
 from mplearn.serve._ink import word_strokes
-from mplearn.serve._process import ServerProcess
+from mplearn.serve._process import ServerProcess, draw_strokes
 
 WORD = "Amarsi"
 
@@ -33,15 +33,7 @@ def main():
         page = browser.new_page(viewport={"width": 1240, "height": 900}, accept_downloads=True)
         page.goto(server.url)
         page.wait_for_selector("#status:has-text('ready')")
-        box = page.locator("#pad").bounding_box()
-        strokes = word_strokes(WORD, origin=(40, 300), px_per_mm=6)
-        for stroke in strokes:
-            points = list(zip(stroke["x"], stroke["y"]))
-            page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
-            page.mouse.down()
-            for x, y in points[1::2]:
-                page.mouse.move(box["x"] + x, box["y"] + y)
-            page.mouse.up()
+        draw_strokes(page, word_strokes(WORD, origin=(40, 300), px_per_mm=6), every=2)
         page.fill("#label", WORD)
         page.click("#save")
         page.wait_for_selector("#recordings li.selected")

@@ -20,7 +20,7 @@ httpx = pytest.importorskip("httpx")
 
 from mplearn.serve import Store  # noqa: E402
 from mplearn.serve._ink import word_strokes  # noqa: E402
-from mplearn.serve._process import ServerProcess  # noqa: E402
+from mplearn.serve._process import ServerProcess, draw_strokes  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 
@@ -40,18 +40,6 @@ def arc_stroke(k: int, n: int = 120) -> dict:
     return {"t": (1000 * 1.5 * u).tolist(), "x": x.tolist(), "y": (y + 60).tolist()}
 
 
-def draw(page, strokes):
-    """Draw strokes on the pad with the mouse, one pointer move per sample."""
-    box = page.locator("#pad").bounding_box()
-    for stroke in strokes:
-        points = list(zip(stroke["x"], stroke["y"]))
-        page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
-        page.mouse.down()
-        for x, y in points[1::3]:
-            page.mouse.move(box["x"] + x, box["y"] + y)
-        page.mouse.up()
-
-
 @pytest.mark.skipif(not Path(CHROMIUM).is_file(),
                     reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
 def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path, capsys):
@@ -64,7 +52,7 @@ def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path, c
             page = browser.new_page(viewport={"width": 1240, "height": 900})
             page.goto(server.url)
             page.wait_for_selector("#status:has-text('ready')")
-            draw(page, word_strokes("Hello"))
+            draw_strokes(page, word_strokes("Hello"), every=1 if shots else 3)   # smooth ink for pictures
             page.fill("#label", "Hello")
             page.click("#save")
             page.wait_for_selector("#recordings li.selected")
@@ -91,7 +79,7 @@ def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path, c
                 page.click("#new-collection button")
                 page.wait_for_selector("#collection option:has-text('my arc x 3')", state="attached")
                 for k in range(3):
-                    draw(page, [arc_stroke(k)])
+                    draw_strokes(page, [arc_stroke(k)], every=2)
                     page.click("#save")
                     page.wait_for_selector(f"#recordings li >> nth={k}")
                 page.click("#fit-nivf")

@@ -1,4 +1,5 @@
-"""``mplearn serve`` as a child process on a free loopback port (for tests and benchmarks)."""
+"""For tests and benchmarks: ``mplearn serve`` as a child process on a free loopback port,
+and a Playwright helper that draws on its pad."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["ServerProcess"]
+__all__ = ["ServerProcess", "draw_strokes"]
 
 
 def _free_port() -> int:
@@ -63,3 +64,18 @@ class ServerProcess:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def draw_strokes(page, strokes, every: int = 1) -> None:
+    """Draw ``strokes`` (pad pixels) on the pad of a Playwright ``page`` with its mouse.
+
+    One pointer move per ``every``-th sample; the browser stamps the events itself.
+    """
+    box = page.locator("#pad").bounding_box()
+    for stroke in strokes:
+        points = list(zip(stroke["x"], stroke["y"]))
+        page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
+        page.mouse.down()
+        for x, y in points[1::every]:
+            page.mouse.move(box["x"] + x, box["y"] + y)
+        page.mouse.up()
