@@ -8,6 +8,10 @@ in ``[-a, a]`` with ``a = polish_scaling``; Tab. 8.1's ``a = 1`` leaves the sigm
 nearly linear on the phase, so 15 neurons span little more than a cubic) is fitted
 to them in one batch (Eq. 8.2-8.3), and the demonstrations are decomposed again; this
 is repeated ``rounds`` times, since the new primitives move the segmentation points.
+The library of the round with the lowest PMSE over the demonstrations is kept, among the
+rounds that need no more via points than the unrefined library (the unrefined library
+itself when no round improves on it): a round can move the segmentation points onto a
+worse split, and the next one back.
 
 This step is not in the thesis (Sec. 8.2.3 consolidates by deletion only). It is what
 turns the learned library's fit into accuracy: measured on ``words:Hello`` (seeds 0-1,
@@ -49,10 +53,12 @@ def polish(model, paths, library, params: dict, rounds: int, rng) -> list:
     Returns
     -------
     list of Decomposition
-        The demonstrations decomposed with the polished library.
+        The demonstrations decomposed with the kept library.
     """
     decompositions = model.decompose(paths, library)
     sharp = {**params, "input_scaling": params["polish_scaling"], "bias_scaling": params["polish_scaling"]}
+    best = (_pmse(decompositions), decompositions, _primitives(library))
+    limit = sum(d.n_via_points for d in decompositions)
     for _ in range(int(rounds)):
         pieces: dict[str, list] = {}
         for decomposition in decompositions:
@@ -65,4 +71,17 @@ def polish(model, paths, library, params: dict, rounds: int, rng) -> list:
                         refine=False)
             library.set(id, dmp_path(dmp), dmp)
         decompositions = model.decompose(paths, library)
-    return decompositions
+        if _pmse(decompositions) < best[0] and sum(d.n_via_points for d in decompositions) <= limit:
+            best = (_pmse(decompositions), decompositions, _primitives(library))
+    for id, (path, dmp) in best[2].items():        # restore the kept round's primitives
+        library.set(id, path, dmp)
+    return best[1]
+
+
+def _primitives(library) -> dict:
+    """Path and DMP of every learned primitive (both immutable), to restore a round."""
+    return {id: (library.primitives[id].path, library.dmps[id]) for id in library.ids if id != STRAIGHT}
+
+
+def _pmse(decompositions) -> float:
+    return float(np.mean([d.pmse for d in decompositions]))
