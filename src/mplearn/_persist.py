@@ -1,26 +1,40 @@
 """The versioned model format: JSON metadata plus named arrays in one ``.npz`` file.
 
-A model file is a NumPy ``.npz`` archive (read with ``allow_pickle=False``) whose entry
-``__meta__`` is a JSON document ``{"format": "mplearn", "version": 1, "kind": ...,
-"params": {...}, ...}``; every other entry is a float or integer array. One file is
-easy to hand on and is written atomically; nothing in it can run code when loaded.
+A model file is a NumPy ``.npz`` archive whose entry ``__meta__`` is a JSON document
+``{"format": "mplearn", "version": 1, "kind": ..., "params": {...}, ...}``; every other
+entry is a real float or integer array. One file is easy to hand on and is written
+atomically; nothing in it can run code when loaded.
+
+A file may come from anyone, so reading trusts nothing in it (:func:`read_npz`): each
+entry's size and dtype are read from its zip and ``.npy`` headers and checked against the
+limits of :mod:`mplearn._limits` *before* it is decompressed (object, complex and
+structured arrays are refused), decompression stops at the declared size, the metadata's
+size and nesting depth are bounded, and every float array must be finite. The model
+classes then check each array's shape and each metadata value's type and range with
+:func:`array_entry`, :func:`meta_number` and :func:`check_params` before using them.
 """
 
 from __future__ import annotations
 
+import inspect
 import json
+import math
+import numbers
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from mplearn._atomic import atomic_write
+from mplearn._limits import check_limit, limit
 
-__all__ = ["save_model", "load_model", "FORMAT_VERSION"]
+__all__ = ["save_model", "load_model", "read_npz", "loads_json", "array_entry", "meta_number",
+           "check_params", "FORMAT_VERSION"]
 
 FORMAT = "mplearn"
 FORMAT_VERSION = 1
 _META = "__meta__"
+_KINDS = "biuf"  # bool, integer, unsigned, float
 
 
 def save_model(path, kind: str, meta: dict, arrays: dict[str, np.ndarray]) -> None:
@@ -33,6 +47,85 @@ def save_model(path, kind: str, meta: dict, arrays: dict[str, np.ndarray]) -> No
         np.savez(stream, **{_META: np.array(json.dumps(document))}, **payload)
 
 
+def _read_entry(archive: zipfile.ZipFile, info: zipfile.ZipInfo, text: set) -> np.ndarray:
+    name = info.filename[:-len(".npy")]
+    with archive.open(info) as stream:
+        version = np.lib.format.read_magic(stream)
+        reader = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                  else np.lib.format.read_array_header_2_0)
+        shape, fortran, dtype = reader(stream)
+        if dtype.hasobject or dtype.fields is not None:
+            raise ValueError(f"entry {name!r} holds {dtype} objects; only numbers are read")
+        if dtype.kind not in _KINDS and not (dtype.kind == "U" and name in text):
+            what = "complex numbers" if dtype.kind == "c" else f"dtype {dtype}"
+            raise ValueError(f"entry {name!r} holds {what}; expected real numbers")
+        count = math.prod(shape)
+        if count * dtype.itemsize > info.file_size:
+            raise ValueError(f"entry {name!r} is truncated (shape {shape}, {info.file_size} bytes)")
+        data = stream.read(count * dtype.itemsize)
+    if len(data) != count * dtype.itemsize:
+        raise ValueError(f"entry {name!r} is truncated")
+    array = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+    return array.astype(dtype.newbyteorder("="), copy=True)
+
+
+def read_npz(path, text=("__meta__", "format")) -> dict[str, np.ndarray]:
+    """Read every array of an ``.npz`` file, checking sizes and dtypes before decompressing.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : collection of str
+        Entries that may hold a unicode string (format tags, JSON metadata); every other
+        entry must hold real numbers.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Float arrays are all finite.
+
+    Raises
+    ------
+    ValueError
+        Not a zip of ``.npy`` entries, an entry over the limits (the message says how to
+        lift them), a non-numeric, complex, truncated or non-finite entry.
+    """
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            infos = archive.infolist()
+            if any(not info.filename.endswith(".npy") for info in infos):
+                raise ValueError("it holds entries that are not .npy arrays")
+            check_limit("ARRAY_BYTES", sum(info.file_size for info in infos),
+                        f"the decompressed size of {path.name}")
+            arrays = {info.filename[:-4]: _read_entry(archive, info, set(text)) for info in infos}
+    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError, RuntimeError) as error:
+        raise ValueError(f"damaged archive ({' '.join(str(error).split())})") from None
+    for name, array in arrays.items():
+        if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
+            raise ValueError(f"entry {name!r} holds NaN or infinite values")
+    return arrays
+
+
+def _depth(value) -> int:
+    depth, level = 0, [value]
+    while level:
+        depth += 1
+        level = [v for item in level if isinstance(item, (list, dict))
+                 for v in (item.values() if isinstance(item, dict) else item)]
+    return depth - 1
+
+
+def loads_json(text: str):
+    """``json.loads`` with the nesting depth bounded (limit ``JSON_DEPTH``); ValueError otherwise."""
+    try:
+        document = json.loads(text)
+    except RecursionError:
+        raise ValueError(f"JSON nested deeper than {limit('JSON_DEPTH')} levels") from None
+    check_limit("JSON_DEPTH", _depth(document), "the JSON nesting depth")
+    return document
+
+
 def load_model(path, kind: str) -> tuple[dict, dict[str, np.ndarray]]:
     """Read a model file written by :func:`save_model`, checking format, version and kind.
 
@@ -40,6 +133,7 @@ def load_model(path, kind: str) -> tuple[dict, dict[str, np.ndarray]]:
     -------
     meta : dict
     arrays : dict of str to ndarray
+        Real, finite where floating point (see :func:`read_npz`).
 
     Raises
     ------
@@ -48,14 +142,19 @@ def load_model(path, kind: str) -> tuple[dict, dict[str, np.ndarray]]:
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"no such model file: {path}")
+        raise ValueError(f"no such model file: {path}" if not path.exists()
+                         else f"{path} is not a regular file")
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path} is not an mplearn model file (not an .npz archive)")
     try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {name: archive[name] for name in archive.files}
-        document = json.loads(str(arrays.pop(_META)))
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as error:
+        with zipfile.ZipFile(path) as archive:
+            size = next((i.file_size for i in archive.infolist() if i.filename == f"{_META}.npy"), None)
+        if size is None:
+            raise ValueError("no metadata entry")
+        check_limit("META_BYTES", size, "its metadata")
+        arrays = read_npz(path)
+        document = loads_json(str(arrays.pop(_META)))
+    except (OSError, ValueError, zipfile.BadZipFile) as error:
         raise ValueError(f"{path} is not an mplearn model file ({error})") from None
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise ValueError(f"{path} is not an mplearn model file")
@@ -65,3 +164,75 @@ def load_model(path, kind: str) -> tuple[dict, dict[str, np.ndarray]]:
     if document.get("kind") != kind:
         raise ValueError(f"{path} holds a {document.get('kind')!r} model, expected {kind!r}")
     return document, arrays
+
+
+def array_entry(arrays: dict, name: str, shape: tuple, integer: bool = False) -> np.ndarray:
+    """The entry ``name`` as a float (or integer) array of ``shape``; ``None`` in ``shape`` is any size.
+
+    Raises ``ValueError`` naming the entry when it is missing or has another shape.
+    """
+    if name not in arrays:
+        raise ValueError(f"array {name!r} is missing")
+    array = np.asarray(arrays[name])
+    if array.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, array.shape)):
+        expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise ValueError(f"array {name!r} has shape {array.shape}, expected {expected}")
+    if integer and array.dtype.kind not in "biu":
+        raise ValueError(f"array {name!r} must hold integers, got {array.dtype}")
+    return array.astype(int if integer else float)
+
+
+def meta_number(mapping: dict, key: str, low=None, high=None, integer: bool = False,
+                positive: bool = False):
+    """``mapping[key]`` checked to be a finite real (or integer) in ``[low, high]``.
+
+    ``positive`` requires ``> 0``. Raises ``ValueError`` naming ``key``.
+    """
+    if not isinstance(mapping, dict) or key not in mapping:
+        raise ValueError(f"metadata {key!r} is missing")
+    value = mapping[key]
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind) or not math.isfinite(value):
+        raise ValueError(f"metadata {key!r} must be a finite {'integer' if integer else 'number'}, got {value!r}")
+    if positive and not value > 0:
+        raise ValueError(f"metadata {key!r} must be positive, got {value!r}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ValueError(f"metadata {key!r} must lie in [{low}, {high}], got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _like(default, value) -> bool:
+    if default is None or default is inspect.Parameter.empty:
+        return value is None or isinstance(value, (bool, int, float, str, list))
+    if isinstance(default, bool):
+        return isinstance(value, bool)
+    if isinstance(default, numbers.Integral):
+        return isinstance(value, int) and not isinstance(value, bool)
+    if isinstance(default, numbers.Real):
+        return (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and math.isfinite(value))
+    if isinstance(default, str):
+        return isinstance(value, str) and len(value) < 200
+    if isinstance(default, (tuple, list)):
+        return (isinstance(value, list) and len(value) <= 16
+                and all(_like(item, v) for item, v in zip(default, value)))
+    return True
+
+
+def check_params(cls, params) -> dict:
+    """Hyperparameters read from a file: known names, each of its default's type.
+
+    A numeric default accepts numbers (finite), a string default strings, a tuple
+    default a short list of numbers, a ``None`` default any JSON scalar. The
+    estimator's own checks then run on first use. Raises ``ValueError`` naming the parameter.
+    """
+    if not isinstance(params, dict):
+        raise ValueError(f"params must be a JSON object, got {type(params).__name__}")
+    defaults = {name: p.default for name, p in inspect.signature(cls).parameters.items()
+                if p.kind is p.KEYWORD_ONLY or p.kind is p.POSITIONAL_OR_KEYWORD}
+    for key, value in params.items():
+        if key not in defaults:
+            raise ValueError(f"unknown parameter {key!r}")
+        if not _like(defaults[key], value):
+            raise ValueError(f"parameter {key!r} has the wrong type or value: {value!r}")
+    return dict(params)

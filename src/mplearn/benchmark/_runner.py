@@ -18,21 +18,34 @@ command, or could not be trained; ``error`` says which); failed draws have NaN v
 Units run in local processes by default, or on a Dask cluster (``scheduler``: the
 address of a ``dask.distributed`` scheduler, or a ``Client``). Model seeds derive from
 ``(seed, model, shape)``, so every executor produces the same numbers (except the
-measured processing time).
+measured processing time). Dask ships tasks and results as pickles, which run code when
+loaded: use only a cluster whose machines and network you trust.
+
+Reliability: one run at a time writes into a folder (a lock file ``OUT/.lock``; a second
+run fails at once and names the first one's process id); local worker processes ignore
+SIGINT (the parent handles it, kills them and leaves the finished parts) and die with
+their parent even when it is killed with SIGKILL (``PR_SET_PDEATHSIG`` on Linux and a
+watchdog thread that sees the parent's process id change); a damaged or empty part file
+(from a crash of another program or a full disk) is recomputed; temporary files left by a
+killed run are removed by the next one.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
+import signal
+import sys
+import threading
 import time
 import zlib
 from pathlib import Path
 
 import numpy as np
 
-from mplearn._atomic import atomic_write
+from mplearn._atomic import atomic_write, remove_stale_temporaries
 from mplearn._threads import single_thread
 from mplearn.benchmark._measures import MEASURES, ShapeReference, measure_rollouts
 from mplearn.benchmark._participants import resolve
@@ -46,6 +59,8 @@ RESULT_COLUMNS = ["model", "shape", "scenario", "draw", "demo", "measure", "valu
 MANIFEST_FORMAT, MANIFEST_VERSION = "mplearn-bench", 1
 #: Maximum execution time of a draw, as a multiple of the shape's longest demonstration.
 MAX_DURATION_FACTOR = 2.5
+#: Seconds to wait for a Dask scheduler before giving up.
+CONNECT_TIMEOUT = 5.0
 
 
 def _slug(name: str) -> str:
@@ -190,6 +205,35 @@ def _write_parquet(frame, path: Path) -> None:
         frame.to_parquet(stream, index=False)
 
 
+def _readable(path: Path) -> bool:
+    """Whether ``path`` is a complete Parquet file (its footer reads)."""
+    import pyarrow
+    import pyarrow.parquet as pq
+    try:
+        pq.read_metadata(path)
+    except (OSError, pyarrow.ArrowException):
+        return False
+    return True
+
+
+def _part_done(path: Path) -> bool:
+    """A part that exists and reads; a damaged one (0 bytes, truncated) is removed to be recomputed."""
+    if not path.exists():
+        return False
+    if _readable(path):
+        return True
+    path.unlink()
+    return False
+
+
+def _read_parquet(path: Path):
+    import pandas as pd
+    if not _readable(path):
+        raise ValueError(f"{path} is damaged (empty or truncated); rerun 'mplearn bench run' with the "
+                         "same options to recompute it")
+    return pd.read_parquet(path)
+
+
 def load_results(out) -> "pd.DataFrame":  # noqa: F821
     """The results table of a run folder (``results.parquet``, or its parts if it was interrupted)."""
     import pandas as pd
@@ -199,25 +243,76 @@ def load_results(out) -> "pd.DataFrame":  # noqa: F821
     parts = sorted((out / "parts").glob("*/*/*.parquet"))
     if not parts:
         if (out / "results.parquet").exists():
-            return pd.read_parquet(out / "results.parquet")
+            return _read_parquet(out / "results.parquet")
         raise ValueError(f"{out} holds no benchmark results (run 'mplearn bench run --out {out}' first)")
-    return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+    return pd.concat([_read_parquet(p) for p in parts], ignore_index=True)
 
 
 def load_examples(out):
     """Example reproduced paths (first draws) of a run folder, or None when there are none."""
     import pandas as pd
-    parts = sorted((Path(out) / "examples" / "parts").glob("*/*/*.parquet"))
+    parts = [p for p in sorted((Path(out) / "examples" / "parts").glob("*/*/*.parquet")) if _readable(p)]
     return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True) if parts else None
 
 
+@contextlib.contextmanager
+def folder_lock(out: Path):
+    """Hold ``out/.lock`` (``flock``, freed by the kernel when the process dies) or fail at once."""
+    import fcntl
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / ".lock", "a+") as stream:
+        try:
+            fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            stream.seek(0)
+            holder = stream.read().strip() or "unknown"
+            raise ValueError(f"another 'mplearn bench run' (process {holder}) is writing into {out}; "
+                             "wait for it to finish or use another --out") from None
+        stream.seek(0)
+        stream.truncate()
+        stream.write(str(os.getpid()))
+        stream.flush()
+        try:
+            yield
+        finally:
+            stream.truncate(0)
+            fcntl.flock(stream, fcntl.LOCK_UN)
+
+
+def _die_with(parent: int) -> None:
+    """In a pool worker: leave SIGINT to the parent and exit as soon as the parent is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        import ctypes
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+def _dask_client(scheduler):
+    from distributed import Client
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as error:
+        raise ValueError(f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_TIMEOUT:g} s "
+                         f"({' '.join(str(error).split())[:200]})") from None
+
+
 def _executor(scheduler, jobs, n_units):
-    """``submit(fn, *args) -> future`` and an iterator over finished futures."""
+    """``submit(fn, *args) -> future``, an iterator over finished futures, ``close(interrupted)``."""
     if scheduler is not None:
         from distributed import Client, as_completed
-        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        client = scheduler if isinstance(scheduler, Client) else _dask_client(scheduler)
         own = not isinstance(scheduler, Client)
-        return (lambda fn, *a: client.submit(fn, *a, pure=False)), as_completed, (client.close if own else None)
+        return ((lambda fn, *a: client.submit(fn, *a, pure=False)), as_completed,
+                (lambda interrupted: client.close()) if own else None)
     jobs = jobs or min(os.cpu_count() or 1, max(n_units, 1))
     if jobs <= 1:  # in this process, one unit at a time, as the results are consumed
         class _Lazy:
@@ -228,8 +323,15 @@ def _executor(scheduler, jobs, n_units):
                 return self.fn(*self.args)
         return _Lazy, iter, None
     from concurrent.futures import ProcessPoolExecutor, as_completed
-    pool = ProcessPoolExecutor(max_workers=jobs)
-    return pool.submit, as_completed, lambda: pool.shutdown(cancel_futures=True)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_die_with, initargs=(os.getpid(),))
+
+    def close(interrupted: bool) -> None:
+        if interrupted:  # do not wait for the running units: kill the workers now
+            for process in list((pool._processes or {}).values()):
+                with contextlib.suppress(OSError):
+                    process.kill()
+        pool.shutdown(wait=not interrupted, cancel_futures=True)
+    return pool.submit, as_completed, close
 
 
 def run_benchmark(out, models=None, shapes=None, scenarios=None, draws: int = 100, seed: int = 0,
@@ -265,12 +367,21 @@ def run_benchmark(out, models=None, shapes=None, scenarios=None, draws: int = 10
     from mplearn.data import LASA_SHAPES
     began = time.perf_counter()
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, expected a run folder")
     models = _check_list("models", models) if models is not None else list(available_participants())
     for model in models:
         resolve(model)  # clear error, listing the available ones, before any work
     shapes = _check_list("shapes", shapes if shapes is not None else list(LASA_SHAPES), LASA_SHAPES)
     scenarios = _check_list("scenarios", scenarios if scenarios is not None else list(SCENARIOS), SCENARIOS)
     plan = make_plan(draws=draws, seed=seed)
+    with folder_lock(out):
+        remove_stale_temporaries(out, recursive=True)
+        return _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jobs,
+                           on_part, began)
+
+
+def _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jobs, on_part, began):
     settings = {"max_duration_factor": MAX_DURATION_FACTOR, "n_points": 200, "n_similarity": 50}
     manifest = _manifest(out, plan, settings)
     for key, values in (("models", models), ("shapes", shapes), ("scenarios", scenarios)):
@@ -281,12 +392,13 @@ def run_benchmark(out, models=None, shapes=None, scenarios=None, draws: int = 10
     units, skipped = [], 0
     for model in models:
         for shape in shapes:
-            todo = [s for s in scenarios if not _part_path(out, model, shape, s).exists()]
+            todo = [s for s in scenarios if not _part_done(_part_path(out, model, shape, s))]
             skipped += len(scenarios) - len(todo)
             if todo:
                 units.append((model, shape, {s: plan.select(shape, s) for s in todo}))
     submit, completed, close = _executor(scheduler, jobs, len(units))
     written, failed, train = 0, 0, {}
+    interrupted = True
     try:
         futures = [submit(run_unit, model, shape, sel, plan.hash, plan.version, seed)
                    for model, shape, sel in units]
@@ -300,9 +412,10 @@ def run_benchmark(out, models=None, shapes=None, scenarios=None, draws: int = 10
                 train.setdefault(model, {})[shape] = info["train_seconds"]
                 if on_part is not None:
                     on_part(model, shape, scenario, info)
+        interrupted = False
     finally:
         if close is not None:
-            close()
+            close(interrupted)
     table = load_results(out)
     _write_parquet(table, out / "results.parquet")
     selected = table[table["model"].isin(models) & table["shape"].isin(shapes) & table["scenario"].isin(scenarios)]

@@ -1,13 +1,20 @@
 """The ``mplearn`` command.
 
-Every command accepts ``--json``: it then prints exactly one JSON object on stdout and
-nothing else there. Bad input (a ``ValueError``/``TypeError`` from the library, a
-usage error) becomes one line on stderr and exit status 2, never a traceback.
+Every command accepts ``--json``: it then prints exactly one strict JSON object on stdout
+and nothing else there. Bad input (a ``ValueError``/``TypeError`` from the library, a
+usage error) becomes one line on stderr and exit status 2, never a traceback; Ctrl-C
+exits 130 (see :func:`main`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shlex
+import signal
 import sys
+import threading
+import traceback
 from typing import Optional
 
 import typer
@@ -17,7 +24,7 @@ from mplearn import __version__
 from mplearn.cli._bench import bench_app
 from mplearn.cli._bootstrap import bootstrap
 from mplearn.cli._coarticulate import coarticulate
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import STATE, JsonOption, emit
 from mplearn.cli._data import data_app
 from mplearn.cli._decompose import decompose
 from mplearn.cli._demo import demo
@@ -29,6 +36,15 @@ from mplearn.cli._seds import seds_app
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
                   rich_markup_mode="markdown",
                   help="Learn movement primitives from demonstrations.")
+_RECEIVED: list[int] = []
+
+
+@app.callback()
+def _root(debug: bool = typer.Option(False, "--debug", help="Show the traceback of an internal error "
+                                     "(accepted anywhere on the command line).")):
+    """Learn movement primitives from demonstrations."""
+
+
 app.add_typer(data_app, name="data")
 app.add_typer(dmp_app, name="dmp")
 app.add_typer(nivf_app, name="nivf")
@@ -47,25 +63,90 @@ def version(as_json: bool = JsonOption):
     emit({"version": __version__}, as_json, [__version__])
 
 
-def main(argv: Optional[list[str]] = None) -> None:
-    """Entry point: run the CLI, turning bad input into one line on stderr and exit 2."""
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split()) or type(error).__name__
+
+
+def _input_of(argv: list[str]) -> str:
+    """The command line, shortened, to name the input that exhausted a resource."""
+    text = shlex.join(argv)
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def _on_signal(signum, frame):
+    _RECEIVED.append(signum)
+    if len(_RECEIVED) == 1:  # later ones (``timeout`` signals the process and its group) wait for the cleanup
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _interruptible():
+    """SIGINT and SIGTERM raise KeyboardInterrupt (so temporary files and workers are cleaned up)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        app(args=argv, prog_name="mplearn", standalone_mode=False)
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+
+def _interrupted() -> None:
+    signum = _RECEIVED[-1] if _RECEIVED else signal.SIGINT
+    hint = "; rerun the same command to resume" if STATE["resumable"] else ""
+    typer.echo(f"mplearn: interrupted{hint}", err=True)
+    sys.exit(128 + int(signum))
+
+
+def main(argv: Optional[list[str]] = None) -> None:
+    """Entry point: run the CLI; every failure ends in one line on stderr and an exit status.
+
+    * bad input (``ValueError``/``TypeError``/``OSError``, usage errors): exit 2;
+    * ``MemoryError``/``RecursionError``: exit 2, naming the command line;
+    * SIGINT: exit 130 (SIGTERM: 143), saying whether rerunning resumes;
+    * anything else is a bug: "internal error, please report", exit 1; the traceback is
+      shown with ``--debug`` (anywhere on the line) or ``MPLEARN_DEBUG=1``.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv or os.environ.get("MPLEARN_DEBUG", "") not in ("", "0")
+    argv = [arg for arg in argv if arg != "--debug"]
+    STATE["resumable"] = False
+    _RECEIVED.clear()
+    try:
+        with _interruptible():
+            status = app(args=argv, prog_name="mplearn", standalone_mode=False)
     except typer.Exit as stop:
         sys.exit(stop.exit_code)
-    except typer.Abort:
-        typer.echo("mplearn: aborted", err=True)
-        sys.exit(130)
+    except (typer.Abort, KeyboardInterrupt):
+        _interrupted()
     except TyperException as error:  # usage errors: unknown option, missing argument, ...
         if not error.format_message():  # no arguments at all: the help was shown
             sys.exit(2)
         hint = f" (see '{error.ctx.command_path} --help')" if getattr(error, "ctx", None) else ""
-        typer.echo(f"mplearn: error: {error.format_message()}{hint}", err=True)
+        message = " ".join(error.format_message().split())
+        typer.echo(f"mplearn: error: {message}{hint}", err=True)
         sys.exit(2)
     except (ValueError, TypeError, OSError) as error:
-        message = " ".join(str(error).split()) or type(error).__name__
-        typer.echo(f"mplearn: error: {message}", err=True)
+        typer.echo(f"mplearn: error: {_one_line(error)}", err=True)
         sys.exit(2)
+    except (MemoryError, RecursionError) as error:
+        what = "out of memory" if isinstance(error, MemoryError) else "input nested too deeply"
+        typer.echo(f"mplearn: error: {what} while running '{_input_of(argv)}'; "
+                   "the input is too large for this machine", err=True)
+        sys.exit(2)
+    except Exception as error:  # noqa: BLE001 - the last line of defence
+        if debug:
+            traceback.print_exc()
+        typer.echo(f"mplearn: internal error, please report: {type(error).__name__}: "
+                   f"{_one_line(error)}" + ("" if debug else " (rerun with --debug for the traceback)"),
+                   err=True)
+        sys.exit(1)
+    if status == 130 or _RECEIVED:  # typer turns KeyboardInterrupt into Exit(130), returned here
+        _interrupted()
+    if isinstance(status, int) and status:
+        sys.exit(status)
 
 
 if __name__ == "__main__":

@@ -2,45 +2,38 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
+from mplearn.cli._common import (JsonOption, QuietOption, bounded_int_option, emit, mark_resumable,
+                                 output_option, progress, seed_option)
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmark learned motion generators (Ch. 4).")
 
 
-def _jsonable(value):
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if hasattr(value, "item"):  # numpy scalars
-        return _jsonable(value.item())
-    return value
-
-
 @bench_app.command("run")
-def bench_run(out: Path = typer.Option(..., "--out", "-o", help="Run folder (created; an existing one is resumed)."),
+def bench_run(out: Path = output_option(..., "--out", "-o", help="Run folder (created; an existing one is resumed).",
+                                        folder=True),
               models: Optional[str] = typer.Option(None, "--models", help="Comma-separated participants (default: all available)."),
               shapes: Optional[str] = typer.Option(None, "--shapes", help="Comma-separated LASA shapes (default: all 30)."),
               scenarios: Optional[str] = typer.Option(None, "--scenarios", help="Comma-separated scenarios (default: all four)."),
-              draws: int = typer.Option(100, "--draws", help="Draws per shape and scenario."),
+              draws: int = bounded_int_option(100, "--draws", help="Draws per shape and scenario.", limit="DRAWS"),
               seed: int = seed_option("Seed of the perturbation plan and the models."),
-              scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Address of a Dask scheduler."),
-              jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Local worker processes (default: CPUs)."),
+              scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Address of a Dask scheduler "
+                                                      "(tasks travel as pickles: use a cluster you trust)."),
+              jobs: Optional[int] = bounded_int_option(None, "--jobs", "-j", limit="JOBS",
+                                                       help="Local worker processes (default: CPUs)."),
               quiet: bool = QuietOption, as_json: bool = JsonOption):
-    """Train, simulate and measure; writes OUT/results.parquet (resumes an interrupted run)."""
+    """Train, simulate and measure; writes OUT/results.parquet (resumes an interrupted run).
+
+    One run at a time per folder; Ctrl-C stops the workers at once and keeps the finished parts.
+    """
     from mplearn.benchmark import SCENARIOS, run_benchmark
     from mplearn.benchmark._runner import _check_list
     from mplearn.data import LASA_SHAPES
-    if jobs is not None and jobs < 1:
-        raise ValueError(f"--jobs must be at least 1, got {jobs}")
+    mark_resumable()
     n_parts = None
     if models is not None:
         n_parts = (len(_check_list("models", models))
@@ -55,7 +48,7 @@ def bench_run(out: Path = typer.Option(..., "--out", "-o", help="Run folder (cre
              f"{result['n_parts']} parts computed, {result['n_skipped']} already done, "
              f"{result['n_failed']} draws failed, {result['seconds']:.1f} s",
              f"next: mplearn bench report {out}"]
-    emit(_jsonable(result), as_json, lines)
+    emit(result, as_json, lines)
 
 
 @bench_app.command("report")
@@ -65,7 +58,7 @@ def bench_report(out: Path = typer.Argument(..., help="A run folder written by '
     from mplearn.benchmark import write_report
     result = write_report(out)
     summary = {k: v for k, v in result.items() if k != "grid"}
-    emit(_jsonable({**summary, "grid": result["grid"]}), as_json,
+    emit({**summary, "grid": result["grid"]}, as_json,
          [f"wrote {result['report']} ({result['n_rows']} rows, {len(result['models'])} models, "
           f"{len(result['measures'])} measures)"])
 

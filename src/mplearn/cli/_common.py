@@ -1,16 +1,33 @@
-"""Shared pieces of the CLI: output, options, progress bar."""
+"""Shared pieces of the CLI: strict JSON output, checked options, progress bar, interrupts.
+
+Helpers for every command:
+
+* :func:`emit` prints one **strict** JSON object (non-finite floats become ``null``,
+  numpy scalars and arrays plain numbers and lists, paths strings), or text lines.
+* :func:`bounded_int_option` is an integer option with a minimum and a named resource
+  limit (:mod:`mplearn._limits`); a value above it is refused before any work, with a
+  message that names the limit and how to lift it.
+* :func:`output_option` is a path option checked at once (suffix, folder exists or can be
+  created, writable), so a bad ``--out`` never costs the work before it.
+* :func:`mark_resumable` makes an interrupted command say that rerunning it resumes.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import sys
+from pathlib import Path
 
 import typer
 
-__all__ = ["JsonOption", "QuietOption", "emit", "progress", "seed_option"]
+__all__ = ["JsonOption", "QuietOption", "emit", "progress", "seed_option", "to_json",
+           "bounded_int_option", "output_option", "mark_resumable", "PICTURE_SUFFIXES"]
 
 JsonOption = typer.Option(False, "--json", help="Print one JSON object on stdout.")
 QuietOption = typer.Option(False, "--quiet", "-q", help="No progress bar.")
+PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
+STATE = {"resumable": False}
 
 
 def seed_option(help: str):
@@ -18,10 +35,64 @@ def seed_option(help: str):
     return typer.Option(0, "--seed", min=0, help=help)
 
 
+def bounded_int_option(default, *flags: str, help: str, minimum: int | None = 1, limit: str):
+    """An integer option in ``[minimum, limit]``; ``limit`` names an entry of ``mplearn._limits.LIMITS``.
+
+    ``None`` (an unset optional option) passes; ``minimum=None`` leaves the lower bound to
+    the library's own check. The limit is read when the command runs,
+    so ``MPLEARN_LIMIT_<limit>`` lifts it.
+    """
+    def check(value):
+        from mplearn._limits import limit as current, limit_message
+        if value is None:
+            return value
+        if minimum is not None and value < minimum:
+            raise typer.BadParameter(f"must be at least {minimum}, got {value}")
+        if value > current(limit):
+            raise typer.BadParameter(limit_message(limit, None, value))
+        return value
+    return typer.Option(default, *flags, help=help, callback=check)
+
+
+def output_option(default, *flags: str, help: str, suffixes=None, folder: bool = False):
+    """A path option checked before the work (see :func:`mplearn._atomic.check_writable`)."""
+    def check(value):
+        from mplearn._atomic import check_writable
+        if value is None:
+            return value
+        try:
+            return check_writable(value, suffixes, name=flags[0], allow_folder=folder)
+        except ValueError as error:
+            raise typer.BadParameter(str(error)) from None
+    return typer.Option(default, *flags, help=help, callback=check)
+
+
+def mark_resumable() -> None:
+    """Declare that the running command resumes when rerun (said when it is interrupted)."""
+    STATE["resumable"] = True
+
+
+def to_json(value):
+    """``value`` with non-finite floats as ``None`` and numpy/path values as plain JSON types."""
+    if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): to_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, set)):
+        return [to_json(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        return to_json(value.tolist())
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
+
+
 def emit(document: dict, as_json: bool, lines: list[str]) -> None:
-    """Print ``document`` as JSON, or the human-readable ``lines``."""
+    """Print ``document`` as one strict JSON object, or the human-readable ``lines``."""
     if as_json:
-        sys.stdout.write(json.dumps(document) + "\n")
+        sys.stdout.write(json.dumps(to_json(document), allow_nan=False) + "\n")
     else:
         for line in lines:
             typer.echo(line)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, emit, output_option
 
 data_app = typer.Typer(no_args_is_help=True, help="List, inspect, export and plot demonstration data.")
 
@@ -41,7 +41,8 @@ def data_show(uri: str = typer.Argument(..., help="A data URI, e.g. lasa:Angle o
 
 @data_app.command("export")
 def data_export(uri: str = typer.Argument(..., help="A data URI."),
-                out: Path = typer.Option(..., "--out", "-o", help="Destination .csv, .npz or .json."),
+                out: Path = output_option(..., "--out", "-o", help="Destination .csv, .npz or .json.",
+                                          suffixes=(".csv", ".npz", ".json")),
                 as_json: bool = JsonOption):
     """Write the demonstrations of a URI to a file (exact round trip)."""
     from mplearn.data import load
@@ -54,7 +55,8 @@ def data_export(uri: str = typer.Argument(..., help="A data URI."),
 
 @data_app.command("plot")
 def data_plot(uri: str = typer.Argument(..., help="A data URI."),
-              out: Path = typer.Option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg)."),
+              out: Path = output_option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg).",
+                                        suffixes=PICTURE_SUFFIXES),
               as_json: bool = JsonOption):
     """Draw the paths and speed profiles of the demonstrations of a URI."""
     from mplearn.data import load

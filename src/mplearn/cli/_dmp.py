@@ -8,7 +8,8 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, seed_option
+from mplearn.cli._common import (PICTURE_SUFFIXES, JsonOption, QuietOption, bounded_int_option, emit,
+                                 output_option, seed_option)
 
 dmp_app = typer.Typer(no_args_is_help=True,
                       help="Dynamic movement primitives with GBF or ELM forcing terms (Ch. 5).")
@@ -16,7 +17,8 @@ dmp_app = typer.Typer(no_args_is_help=True,
 DataOption = typer.Option(..., "--data", help="A data URI, e.g. lasa:Worm.")
 SystemOption = typer.Option("park", "--system", help="Transformation system: ijspeert (Eq. 2.3) or park (Eq. 5.1).")
 ForcingOption = typer.Option("elm", "--forcing", help="Forcing term: gbf (Eq. 6.1) or elm (Eq. 6.2).")
-BasisOption = typer.Option(None, "--n-basis", help="Gaussians or hidden neurons (default 50 GBF, 200 ELM).")
+BasisOption = bounded_int_option(None, "--n-basis", help="Gaussians or hidden neurons (default 50 GBF, 200 ELM).",
+                                 minimum=None, limit="N_BASIS")
 SeedOption = seed_option("Seed of the ELM hidden layer.")
 
 
@@ -41,7 +43,8 @@ def _fit(uri: str, system: str, forcing: str, n_basis, seed: int):
 @dmp_app.command("fit")
 def dmp_fit(data: str = DataOption, system: str = SystemOption, forcing: str = ForcingOption,
             n_basis: Optional[int] = BasisOption, seed: int = SeedOption,
-            out: Optional[Path] = typer.Option(None, "--out", "-o", help="Save the model (.npz)."),
+            out: Optional[Path] = output_option(None, "--out", "-o", help="Save the model (.npz).",
+                                               suffixes=(".npz",)),
             as_json: bool = JsonOption, quiet: bool = QuietOption):
     """Learn one DMP from all demonstrations of a URI and report its reproduction RMSE.
 
@@ -65,7 +68,8 @@ def dmp_fit(data: str = DataOption, system: str = SystemOption, forcing: str = F
 def dmp_plot(data: str = DataOption, system: str = SystemOption, forcing: str = ForcingOption,
              n_basis: Optional[int] = BasisOption, seed: int = SeedOption,
              model_file: Optional[Path] = typer.Option(None, "--model", help="A saved DMP instead of fitting one."),
-             out: Path = typer.Option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg)."),
+             out: Path = output_option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg).",
+                                       suffixes=PICTURE_SUFFIXES),
              as_json: bool = JsonOption):
     """Draw demonstrations and their DMP reproductions, and rollouts from new starts."""
     import numpy as np

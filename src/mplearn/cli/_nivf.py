@@ -9,7 +9,8 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, seed_option
+from mplearn.cli._common import (PICTURE_SUFFIXES, JsonOption, QuietOption, bounded_int_option, emit,
+                                 output_option, seed_option)
 
 nivf_app = typer.Typer(no_args_is_help=True,
                        help="Neurally imprinted stable vector fields (NiVF, Ch. 3).")
@@ -57,10 +58,12 @@ def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:S
              lyapunov: Candidate = typer.Option(Candidate.pquadratic, "--lyapunov",
                                                 help="Lyapunov candidate: L_q, L_P or L_ELM."),
              seed: int = seed_option("Seed of every random draw."),
-             out: Optional[Path] = typer.Option(None, "--out", "-o", help="Save the model (.npz)."),
+             out: Optional[Path] = output_option(None, "--out", "-o", help="Save the model (.npz).",
+                                                suffixes=(".npz",)),
              epsilon: float = typer.Option(1e-8, "--epsilon", help="Ridge regularisation (Eq. 3.10)."),
-             n_candidates: int = typer.Option(5000, "--n-candidates", help="N_C of Alg. 3.1."),
-             n_hidden: int = typer.Option(100, "--n-hidden", help="Hidden neurons R."),
+             n_candidates: int = bounded_int_option(5000, "--n-candidates", help="N_C of Alg. 3.1.",
+                                                    limit="N_CANDIDATES"),
+             n_hidden: int = bounded_int_option(100, "--n-hidden", help="Hidden neurons R.", limit="N_HIDDEN"),
              quiet: bool = QuietOption, as_json: bool = JsonOption):
     """Learn a stable vector field from the demonstrations of a data URI."""
     model, _, document = fit_and_evaluate(data, lyapunov.value, seed, epsilon=epsilon,
@@ -85,7 +88,8 @@ def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:S
 @nivf_app.command("plot")
 def nivf_plot(model_path: Path = typer.Option(..., "--model", "-m", help="A model saved by 'nivf fit --out'."),
               data: Optional[str] = typer.Option(None, "--data", help="Demos to draw (data URI)."),
-              out: Path = typer.Option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg)."),
+              out: Path = output_option(..., "--out", "-o", help="Picture file (.png, .pdf, .svg).",
+                                        suffixes=PICTURE_SUFFIXES),
               as_json: bool = JsonOption):
     """Draw streamlines of a learned field with the demos and reproductions (Fig. 3.6 / 3.9)."""
     from mplearn.plot import _pyplot, plot_field, plot_trajectories, save_figure

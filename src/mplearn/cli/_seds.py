@@ -24,7 +24,7 @@ from typing import Optional
 import numpy as np
 import typer
 
-from mplearn.cli._common import JsonOption, emit, seed_option
+from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, bounded_int_option, emit, output_option, seed_option
 
 seds_app = typer.Typer(no_args_is_help=True,
                        help="SEDS baseline (Khansari-Zadeh & Billard 2011): fit and measure.")
@@ -61,10 +61,14 @@ def plot_seds(model, demos, reproductions, low, high, path, title: str = "") -> 
 def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:Angle."),
              seed: int = seed_option("Seed of the EM initialisation and of the random starts."),
              objective: str = typer.Option("mse", "--objective", help="mse or likelihood."),
-             components: int = typer.Option(5, "--components", "-k", help="Number of Gaussians K."),
-             max_iter: int = typer.Option(500, "--max-iter", help="Maximum optimiser iterations."),
-             out: Optional[Path] = typer.Option(None, "--out", "-o", help="Save the model (.npz)."),
-             plot: Optional[Path] = typer.Option(None, "--plot", help="Draw field, demos and reproductions."),
+             components: int = bounded_int_option(5, "--components", "-k", help="Number of Gaussians K.",
+                                                 limit="COMPONENTS"),
+             max_iter: int = bounded_int_option(500, "--max-iter", help="Maximum optimiser iterations.",
+                                                limit="ITERATIONS"),
+             out: Optional[Path] = output_option(None, "--out", "-o", help="Save the model (.npz).",
+                                                suffixes=(".npz",)),
+             plot: Optional[Path] = output_option(None, "--plot", help="Draw field, demos and reproductions.",
+                                                 suffixes=PICTURE_SUFFIXES),
              as_json: bool = JsonOption):
     """Fit SEDS to the demonstrations of a URI and report accuracy and stability."""
     from mplearn.baselines import SEDS
