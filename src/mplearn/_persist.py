@@ -209,6 +209,8 @@ def _like(default, value) -> bool:
     if isinstance(default, numbers.Integral):
         return isinstance(value, int) and not isinstance(value, bool)
     if isinstance(default, numbers.Real):
+        if isinstance(value, list):  # a per-dimension or per-neuron value (``slope``)
+            return len(value) <= limit("N_HIDDEN") and all(_like(default, v) for v in value)
         return (isinstance(value, (int, float)) and not isinstance(value, bool)
                 and math.isfinite(value))
     if isinstance(default, str):

@@ -12,23 +12,31 @@ Formats (chosen by the file's suffix):
 ``.npz``
     Arrays ``t_<i>``, ``x_<i>`` (and ``v_<i>``, ``a_<i>``) plus ``format`` and
     ``version``; a plain file with arrays ``t`` and ``x`` is read as one demo.
-    Always read with ``allow_pickle=False``.
+    Read without unpickling: entry sizes and dtypes are checked from the headers before
+    anything is decompressed (:func:`mplearn._persist.read_npz`).
 ``.json``
     ``{"format": "mplearn.trajectories", "version": 1, "demos": [{"t": [...],
     "x": [[...], ...], "v": ..., "a": ...}]}``; a single object with ``t`` and ``x``
     is read as one demo.
+
+Reading trusts nothing in a file: its size, the number of samples and dimensions and
+the JSON nesting depth are bounded (:mod:`mplearn._limits`, liftable), a UTF-8 byte order
+mark (as spreadsheets write it) is accepted, and every failure is a ``ValueError`` that
+names the file.
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import zipfile
+import stat
 from pathlib import Path
 
 import numpy as np
 
 from mplearn._atomic import atomic_write
+from mplearn._limits import check_limit
+from mplearn._persist import loads_json, read_npz
 from mplearn.trajectory import Trajectory
 
 __all__ = ["load_trajectories", "save_trajectories", "SUFFIXES"]
@@ -80,19 +88,35 @@ def load_trajectories(path) -> list[Trajectory]:
         (NaN, a single sample, non-increasing times); the message names the file.
     """
     path = Path(path)
-    reader = {".csv": _read_csv, ".npz": _read_npz, ".json": _read_json}[_suffix(path)]
-    if not path.is_file():
-        raise ValueError(f"no such file: {path}")
-    if path.stat().st_size == 0:
-        raise ValueError(f"{path} is empty")
+    suffix = _suffix(path)
+    reader = {".csv": _read_csv, ".npz": _read_npz, ".json": _read_json}[suffix]
+    _check_file(path, text=suffix != ".npz")
     try:
         demos = reader(path)
-    except (ValueError, TypeError, KeyError, zipfile.BadZipFile, json.JSONDecodeError,
-            UnicodeDecodeError) as error:
-        raise ValueError(f"{path}: {error}") from None
-    if not demos:
-        raise ValueError(f"{path} holds no trajectory")
+        if not demos:
+            raise ValueError("it holds no trajectory")
+        for index, demo in enumerate(demos):
+            check_limit("STEPS", demo.n_steps, f"the number of samples of demo {index}")
+            check_limit("DIMS", demo.n_dims, f"the number of dimensions of demo {index}")
+    except (ValueError, TypeError, KeyError, IndexError, OverflowError, csv.Error, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: {' '.join(str(error).split())}") from None
     return demos
+
+
+def _check_file(path: Path, text: bool) -> None:
+    """A readable regular file, not empty, and (for text) within the size limit."""
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise ValueError(f"no such file: {path}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ValueError(f"{path} is a folder, expected a file")
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(f"{path} is not a regular file (a FIFO, socket or device)")
+    if info.st_size == 0:
+        raise ValueError(f"{path} is empty")
+    if text:
+        check_limit("TEXT_BYTES", info.st_size, f"the size of {path}")
 
 
 # ----------------------------------------------------------------------- CSV
@@ -113,8 +137,11 @@ def _write_csv(trajectories, path: Path) -> None:
 
 
 def _read_csv(path: Path) -> list[Trajectory]:
-    with open(path, newline="") as stream:
-        rows = list(csv.reader(stream))
+    with open(path, newline="", encoding="utf-8-sig") as stream:
+        try:
+            rows = list(csv.reader(stream))
+        except csv.Error as error:  # e.g. a field over csv.field_size_limit() characters
+            raise ValueError(f"malformed CSV ({error})") from None
     rows = [row for row in rows if row and any(cell.strip() for cell in row)]
     if not rows:
         raise ValueError("the file has no header row")
@@ -180,13 +207,13 @@ def _write_npz(trajectories, path: Path) -> None:
 
 
 def _read_npz(path: Path) -> list[Trajectory]:
-    with np.load(path, allow_pickle=False) as archive:
-        arrays = {key: archive[key] for key in archive.files}
+    arrays = read_npz(path, text=("format",))
     if "format" not in arrays:
         if "t" in arrays and "x" in arrays:
             return [Trajectory(arrays["t"], arrays["x"], arrays.get("v"), arrays.get("a"))]
         raise ValueError("not an mplearn trajectory file (no 'format' array, nor 't' and 'x')")
-    _check_header(str(arrays["format"]), int(arrays["version"]))
+    version = arrays.get("version")
+    _check_header(str(arrays["format"]), int(version) if version is not None and version.size == 1 else version)
     count = sum(1 for key in arrays if key.startswith("t_"))
     return [Trajectory(arrays[f"t_{i}"], arrays[f"x_{i}"], arrays.get(f"v_{i}"),
                        arrays.get(f"a_{i}")) for i in range(count)]
@@ -207,8 +234,7 @@ def _write_json(trajectories, path: Path) -> None:
 
 
 def _read_json(path: Path) -> list[Trajectory]:
-    with open(path) as stream:
-        document = json.load(stream)
+    document = loads_json(path.read_text(encoding="utf-8-sig"))
     if not isinstance(document, dict):
         raise ValueError("expected a JSON object")
     if "format" not in document and "t" in document and "x" in document:
@@ -218,6 +244,8 @@ def _read_json(path: Path) -> list[Trajectory]:
         entries = document.get("demos")
         if not isinstance(entries, list):
             raise ValueError("'demos' must be a list")
+    if not all(isinstance(entry, dict) for entry in entries):
+        raise ValueError("each demo must be a JSON object with 't' and 'x'")
     return [Trajectory(entry["t"], entry["x"], entry.get("v"), entry.get("a")) for entry in entries]
 
 

@@ -567,13 +567,15 @@ class SEDS:
     @classmethod
     def load(cls, path) -> "SEDS":
         """Read a model written by :meth:`save`; ``ValueError`` for a corrupt or foreign file."""
-        from mplearn._persist import load_model
+        from mplearn._limits import check_limit
+        from mplearn._persist import array_entry, check_params, load_model, meta_number
         meta, arrays = load_model(path, _KIND)
         try:
-            model = cls(**meta["params"])
-            target, priors, A = arrays["target"], arrays["priors"], arrays["A"]
-            means_x, cov_x, cov_c = arrays["means_x"], arrays["cov_x"], arrays["cov_c"]
-            K, d = priors.shape[0], target.shape[0]
+            model = cls(**check_params(cls, meta["params"]))
+            target, priors = array_entry(arrays, "target", (None,)), array_entry(arrays, "priors", (None,))
+            K = check_limit("COMPONENTS", priors.shape[0], "the number of components")
+            d = check_limit("DIMS", target.shape[0], "the number of dimensions")
+            A, means_x, cov_x, cov_c = (arrays[name] for name in ("A", "means_x", "cov_x", "cov_c"))
             shapes = {"A": (A, (K, d, d)), "means_x": (means_x, (K, d)), "cov_x": (cov_x, (K, d, d)),
                       "cov_c": (cov_c, (K, d, d))}
             for name, (array, shape) in shapes.items():
@@ -584,11 +586,13 @@ class SEDS:
             if np.any(priors <= 0):
                 raise ValueError("priors must be positive")
             model._set_parameters(target, priors, means_x, cov_x, A, cov_c)
-            model.scales_ = arrays["scales"]
+            model.scales_ = array_entry(arrays, "scales", (2,))
             report = meta["report"]
-            model.n_iter_, model.objective_value_ = int(report["n_iter"]), float(report["objective_value"])
-            model.converged_, model.n_constraints_ = bool(report["converged"]), int(report["n_constraints"])
-            model.fit_seconds_ = float(report["fit_seconds"])
+            model.n_iter_ = meta_number(report, "n_iter", 0, integer=True)
+            model.objective_value_ = meta_number(report, "objective_value")
+            model.converged_ = bool(report["converged"])
+            model.n_constraints_ = meta_number(report, "n_constraints", 0, integer=True)
+            model.fit_seconds_ = meta_number(report, "fit_seconds", 0)
         except (KeyError, TypeError, ValueError, np.linalg.LinAlgError) as error:
             raise ValueError(f"{path} is not a valid SEDS model file ({error})") from None
         if model.stability_margin() >= 0:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
+from mplearn._limits import check_limit
 from mplearn.trajectory import Trajectory, path_length
 
 __all__ = [
@@ -253,8 +254,8 @@ def _parse(spec: str) -> tuple[str, dict]:
 
 def _sampling(params: dict) -> np.ndarray:
     duration, dt, n = params["duration"], params["dt"], params["n"]
-    if duration <= 0:
-        raise ValueError(f"parameter 'duration' must be positive, got {duration}")
+    if not (np.isfinite(duration) and duration > 0):
+        raise ValueError(f"parameter 'duration' must be positive and finite, got {duration}")
     if dt is not None and n is not None:
         raise ValueError("give at most one of the parameters 'dt' and 'n'")
     if n is None:
@@ -264,6 +265,7 @@ def _sampling(params: dict) -> np.ndarray:
         n = int(round(duration / dt)) + 1
     if n < 2:
         raise ValueError(f"parameter 'n' must be an integer >= 2, got {n}")
+    check_limit("STEPS", n, "the number of samples (from 'n' or 'duration/dt')")
     return np.linspace(0.0, duration, n)
 
 

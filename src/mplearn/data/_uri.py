@@ -41,6 +41,9 @@ def load(uri: str) -> list[Trajectory]:
     if not isinstance(uri, str):
         raise TypeError(f"a data URI must be a string, got {type(uri).__name__}")
     scheme, separator, spec = uri.partition(":")
+    if scheme.lower() in ("http", "https", "ftp") and spec.startswith("//"):
+        raise ValueError(f"data URI {uri!r}: mplearn reads no network addresses; download the "
+                         "file and give file:<path>")
     if not separator or scheme not in SCHEMES:
         if uri.lower().endswith((".csv", ".npz", ".json")):
             scheme, spec = "file", uri

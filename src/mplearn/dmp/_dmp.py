@@ -30,7 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mplearn._persist import load_model, save_model
+from mplearn._limits import check_limit, limit
+from mplearn._persist import array_entry, check_params, load_model, meta_number, save_model
 from mplearn._threads import single_threaded
 from mplearn.dmp._canonical import DEFAULT_ALPHA_S, check_canonical, phase
 from mplearn.dmp._checks import _positive, _vector
@@ -614,35 +615,56 @@ class DMP:
 
     @classmethod
     def load(cls, path) -> "DMP":
-        """Load a DMP written by :meth:`save`; it can be rolled out and refined further."""
+        """Load a DMP written by :meth:`save`; it can be rolled out and refined further.
+
+        Every array's shape and every metadata value's type and range are checked before
+        use (a rollout of ``duration / dt`` steps must stay within the limit ``STEPS``);
+        a damaged or hostile file raises ``ValueError``.
+        """
         meta, arrays = load_model(path, "DMP")
         try:
-            params, fitted = dict(meta["params"]), meta["fitted"]
-            model = cls(**params)
-            model._validate()
-            features = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("features.")}
-            model.features_ = (GaussianBasis if model.forcing == "gbf" else ELMFeatures).from_arrays(features)
-            model.n_dims_, model.canonical_ = int(fitted["n_dims"]), fitted["canonical"]
-            model.stiffness_, model.damping_ = float(fitted["stiffness"]), float(fitted["damping"])
-            model.duration_, model.dt_ = float(fitted["duration"]), float(fitted["dt"])
-            model.n_seen_ = int(fitted["n_seen"])
-            model.reference_start_, model.start_, model.goal_ = (
-                arrays["reference_start"], arrays["start"], arrays["goal"])
-            model.demo_starts_, model.demo_coef_ = arrays["demo_starts"], arrays["demo_coef"]
-            model.start_bandwidth_ = float(fitted["start_bandwidth"])
-            if model.regression == "lwr":
-                model._lwr = [arrays["lwr_numerator"], arrays["lwr_denominator"]]
-                model._readouts = None
-            else:
-                model._readouts = [OnlineReadout.from_state(arrays[f"readout{i}.S"], arrays[f"readout{i}.Z"],
-                                                            model._epsilon(), 0)
-                                   for i in range(int(fitted["n_readouts"]))]
-            model.coef_ = np.array(arrays["coef"], dtype=float)
-            model.coef_.setflags(write=False)
-        except (KeyError, TypeError) as error:
+            model = cls._from_file(meta, arrays)
+        except (KeyError, TypeError, ValueError, IndexError, np.linalg.LinAlgError) as error:
             raise ValueError(f"{path} is a damaged DMP model file ({error})") from None
-        if model.coef_.shape != (model.features_.n_features, model.n_dims_):
-            raise ValueError(f"{path} is a damaged DMP model file (read-out shape {model.coef_.shape})")
+        return model
+
+    @classmethod
+    def _from_file(cls, meta: dict, arrays: dict) -> "DMP":
+        params, fitted = check_params(cls, meta["params"]), meta["fitted"]
+        if "bias_range" in params:
+            params["bias_range"] = tuple(params["bias_range"])
+        model = cls(**params)
+        model._validate()
+        d = meta_number(fitted, "n_dims", 1, limit("DIMS"), integer=True)
+        check_canonical(fitted.get("canonical"))
+        features = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("features.")}
+        model.features_ = (GaussianBasis if model.forcing == "gbf" else ELMFeatures).from_arrays(features)
+        n = check_limit("N_BASIS", model.features_.n_features, "the number of features")
+        model.n_dims_, model.canonical_ = d, fitted["canonical"]
+        model.stiffness_ = meta_number(fitted, "stiffness", positive=True)
+        model.damping_ = meta_number(fitted, "damping", positive=True)
+        model.duration_ = meta_number(fitted, "duration", positive=True)
+        model.dt_ = meta_number(fitted, "dt", positive=True)
+        check_limit("STEPS", model.duration_ / model.dt_, "the rollout length duration/dt")
+        model.n_seen_ = meta_number(fitted, "n_seen", 0, integer=True)
+        model.reference_start_, model.start_, model.goal_ = (
+            array_entry(arrays, name, (d,)) for name in ("reference_start", "start", "goal"))
+        model.demo_starts_ = array_entry(arrays, "demo_starts", (None, d))
+        model.demo_coef_ = array_entry(arrays, "demo_coef", (len(model.demo_starts_), n, d))
+        model.start_bandwidth_ = meta_number(fitted, "start_bandwidth", 0)
+        if model.regression == "lwr":
+            model._lwr = [array_entry(arrays, name, (n, d)) for name in ("lwr_numerator", "lwr_denominator")]
+            model._readouts = None
+        else:
+            n_readouts, width = (1, d) if model.system == "park" else (d, 1)
+            if meta_number(fitted, "n_readouts", 1, integer=True) != n_readouts:
+                raise ValueError(f"metadata 'n_readouts' is {fitted['n_readouts']}, expected {n_readouts}")
+            model._readouts = [OnlineReadout.from_state(array_entry(arrays, f"readout{i}.S", (n, n)),
+                                                        array_entry(arrays, f"readout{i}.Z", (n, width)),
+                                                        model._epsilon(), 0)
+                               for i in range(n_readouts)]
+        model.coef_ = array_entry(arrays, "coef", (n, d))
+        model.coef_.setflags(write=False)
         return model
 
     def __repr__(self) -> str:

@@ -25,7 +25,8 @@ import warnings
 
 import numpy as np
 
-from mplearn._persist import load_model, save_model
+from mplearn._limits import check_limit, limit
+from mplearn._persist import array_entry, check_params, load_model, meta_number, save_model
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 from mplearn.elm._qp import QPSolverError, output_constraint_rows
 from mplearn.stable._control import controlled_velocity
@@ -549,41 +550,63 @@ class NiVF:
 
     @classmethod
     def load(cls, path) -> "NiVF":
-        """Load a model written by :meth:`save`; a corrupt or foreign file raises ValueError."""
+        """Load a model written by :meth:`save`; a corrupt or foreign file raises ValueError.
+
+        Every array's shape and every metadata value's type and range are checked before
+        use (hyperparameters of their defaults' types, ``sim_dt > 0``, ``sim_steps`` within
+        the limit ``STEPS``, the hidden layer within ``N_HIDDEN``).
+        """
         meta, arrays = load_model(path, _KIND)
         try:
-            params = dict(meta["params"])
-            model = cls(**params)
-            model.layer_ = HiddenLayer.from_arrays({k[len("field_"):]: v for k, v in arrays.items()
-                                                    if k.startswith("field_")})
-            d = model.layer_.n_inputs
-            model.n_dims_ = d
-            model.coef_ = np.asarray(arrays["coef"], dtype=float)
-            if model.coef_.shape != (model.layer_.n_hidden, d):
-                raise ValueError(f"coef has shape {model.coef_.shape}")
-            model.target_ = np.asarray(arrays["target"], dtype=float).reshape(d)
-            model.box_ = Box(arrays["box_low"], arrays["box_high"])
-            model.workspace_ = Box(model.box_.low + model.target_, model.box_.high + model.target_)
-            if meta["candidate"] == "elm":
-                model.lyapunov_ = ELMLyapunov.from_arrays(arrays)
-            else:
-                model.lyapunov_ = QuadraticLyapunov(arrays["lyapunov_matrix"])
-            stats = meta["stats"]
-            model.violation_ = stats["violation"]
-            model.n_constraints_ = dict(stats["n_constraints"])
-            model.sampling_ = dict(stats["sampling"])
-            model.train_seconds_ = float(stats["train_seconds"])
-            model.verification_ = dict(stats["verification"])
-            model.stable_ = bool(stats["stable"])
-            model.speed_scale_ = float(stats["speed_scale"])
-            model.sim_dt_, model.sim_steps_ = float(stats["sim_dt"]), int(stats["sim_steps"])
-            model.lyapunov_info_ = dict(stats.get("lyapunov_info", {}))
-            model.constraint_points_ = {}
-            for name in ("coef", "target"):
-                if not np.all(np.isfinite(arrays[name])):
-                    raise ValueError(f"{name} holds NaN or infinite values")
-        except (KeyError, TypeError, ValueError, IndexError) as error:
+            model = cls._from_file(meta, arrays)
+        except (KeyError, TypeError, ValueError, IndexError, np.linalg.LinAlgError) as error:
             raise ValueError(f"{path} is not a valid NiVF model file ({error})") from None
+        return model
+
+    @classmethod
+    def _from_file(cls, meta: dict, arrays: dict) -> "NiVF":
+        params = check_params(cls, meta["params"])
+        for key in ("bias_range", "slope"):
+            if isinstance(params.get(key), list):
+                params[key] = tuple(params[key]) if key == "bias_range" else np.asarray(params[key], dtype=float)
+        model = cls(**params)
+        model.layer_ = HiddenLayer.from_arrays({k[len("field_"):]: v for k, v in arrays.items()
+                                                if k.startswith("field_")})
+        d = check_limit("DIMS", model.layer_.n_inputs, "the number of dimensions")
+        check_limit("N_HIDDEN", model.layer_.n_hidden, "the number of hidden neurons")
+        if model.layer_.n_hidden != model.n_hidden:
+            raise ValueError(f"the hidden layer has {model.layer_.n_hidden} neurons, n_hidden says {model.n_hidden}")
+        model.n_dims_ = d
+        model.coef_ = array_entry(arrays, "coef", (model.layer_.n_hidden, d))
+        model.target_ = array_entry(arrays, "target", (d,))
+        model.box_ = Box(array_entry(arrays, "box_low", (d,)), array_entry(arrays, "box_high", (d,)))
+        model.workspace_ = Box(model.box_.low + model.target_, model.box_.high + model.target_)
+        if meta.get("candidate") == "elm":
+            model.lyapunov_ = ELMLyapunov.from_arrays(arrays)
+            if model.lyapunov_.layer.n_inputs != d:
+                raise ValueError(f"the Lyapunov network has {model.lyapunov_.layer.n_inputs} inputs, expected {d}")
+            check_limit("N_HIDDEN", model.lyapunov_.layer.n_hidden, "the Lyapunov network's hidden neurons")
+        elif meta.get("candidate") in ("quadratic", "pquadratic"):
+            model.lyapunov_ = QuadraticLyapunov(array_entry(arrays, "lyapunov_matrix", (d, d)))
+        else:
+            raise ValueError(f"unknown Lyapunov candidate {meta.get('candidate')!r}")
+        stats = meta["stats"]
+        model.violation_ = meta_number(stats, "violation", 0)
+        model.n_constraints_ = {key: meta_number(stats["n_constraints"], key, 0, integer=True)
+                                for key in ("lyapunov", "border")}
+        for key in ("sampling", "verification"):
+            if not isinstance(stats.get(key), dict):
+                raise ValueError(f"metadata {key!r} must be a JSON object")
+        model.sampling_, model.verification_ = dict(stats["sampling"]), dict(stats["verification"])
+        model.train_seconds_ = meta_number(stats, "train_seconds", 0)
+        if not isinstance(stats.get("stable"), bool):
+            raise ValueError(f"metadata 'stable' must be true or false, got {stats.get('stable')!r}")
+        model.stable_ = stats["stable"]
+        model.speed_scale_ = meta_number(stats, "speed_scale", positive=True)
+        model.sim_dt_ = meta_number(stats, "sim_dt", positive=True)
+        model.sim_steps_ = meta_number(stats, "sim_steps", 1, limit("STEPS"), integer=True)
+        model.lyapunov_info_ = dict(stats.get("lyapunov_info", {}))
+        model.constraint_points_ = {}
         return model
 
 
