@@ -235,6 +235,9 @@ def check_params(cls, params) -> dict:
     for key, value in params.items():
         if key not in defaults:
             raise ValueError(f"unknown parameter {key!r}")
+        if key == "random_state" and not (value is None or (type(value) is int and 0 <= value < 2**32)):
+            raise ValueError(f"parameter 'random_state' must be a seed (an integer in [0, 2**32)) or null, "
+                             f"got {value!r}")
         if not _like(defaults[key], value):
             raise ValueError(f"parameter {key!r} has the wrong type or value: {value!r}")
     return dict(params)

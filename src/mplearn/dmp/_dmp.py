@@ -641,17 +641,24 @@ class DMP:
         model.features_ = (GaussianBasis if model.forcing == "gbf" else ELMFeatures).from_arrays(features)
         n = check_limit("N_BASIS", model.features_.n_features, "the number of features")
         model.n_dims_, model.canonical_ = d, fitted["canonical"]
-        model.stiffness_ = meta_number(fitted, "stiffness", positive=True)
-        model.damping_ = meta_number(fitted, "damping", positive=True)
+        model.stiffness_, model.damping_ = system_gains(model.system, model.stiffness)
+        for key, derived in (("stiffness", model.stiffness_), ("damping", model.damping_)):
+            if not np.isclose(meta_number(fitted, key, positive=True), derived, rtol=1e-9):
+                raise ValueError(f"metadata {key!r} is {fitted[key]}, the parameters give {derived}")
         model.duration_ = meta_number(fitted, "duration", positive=True)
         model.dt_ = meta_number(fitted, "dt", positive=True)
+        if model.dt_ > model.duration_:
+            raise ValueError(f"metadata 'dt' ({model.dt_}) exceeds 'duration' ({model.duration_})")
         check_limit("STEPS", model.duration_ / model.dt_, "the rollout length duration/dt")
         model.n_seen_ = meta_number(fitted, "n_seen", 0, integer=True)
         model.reference_start_, model.start_, model.goal_ = (
             array_entry(arrays, name, (d,)) for name in ("reference_start", "start", "goal"))
         model.demo_starts_ = array_entry(arrays, "demo_starts", (None, d))
         model.demo_coef_ = array_entry(arrays, "demo_coef", (len(model.demo_starts_), n, d))
-        model.start_bandwidth_ = meta_number(fitted, "start_bandwidth", 0)
+        model.start_bandwidth_ = model._bandwidth()
+        if not np.isclose(meta_number(fitted, "start_bandwidth", positive=True), model.start_bandwidth_, rtol=1e-9):
+            raise ValueError(f"metadata 'start_bandwidth' is {fitted['start_bandwidth']}, the demos' starts "
+                             f"give {model.start_bandwidth_}")
         if model.regression == "lwr":
             model._lwr = [array_entry(arrays, name, (n, d)) for name in ("lwr_numerator", "lwr_denominator")]
             model._readouts = None
