@@ -76,8 +76,15 @@ def _alive(pids) -> list[int]:
     return alive
 
 
-def _interrupted_run(out: Path, sig, after: float, wrapper=None) -> dict:
-    """Start ``bench run``, send ``sig`` after ``after`` seconds, watch its processes go."""
+def _parts(out: Path) -> int:
+    return len(list((out / "parts").rglob("*.parquet"))) if (out / "parts").exists() else 0
+
+
+def _interrupted_run(out: Path, sig, parts: int, wrapper=None) -> dict:
+    """Start ``bench run``, send ``sig`` once ``parts`` result parts exist, watch its processes go.
+
+    With a ``wrapper`` (``timeout ...``) the wrapper sends the signal instead.
+    """
     argv = [sys.executable, "-c", RUN, "bench", "run", "--out", str(out), *BENCH]
     if wrapper is not None:
         argv = [*wrapper, *argv]
@@ -86,17 +93,17 @@ def _interrupted_run(out: Path, sig, after: float, wrapper=None) -> dict:
     sent = None
     while process.poll() is None:
         _descendants(handle, seen)
-        if wrapper is None and sent is None and time.monotonic() - began >= after:
+        if wrapper is None and sent is None and _parts(out) >= parts:
             process.send_signal(sig)
             sent = time.monotonic()
         time.sleep(0.05)
-    sent = sent or began + after
+    ended = time.monotonic()
     stderr = process.stderr.read().strip()
     time.sleep(1.0)
-    parts = len(list((out / "parts").rglob("*.parquet"))) if (out / "parts").exists() else 0  # results only
-    return {"status": process.returncode, "exit_after_signal_s": time.monotonic() - 1.0 - sent,
+    return {"status": process.returncode, "after_s": (sent or ended) - began,
+            "exit_after_signal_s": ended - sent if sent else None,
             "left": len(_alive(seen)), "processes": len(seen), "tmp": len(list(out.rglob("*.tmp"))),
-            "parts": parts, "said": stderr.splitlines()[-1] if stderr else ""}
+            "parts": _parts(out), "said": stderr.splitlines()[-1] if stderr else ""}
 
 
 def _resume(out: Path) -> float:
@@ -127,23 +134,28 @@ def _fault_injection(folder: Path) -> list[str]:
     _resume(reference_out)
     reference_seconds = time.perf_counter() - began
     reference = pd.read_parquet(reference_out / "results.parquet")
-    moments = [round(f * reference_seconds, 1) for f in (0.4, 0.75)]  # parts exist by then
-    plans = [("SIGINT via `timeout --preserve-status -s INT 3` (must-show)", signal.SIGINT, 3.0,
+    total = _parts(reference_out)
+    plans = [("SIGINT via `timeout --preserve-status -s INT 3` (must-show)", signal.SIGINT, 0,
               ["timeout", "--preserve-status", "-s", "INT", "3"]),
-             *[("SIGINT", signal.SIGINT, moment, None) for moment in moments],
-             ("SIGTERM", signal.SIGTERM, moments[1], None),
-             *[("SIGKILL", signal.SIGKILL, moment, None) for moment in moments]]
-    lines = [f"Reference: one uninterrupted run, {len(reference)} rows, {reference_seconds:.1f} s.", "",
-             "| signal | after (s) | exit status | exit after signal (s) | processes of the run | left alive "
+             ("SIGINT", signal.SIGINT, 1, None), ("SIGINT", signal.SIGINT, total // 2, None),
+             ("SIGTERM", signal.SIGTERM, total // 2, None),
+             ("SIGKILL", signal.SIGKILL, 1, None), ("SIGKILL", signal.SIGKILL, 3 * total // 4, None)]
+    lines = [f"Reference: one uninterrupted run, {len(reference)} rows in {total} part files, "
+             f"{reference_seconds:.1f} s.", "",
+             "Each run gets its signal once the given number of part files exists (the first one after "
+             "3 s), then the same command is run again.", "",
+             "| signal | when | at (s) | exit status | exit after signal (s) | processes of the run | left alive "
              "| .tmp left | part files at stop | message | rows expected / found after rerun | duplicates "
              "| missing | differing values | .tmp after rerun |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for index, (label, sig, after, wrapper) in enumerate(plans):
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for index, (label, sig, parts, wrapper) in enumerate(plans):
         out = folder / f"run{index}"
-        stop = _interrupted_run(out, sig, after, wrapper)
+        stop = _interrupted_run(out, sig, parts, wrapper)
         _resume(out)
         check = _compare(reference, pd.read_parquet(out / "results.parquet"))
-        lines.append(f"| {label} | {after:g} | {stop['status']} | {max(stop['exit_after_signal_s'], 0):.2f} | "
+        when = "after 3 s" if wrapper else f"{parts} part file{'s' * (parts != 1)} written"
+        waited = "—" if stop["exit_after_signal_s"] is None else f"{stop['exit_after_signal_s']:.2f}"
+        lines.append(f"| {label} | {when} | {stop['after_s']:.1f} | {stop['status']} | {waited} | "
                      f"{stop['processes']} | {stop['left']} | {stop['tmp']} | {stop['parts']} | "
                      f"{stop['said'] or '(none)'} | {check['expected']} / {check['found']} | "
                      f"{check['duplicates']} | {check['missing']} | {check['differing']} | "

@@ -282,6 +282,8 @@ def folder_lock(out: Path):
 def _die_with(parent: int) -> None:
     """In a pool worker: leave SIGINT to the parent and exit as soon as the parent is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the CLI's handler, inherited by fork
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _DEFERRED)  # blocked by the parent while forking
     if sys.platform.startswith("linux"):
         import ctypes
         with contextlib.suppress(OSError, AttributeError):
@@ -294,6 +296,26 @@ def _die_with(parent: int) -> None:
             time.sleep(0.5)
         os._exit(1)
     threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+_DEFERRED = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextlib.contextmanager
+def _signals_deferred():
+    """Hold SIGINT/SIGTERM while workers are forked; they arrive right after.
+
+    A KeyboardInterrupt raised inside ``os.fork``'s at-fork hooks is swallowed by
+    Python ("Exception ignored"), so an interrupt in that moment would be lost.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _DEFERRED)
 
 
 def _dask_client(scheduler):
@@ -400,8 +422,9 @@ def _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jo
     written, failed, train = 0, 0, {}
     interrupted = True
     try:
-        futures = [submit(run_unit, model, shape, sel, plan.hash, plan.version, seed)
-                   for model, shape, sel in units]
+        with _signals_deferred():
+            futures = [submit(run_unit, model, shape, sel, plan.hash, plan.version, seed)
+                       for model, shape, sel in units]
         for future in completed(futures):
             for scenario, frame, info in future.result():
                 model, shape = frame["model"].iloc[0], frame["shape"].iloc[0]

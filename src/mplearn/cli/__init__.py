@@ -24,7 +24,7 @@ from mplearn import __version__
 from mplearn.cli._bench import bench_app
 from mplearn.cli._bootstrap import bootstrap
 from mplearn.cli._coarticulate import coarticulate
-from mplearn.cli._common import STATE, JsonOption, emit
+from mplearn.cli._common import RESUMABLE_COMMANDS, JsonOption, emit
 from mplearn.cli._data import data_app
 from mplearn.cli._decompose import decompose
 from mplearn.cli._demo import demo
@@ -93,9 +93,10 @@ def _interruptible():
             signal.signal(number, handler)
 
 
-def _interrupted() -> None:
+def _interrupted(argv: list[str]) -> None:
     signum = _RECEIVED[-1] if _RECEIVED else signal.SIGINT
-    hint = "; rerun the same command to resume" if STATE["resumable"] else ""
+    resumable = any(tuple(argv[:len(path)]) == path for path in RESUMABLE_COMMANDS)
+    hint = "; rerun the same command to resume" if resumable else ""
     typer.echo(f"mplearn: interrupted{hint}", err=True)
     sys.exit(128 + int(signum))
 
@@ -112,7 +113,6 @@ def main(argv: Optional[list[str]] = None) -> None:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv or os.environ.get("MPLEARN_DEBUG", "") not in ("", "0")
     argv = [arg for arg in argv if arg != "--debug"]
-    STATE["resumable"] = False
     _RECEIVED.clear()
     try:
         with _interruptible():
@@ -120,7 +120,7 @@ def main(argv: Optional[list[str]] = None) -> None:
     except typer.Exit as stop:
         sys.exit(stop.exit_code)
     except (typer.Abort, KeyboardInterrupt):
-        _interrupted()
+        _interrupted(argv)
     except TyperException as error:  # usage errors: unknown option, missing argument, ...
         if not error.format_message():  # no arguments at all: the help was shown
             sys.exit(2)
@@ -144,7 +144,7 @@ def main(argv: Optional[list[str]] = None) -> None:
                    err=True)
         sys.exit(1)
     if status == 130 or _RECEIVED:  # typer turns KeyboardInterrupt into Exit(130), returned here
-        _interrupted()
+        _interrupted(argv)
     if isinstance(status, int) and status:
         sys.exit(status)
 

@@ -7,8 +7,8 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import (JsonOption, QuietOption, bounded_int_option, emit, mark_resumable,
-                                 output_option, progress, seed_option)
+from mplearn.cli._common import (JsonOption, QuietOption, bounded_int_option, emit, output_option, progress,
+                                 seed_option)
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmark learned motion generators (Ch. 4).")
 
@@ -33,7 +33,6 @@ def bench_run(out: Path = output_option(..., "--out", "-o", help="Run folder (cr
     from mplearn.benchmark import SCENARIOS, run_benchmark
     from mplearn.benchmark._runner import _check_list
     from mplearn.data import LASA_SHAPES
-    mark_resumable()
     n_parts = None
     if models is not None:
         n_parts = (len(_check_list("models", models))

@@ -9,7 +9,8 @@ Helpers for every command:
   message that names the limit and how to lift it.
 * :func:`output_option` is a path option checked at once (suffix, folder exists or can be
   created, writable), so a bad ``--out`` never costs the work before it.
-* :func:`mark_resumable` makes an interrupted command say that rerunning it resumes.
+* :data:`RESUMABLE_COMMANDS` lists the commands that resume when rerun; an interrupted
+  one says so (known from the command line, so even an interrupt during start-up).
 """
 
 from __future__ import annotations
@@ -22,12 +23,13 @@ from pathlib import Path
 import typer
 
 __all__ = ["JsonOption", "QuietOption", "emit", "progress", "seed_option", "to_json",
-           "bounded_int_option", "output_option", "mark_resumable", "PICTURE_SUFFIXES"]
+           "bounded_int_option", "output_option", "PICTURE_SUFFIXES", "RESUMABLE_COMMANDS"]
 
 JsonOption = typer.Option(False, "--json", help="Print one JSON object on stdout.")
 QuietOption = typer.Option(False, "--quiet", "-q", help="No progress bar.")
 PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
-STATE = {"resumable": False}
+#: command paths (the words after ``mplearn``) that resume an interrupted run when rerun
+RESUMABLE_COMMANDS = {("bench", "run")}
 
 
 def seed_option(help: str):
@@ -65,11 +67,6 @@ def output_option(default, *flags: str, help: str, suffixes=None, folder: bool =
         except ValueError as error:
             raise typer.BadParameter(str(error)) from None
     return typer.Option(default, *flags, help=help, callback=check)
-
-
-def mark_resumable() -> None:
-    """Declare that the running command resumes when rerun (said when it is interrupted)."""
-    STATE["resumable"] = True
 
 
 def to_json(value):
