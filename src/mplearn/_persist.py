@@ -20,7 +20,9 @@ import inspect
 import json
 import math
 import numbers
+import struct
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -69,7 +71,7 @@ def _read_entry(archive: zipfile.ZipFile, info: zipfile.ZipInfo, text: set) -> n
     return array.astype(dtype.newbyteorder("="), copy=True)
 
 
-def read_npz(path, text=("__meta__", "format")) -> dict[str, np.ndarray]:
+def read_npz(path, text=("__meta__", "format"), limits=None) -> dict[str, np.ndarray]:
     """Read every array of an ``.npz`` file, checking sizes and dtypes before decompressing.
 
     Parameters
@@ -78,6 +80,8 @@ def read_npz(path, text=("__meta__", "format")) -> dict[str, np.ndarray]:
     text : collection of str
         Entries that may hold a unicode string (format tags, JSON metadata); every other
         entry must hold real numbers.
+    limits : dict of str to str, optional
+        ``{entry: limit name}``: entries with a limit of their own (``META_BYTES``).
 
     Returns
     -------
@@ -98,8 +102,12 @@ def read_npz(path, text=("__meta__", "format")) -> dict[str, np.ndarray]:
                 raise ValueError("it holds entries that are not .npy arrays")
             check_limit("ARRAY_BYTES", sum(info.file_size for info in infos),
                         f"the decompressed size of {path.name}")
+            for info in infos:
+                if info.filename[:-4] in (limits or {}):
+                    check_limit(limits[info.filename[:-4]], info.file_size, f"the size of {info.filename}")
             arrays = {info.filename[:-4]: _read_entry(archive, info, set(text)) for info in infos}
-    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError, RuntimeError) as error:
+    except (zipfile.BadZipFile, zlib.error, struct.error, OSError, EOFError, NotImplementedError,
+            RuntimeError, OverflowError) as error:
         raise ValueError(f"damaged archive ({' '.join(str(error).split())})") from None
     for name, array in arrays.items():
         if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
@@ -147,14 +155,11 @@ def load_model(path, kind: str) -> tuple[dict, dict[str, np.ndarray]]:
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path} is not an mplearn model file (not an .npz archive)")
     try:
-        with zipfile.ZipFile(path) as archive:
-            size = next((i.file_size for i in archive.infolist() if i.filename == f"{_META}.npy"), None)
-        if size is None:
+        arrays = read_npz(path, limits={_META: "META_BYTES"})
+        if _META not in arrays:
             raise ValueError("no metadata entry")
-        check_limit("META_BYTES", size, "its metadata")
-        arrays = read_npz(path)
         document = loads_json(str(arrays.pop(_META)))
-    except (OSError, ValueError, zipfile.BadZipFile) as error:
+    except ValueError as error:
         raise ValueError(f"{path} is not an mplearn model file ({error})") from None
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise ValueError(f"{path} is not an mplearn model file")
