@@ -8,10 +8,7 @@ from typing import List, Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
-
-#: Bound on ``--iterations`` (one iteration on a word takes about 0.2 s).
-MAX_ITERATIONS = 10_000
+from mplearn.cli._common import JsonOption, QuietOption, bounded_int_option, emit, output_option, progress, seed_option
 
 
 def _demos(uri: str, demo: Optional[int]):
@@ -24,29 +21,17 @@ def _demos(uri: str, demo: Optional[int]):
     return [demos[demo]]
 
 
-def check_out_folder(out: Optional[Path]) -> None:
-    """Fail before the work when ``out`` cannot become a folder."""
-    if out is None:
-        return
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} exists and is not a folder")
-    parent = next((p for p in [out, *out.parents] if p.exists()), None)
-    if parent is None or not parent.is_dir():
-        raise ValueError(f"--out {out}: no existing folder to create it in")
-    import os
-    if not os.access(parent, os.W_OK):
-        raise ValueError(f"--out {out}: {parent} is not writable")
-
-
 def bootstrap(
         data: List[str] = typer.Option(..., "--data", "-d", help="Data URI(s) to learn from, e.g. "
                                        "words:Hello; repeat the option to learn from several words at once."),
-        iterations: int = typer.Option(100, "--iterations", "-n", help="G: bootstrapping cycles."),
+        iterations: int = bounded_int_option(100, "--iterations", "-n", help="G: bootstrapping cycles.",
+                                             limit="ITERATIONS"),
         seed: int = seed_option("Seed of the first trial (trial i uses seed + i)."),
         trials: int = typer.Option(1, "--trials", help="Independent trials (different seeds)."),
         test: Optional[List[str]] = typer.Option(None, "--test", help="Data URI(s) decomposed with the "
                                                  "learned library (repeat the option)."),
-        out: Optional[Path] = typer.Option(None, "--out", "-o", help="Folder for library.npz and bootstrap.json."),
+        out: Optional[Path] = output_option(None, "--out", "-o", help="Folder for library.npz and bootstrap.json.",
+                                            folder=True),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address for the trials."),
         jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Worker processes (default: CPUs)."),
         demo: Optional[int] = typer.Option(None, "--demo", help="Which demonstration of each URI (default: the first)."),
@@ -72,13 +57,10 @@ def bootstrap(
     from mplearn.bootstrap import CYCLES, Bootstrapper, compare_with_static, run_trials
     if cycle is not None and cycle not in CYCLES:
         raise ValueError(f"--cycle must be one of {', '.join(CYCLES)}, got {cycle!r}")
-    if not 1 <= iterations <= MAX_ITERATIONS:
-        raise ValueError(f"--iterations must be in [1, {MAX_ITERATIONS}], got {iterations}")
     if trials < 1:
         raise ValueError(f"--trials must be >= 1, got {trials}")
     if jobs is not None and jobs < 1:
         raise ValueError(f"--jobs must be >= 1, got {jobs}")
-    check_out_folder(out)
     X = [d for uri in data for d in _demos(uri, demo)]
     tests = {uri: _demos(uri, None) for uri in (test or [])}
     given = {"theta": theta, "life": life, "error_margin": error_margin, "chunks": chunks}

@@ -6,7 +6,7 @@ import math
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress, seed_option
+from mplearn.cli._common import JsonOption, QuietOption, bounded_int_option, emit, progress, seed_option
 
 
 def _point(option: str, text: str) -> list[float]:
@@ -25,11 +25,12 @@ def coarticulate(
         goal: str = typer.Option("0,0", "--goal", help="Goal point as X,Y (the task's C)."),
         encoding: str = typer.Option("elm", "--encoding", help="Forcing term: elm (global, Eq. 6.2) "
                                                               "or gbf (local, Eq. 6.1)."),
-        epochs: int = typer.Option(100, "--epochs", help="Epochs of exploration and refinement."),
+        epochs: int = bounded_int_option(100, "--epochs", help="Epochs of exploration and refinement.",
+                                         limit="ITERATIONS"),
         noise: float = typer.Option(None, "--noise", help="sigma of the signal-dependent noise (default "
                                                           "0.3 for expected, on the command; 0.005 for text, Eq. 6.4)."),
-        rollouts: int = typer.Option(10, "--rollouts", help="M roll-outs (text) or candidate read-outs "
-                                                            "(expected) per epoch."),
+        rollouts: int = bounded_int_option(10, "--rollouts", help="M roll-outs (text) or candidate read-outs "
+                                                                  "(expected) per epoch.", limit="ROLLOUTS"),
         loop: str = typer.Option("expected", "--loop", help="expected: candidate read-outs scored by the mean "
                                                              "task error of their noisy roll-outs (extension, "
                                                              "signal-dependent command noise); text: the loop "

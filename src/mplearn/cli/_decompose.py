@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, emit, output_option
 
 
 def decompose(
@@ -28,8 +28,8 @@ def decompose(
         demo: int = typer.Option(0, "--demo", help="Which demonstration of the URI (0-based)."),
         compare: Optional[List[str]] = typer.Option(None, "--compare", help="Also decompose with this "
                                                     "library under identical settings (repeat the option)."),
-        plot: Optional[Path] = typer.Option(None, "--plot",
-                                            help="Draw demonstration, reproduction and segmentation points."),
+        plot: Optional[Path] = output_option(None, "--plot", suffixes=PICTURE_SUFFIXES,
+                                             help="Draw demonstration, reproduction and segmentation points."),
         as_json: bool = JsonOption):
     """Decompose a 2-D trajectory into library primitives; print the segment table (Tab. 7.1).
 

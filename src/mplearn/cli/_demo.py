@@ -6,10 +6,10 @@ from pathlib import Path
 
 import typer
 
-from mplearn.cli._common import JsonOption, QuietOption, emit, progress
+from mplearn.cli._common import JsonOption, QuietOption, emit, output_option, progress
 
 
-def demo(out: Path = typer.Option(Path("out"), "--out", "-o", help="Output folder."),
+def demo(out: Path = output_option(Path("out"), "--out", "-o", help="Output folder.", folder=True),
          quick: bool = typer.Option(False, "--quick", help="One short trial of 10 iterations (seconds)."),
          quiet: bool = QuietOption, as_json: bool = JsonOption):
     """The main job: bootstrap a primitive library from shipped words; write OUT/report.html.
@@ -18,9 +18,7 @@ def demo(out: Path = typer.Option(Path("out"), "--out", "-o", help="Output folde
     unseen words under identical settings; the report shows the PMSE ratio and the via
     points side by side.
     """
-    from mplearn.cli._bootstrap import check_out_folder
     from mplearn.demo import run_demo
-    check_out_folder(out)
     with progress(quiet) as bar:
         summary = run_demo(out, quick=quick, progress=bar)
     lines = [f"bootstrapped {summary['iterations']} iterations x {summary['trials']} trial(s) on "

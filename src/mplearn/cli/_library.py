@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from mplearn.cli._common import JsonOption, emit
+from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, emit, output_option
 
 library_app = typer.Typer(no_args_is_help=True, help="Inspect primitive libraries.")
 
@@ -18,7 +18,8 @@ COUNTERS = ("usage", "age", "life", "n_chunks", "created")
 @library_app.command("show")
 def show(library: str = typer.Argument(..., help="mjm7, mjm51, elm or a library file "
                                         "(e.g. the library.npz of 'mplearn bootstrap --out')."),
-         plot: Optional[Path] = typer.Option(None, "--plot", help="Draw every primitive in a cell of its own."),
+         plot: Optional[Path] = output_option(None, "--plot", help="Draw every primitive in a cell of its own.",
+                                              suffixes=PICTURE_SUFFIXES),
          columns: int = typer.Option(8, "--columns", help="Cells per row of the picture."),
          as_json: bool = JsonOption):
     """List a library's primitives (count, usage, age, life) and optionally draw them."""
