@@ -99,7 +99,7 @@ def test_out_that_is_a_file_fails_before_the_work(cli, tmp_path, toy_csv):
     blocker = tmp_path / "taken"
     blocker.write_text("not a folder")
     status, out, err = cli("bootstrap", "--data", toy_csv, "--out", blocker, "--json")
-    assert status == 2 and "not a folder" in err
+    assert status == 2 and "expected a folder" in err
     assert blocker.read_text() == "not a folder"
 
 

@@ -37,7 +37,7 @@ def test_two_via_points_text_output(cli):
 @pytest.mark.parametrize("argv, needle", [
     (("--via", "nan,0.2"), "--via must be two finite numbers"),
     (("--via", "1"), "--via must be two finite numbers"),
-    (("--via", "1,1", "--epochs", "0"), "--epochs must be an integer >= 1"),
+    (("--via", "1,1", "--epochs", "0"), "must be at least 1, got 0"),
     (("--via", "1,1", "--noise", "-0.1"), "--noise must be a non-negative number"),
     (("--via", "1,1", "--encoding", "rbf"), "encoding must be one of"),
     (("--via", "1,1", "--rollouts", "0"), "--rollouts"),

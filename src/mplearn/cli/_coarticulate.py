@@ -54,10 +54,6 @@ def coarticulate(
     from mplearn.coarticulation import LOOPS, Coarticulation, ExpectedCostRefinement
     if loop not in LOOPS:
         raise ValueError(f"--loop must be one of {LOOPS}, got {loop!r}")
-    if epochs < 1:
-        raise ValueError(f"--epochs must be an integer >= 1, got {epochs}")
-    if rollouts < 1:
-        raise ValueError(f"--rollouts must be an integer >= 1, got {rollouts}")
     if samples < 1:
         raise ValueError(f"--samples must be an integer >= 1, got {samples}")
     if noise is None:
