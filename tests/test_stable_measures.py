@@ -33,6 +33,36 @@ def test_trajectory_error_measures_distance_relative_to_demo_length():
         trajectory_error(same[:1], demos)
 
 
+def test_trajectory_error_both_ways_charges_a_skipped_part_only_in_reverse():
+    demos = straight_demos()
+    half = [demo.x[25:] for demo in demos]  # starts halfway: every point lies on its demo
+    assert trajectory_error(half, demos) < 0.01  # resampling between demo points only
+    reverse = trajectory_error(half, demos, reverse=True)
+    # the first half of each demo is charged its distance to the halfway point: mean
+    # distance about a quarter of the length, over the mean length 15
+    expected = np.mean([np.linalg.norm(d.x[:25] - d.x[25], axis=1).sum() for d in demos]) * 2 / (15.0 * 100)
+    assert reverse == pytest.approx(expected, rel=0.05) and reverse > 0.1
+    # the nearest point of any demo: a reproduction on the other demo's line costs nothing
+    swapped = [demos[1].x, demos[0].x]
+    assert trajectory_error(swapped, demos) > 0.1
+    assert trajectory_error(swapped, demos, reference="all") < 0.01  # resampling error only
+    # raw points: a reproduction with twice the points, each on its demo, costs nothing
+    dense = [np.repeat(demo.x, 2, axis=0) for demo in demos]
+    assert trajectory_error(dense, demos, resample=False) == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match="reference"):
+        trajectory_error(half, demos, reference="mine")
+    with pytest.raises(ValueError, match="dimensions"):
+        trajectory_error([d.x[:, :1] for d in demos], demos)
+
+
+def test_trajectory_error_of_a_long_demo_uses_little_memory():
+    t = np.linspace(0.0, 1.0, 200_000)
+    demo = Trajectory(t, np.c_[np.cos(3 * t), np.sin(3 * t)] * 100.0)
+    offset = demo.x[::7] * 1.01
+    # 200 000 x 28 572 distances would need 46 GB as a matrix
+    assert trajectory_error([offset], [demo]) == pytest.approx(1.0 / 300.0, rel=0.02)
+
+
 def test_stability_ratio_of_a_stable_and_an_unstable_field():
     ratio, distances = stability_ratio(lambda x: -x, [-50, -50], [50, 50], dt=0.1, n_steps=200,
                                        random_state=0)

@@ -82,33 +82,67 @@ def training_rmse(field, demos) -> float:
     return float(np.sqrt(np.mean(np.sum((V - field(X)) ** 2, axis=1))))
 
 
-def trajectory_error(reproductions, demos) -> float:
-    """Trajectory error E_traj (Eq. 3.22).
+_REFERENCES = ("own", "all")
+
+
+def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndarray:
+    reproduction = np.asarray(reproduction, dtype=float)
+    if reproduction.ndim != 2 or len(reproduction) == 0:
+        raise ValueError(f"each reproduction must have shape (n_steps, n_dims), got {reproduction.shape}")
+    if not resample:
+        return reproduction
+    if np.ptp(reproduction, axis=0).max() == 0.0:
+        return np.repeat(reproduction[:1], n_points, axis=0)
+    return arc_length_path(reproduction, n_points)
+
+
+def trajectory_error(reproductions, demos, *, reverse: bool = False, reference: str = "own",
+                     resample: bool = True) -> float:
+    """Trajectory error E_traj (Eq. 3.22), reproduction -> demonstration or the reverse.
 
     ``1 / (T N_ds) sum_i sum_k min_l ||x^_i(k) - x_i(l)||``: each reproduction (started
     at the start of demo ``i``) is resampled equidistantly along its path with as many
     points as demo ``i``; each of its points is charged its distance to the nearest
     point of the demo; the sum is divided by the number of points ``N_ds`` and by the
-    mean path length ``T`` of the demos, so the measure is dimensionless.
+    mean path length ``T`` of the demos, so the measure is dimensionless. Nearest points
+    are found with a KD-tree (``scipy.spatial.cKDTree``): O(n log n) time and O(n)
+    memory, so demos of 10^6 samples take seconds.
 
     Parameters
     ----------
     reproductions : sequence of array-like, each shape (n_steps_i, n_dims)
     demos : sequence of Trajectory, same length
+    reverse : bool, default False
+        False: Eq. (3.22), reproduction -> demonstration (a reproduction that stops
+        early or skips a part of the shape is not charged for the part it skips).
+        True: demonstration -> reproduction, each demo point charged its distance to
+        the nearest point of the (resampled) reproduction, which does charge skipped
+        parts; same normalisation.
+    reference : {"own", "all"}, default "own"
+        Nearest point within demo ``i`` (Eq. 3.22 as printed) or within all demos
+        (a reading of the thesis's code we tested, docs/results/tab3_2_measure_readings.md).
+    resample : bool, default True
+        False: the raw reproduction points are used (their count replaces ``N^i`` in
+        the forward sum; ``N_ds`` is then the number of reproduction points).
     """
+    from scipy.spatial import cKDTree
     demos = list(demos)
     if len(reproductions) != len(demos):
         raise ValueError(f"got {len(reproductions)} reproductions for {len(demos)} demos")
+    if reference not in _REFERENCES:
+        raise ValueError(f"reference must be one of {_REFERENCES}, got {reference!r}")
+    shared = cKDTree(np.vstack([demo.x for demo in demos])) if reference == "all" else None
     total, count = 0.0, 0
     for reproduction, demo in zip(reproductions, demos):
-        reproduction = np.asarray(reproduction, dtype=float)
-        if np.ptp(reproduction, axis=0).max() == 0.0:
-            points = np.repeat(reproduction[:1], demo.n_steps, axis=0)
+        points = _reproduction_points(reproduction, demo.n_steps, resample)
+        if points.shape[1] != demo.n_dims:
+            raise ValueError(f"a reproduction has {points.shape[1]} dimensions, its demo {demo.n_dims}")
+        if reverse:
+            queries, tree = demo.x, cKDTree(points)
         else:
-            points = arc_length_path(reproduction, demo.n_steps)
-        distances = np.linalg.norm(points[:, None, :] - demo.x[None, :, :], axis=2)
-        total += distances.min(axis=1).sum()
-        count += demo.n_steps
+            queries, tree = points, shared if shared is not None else cKDTree(demo.x)
+        total += float(tree.query(queries)[0].sum())
+        count += len(queries)
     mean_length = np.mean([demo.path_length() for demo in demos])
     return float(total / (mean_length * count))
 
@@ -226,11 +260,13 @@ def evaluate_field(field, demos, low, high, *, control=None, gradient=None, targ
     Returns
     -------
     dict
-        ``e_traj`` (Eq. 3.22), ``e_velo`` (Eq. 3.21), ``e_tr`` (RMSE), ``stability_ratio``
+        ``e_traj`` (Eq. 3.22, reproduction -> demonstration), ``e_traj_reverse``
+        (demonstration -> reproduction), ``e_velo`` (Eq. 3.21), ``e_tr`` (RMSE), ``stability_ratio``
         (S/N_s), ``dist`` (mean end distance of the converged starts), ``end_distance``
         (mean distance of the reproductions' ends to the target), ``violation``
         (Eq. 3.17, None without ``gradient``), ``distances`` (ndarray (n_starts,), end
-        distances of the random starts).
+        distances of the random starts), ``paths`` (the reproductions, list of (n_i, d)
+        arrays, see :func:`reproduce`).
     """
     from mplearn.stable._sampling import Box
     from mplearn.stable._verify import convergence_share
@@ -243,13 +279,14 @@ def evaluate_field(field, demos, low, high, *, control=None, gradient=None, targ
     paths = reproduce(control, demos, tolerance=tolerance)
     finite = all(np.all(np.isfinite(p)) for p in paths)
     e_traj = trajectory_error(paths, demos) if finite else float("inf")
+    e_reverse = trajectory_error(paths, demos, reverse=True) if finite else float("inf")
     share, distances = convergence_share(control, Box(low, high), target, dt=dt, n_steps=n_steps,
                                          n_starts=n_starts, radius=radius, random_state=random_state)
     converged = distances[distances < radius]
     ends = [float(np.linalg.norm(p[-1] - target)) for p in paths]
-    return {"e_traj": float(e_traj), "e_velo": velocity_error(field, demos),
+    return {"e_traj": float(e_traj), "e_traj_reverse": float(e_reverse), "e_velo": velocity_error(field, demos),
             "e_tr": training_rmse(field, demos), "stability_ratio": share,
             "dist": float(converged.mean()) if len(converged) else float("nan"),
             "end_distance": float(np.mean(ends)),
             "violation": None if gradient is None else lyapunov_violation(gradient, demos),
-            "distances": distances}
+            "distances": distances, "paths": paths}
