@@ -18,13 +18,12 @@ import sys
 
 import numpy as np
 
-from _nivf_common import fit_nivf, fit_seds, header, mean_std
+from _nivf_common import MODELS, READINGS, header, mean_std, seed_stats, sweep
 from _results import write
-from mplearn.data import LASA_SHAPES, load
+from mplearn.data import LASA_SHAPES
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
-MODELS = ("SEDS", "L_q", "L_P", "L_ELM")
-CANDIDATE = {"L_q": "quadratic", "L_P": "pquadratic", "L_ELM": "elm"}
+READINGS_TEXT = []  # filled in after the sweep (see main)
 THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
     "A-shape": {"SEDS": ("22.1 ± 1.3", "0.008", ".113 ± .0029", ".0168 ± .0004"),
                 "L_q": ("9.2 ± 0.9", "0.008", ".106 ± .0006", ".0081 ± .0003"),
@@ -71,70 +70,77 @@ READING = [
 ]
 
 
-def run(shape, seeds):
-    demos = load(f"lasa:{shape}")
-    out = {m: [] for m in MODELS}
-    for seed in seeds:
-        workspace = None
-        for m in MODELS[1:]:
-            r = fit_nivf(demos, CANDIDATE[m], seed)
-            workspace = r["model"].workspace_
-            out[m].append({k: r[k] for k in ("time", "M", "e_velo", "e_traj", "stability_ratio")})
-        r = fit_seds(demos, seed, workspace.low, workspace.high)
-        if r is not None:
-            out["SEDS"].append({k: r[k] for k in ("time", "M", "e_velo", "e_traj", "stability_ratio")})
-    return out
-
-
-def block(title, per_shape, shapes):
-    lines = [f"| {title} | time [s] | M | E_velo | E_traj | min S/N_s | thesis time | thesis M | thesis E_velo | thesis E_traj |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+def block(title, results, shapes, seeds):
+    """One part of Tab. 3.2; over several shapes: mean over shapes per seed, ± over seeds."""
+    lines = [f"| {title} | time [s] | M | E_velo | E_traj | E_traj reverse | min S/N_s | thesis time | thesis M | thesis E_velo | thesis E_traj |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in MODELS:
-        rows = [r for s in shapes for r in per_shape[s][m]]
-        if not rows:
-            lines.append(f"| {m} | not available | | | | | " + " | ".join(THESIS[title][m]) + " |")
-            continue
-        if len(shapes) > 1:  # mean over shapes of the per-shape means; std over seeds of the shape means
-            seeds = len(per_shape[shapes[0]][m])
-            agg = {k: [np.mean([per_shape[s][m][i][k] for s in shapes]) for i in range(seeds)]
-                   for k in ("time", "M", "e_velo", "e_traj")}
-        else:
-            agg = {k: [r[k] for r in rows] for k in ("time", "M", "e_velo", "e_traj")}
+        agg = {k: [np.mean([results[(m, s, k_)][k] for s in shapes]) for k_ in seeds]
+               for k in ("time", "M", "e_velo", "e_traj", "e_traj_reverse")}
         lines.append(f"| {m} | {mean_std(agg['time'], 2)} | {np.mean(agg['M']):.4f} | "
                      f"{mean_std(agg['e_velo'], 3)} | {mean_std(agg['e_traj'], 4)} | "
-                     f"{min(r['stability_ratio'] for r in rows):.2f} | " + " | ".join(THESIS[title][m]) + " |")
+                     f"{mean_std(agg['e_traj_reverse'], 4)} | "
+                     f"{min(results[(m, s, k)]['stability'] for s in shapes for k in seeds):.2f} | "
+                     + " | ".join(THESIS[title][m]) + " |")
     return lines
+
+
+def readings(results, shapes, seeds) -> list[str]:
+    """docs/results/tab3_2_measure_readings.md: E_traj under each reading against the thesis."""
+    groups = [("A-shape", ["Angle"]), ("J-2-shape", ["JShape_2"]), ("LASA all", shapes)]
+    lines = ["# Tab. 3.2: which reading of Eq. 3.22 do the thesis's numbers come from?", "",
+             header("tab3_2_lyapunov_candidates.py"), "",
+             f"Every reading is computed from the same fits ({len(list(seeds))} seeds per shape, "
+             "all 7 demos, mean ± std over seeds; 'LASA all': mean over "
+             f"{len(shapes)} shapes). SEDS is the published model, so its values decide the "
+             "reading; the thesis's numbers are in the last column.", ""]
+    for key, text in READINGS.items():
+        lines.append(f"- `{key}`: {text}.")
+    lines.append("")
+    for title, group in groups:
+        lines += [f"| {title} | " + " | ".join(f"`{k}`" for k in READINGS) + " | thesis E_traj |",
+                  "|---|" + "---|" * (len(READINGS) + 1)]
+        for m in MODELS:
+            cells = []
+            for key in READINGS:
+                per_seed = [np.mean([results[(m, s, k)][key] for s in group]) for k in seeds]
+                cells.append(mean_std(per_seed, 4))
+            lines.append(f"| {m} | " + " | ".join(cells) + f" | {THESIS[title][m][3]} |")
+        lines.append("")
+    ratios = {key: [np.mean([results[("SEDS", s, k)][key] for k in seeds]) for s in ("Angle", "JShape_2")]
+              for key in READINGS}
+    lines += ["Thesis / ours for SEDS (1 = reproduced), A-shape and J-2-shape: " + "; ".join(
+        f"`{k}` {0.0168 / v[0]:.2f}, {0.0338 / v[1]:.2f}" for k, v in ratios.items()) + ".", ""]
+    return lines + READINGS_TEXT
 
 
 def main():
     quick = "--quick" in sys.argv
     shapes = ["Angle", "JShape_2", "Sshape", "Leaf_1", "Worm", "CShape"] if quick else SINGLE
-    seeds = range(2) if quick else range(3)
-    per_shape = {}
-    for shape in shapes:
-        per_shape[shape] = run(shape, seeds)
-        print(shape, {m: round(float(np.mean([r["e_traj"] for r in v])), 4) for m, v in per_shape[shape].items() if v},
-              flush=True)
+    seeds = range(2) if quick else range(10)
+    results = sweep(MODELS, shapes, seeds)
     lines = ["# Tab. 3.2: Lyapunov candidates against SEDS", "", header("tab3_2_lyapunov_candidates.py"), "",
-             f"{len(list(seeds))} initialisations per shape (thesis: 10), all 7 demos per shape. "
-             "M for SEDS and L_q is the violation of the quadratic |x|^2. 'min S/N_s': the "
-             "smallest stability ratio (100 starts, 1 mm) over shapes and seeds. 'LASA all': "
-             f"{len(shapes)} single-pattern shapes; mean over shapes, ± over seeds.", ""]
-    lines += block("A-shape", per_shape, ["Angle"]) + [""]
-    lines += block("J-2-shape", per_shape, ["JShape_2"]) + [""]
-    lines += block("LASA all", per_shape, shapes) + [""]
-    lines += ["## Per shape (mean over seeds): E_traj and M", "",
-              "| shape | " + " | ".join(f"{m} E_traj | {m} M" for m in MODELS) + " |",
-              "|---|" + "---|" * (2 * len(MODELS))]
+             f"{len(list(seeds))} initialisations per shape (seeds 0-{len(list(seeds)) - 1}; thesis: 10), "
+             "all 7 demos per shape. M for SEDS and L_q is the violation of the quadratic |x|^2. "
+             "'min S/N_s': the smallest stability ratio (100 starts, 1 mm) over shapes and seeds. "
+             f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes, ± over seeds. "
+             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration); E_traj reverse "
+             "charges the parts of the demos a reproduction skips. Other readings of Eq. 3.22: "
+             "tab3_2_measure_readings.md.", ""]
+    lines += block("A-shape", results, ["Angle"], seeds) + [""]
+    lines += block("J-2-shape", results, ["JShape_2"], seeds) + [""]
+    lines += block("LASA all", results, shapes, seeds) + [""]
+    lines += ["## Per shape: E_traj mean ± std over seeds (std / mean)", "",
+              "| shape | " + " | ".join(MODELS) + " |", "|---|" + "---|" * len(MODELS)]
     for s in shapes:
         cells = []
         for m in MODELS:
-            rows = per_shape[s][m]
-            cells += [f"{np.mean([r['e_traj'] for r in rows]):.4f}" if rows else "-",
-                      f"{np.mean([r['M'] for r in rows]):.3f}" if rows else "-"]
+            mean, std = seed_stats(results, m, s, seeds)
+            cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f})")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     lines += ["", "## Where and why we differ", ""] + READING
     write("tab3_2_lyapunov_candidates" if not quick else "tab3_2_quick", lines)
+    write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes, seeds))
 
 
 if __name__ == "__main__":

@@ -250,6 +250,9 @@ def evaluate_field(field, demos, low, high, *, control=None, gradient=None, targ
         ``grad L`` of the model's Lyapunov candidate, at absolute positions; gives ``M``.
     target : array-like, shape (d,), optional
         Default: the mean demo end point.
+    n_starts : int, default 100
+        Random starts of the stability runs; 0 skips them (``stability_ratio`` None),
+        e.g. for an NiVF whose fit already ran them (``verification_``).
     radius : float, default 1
         Convergence radius of the stability runs (LASA: 1 mm).
     tolerance : float, default 1
@@ -280,8 +283,10 @@ def evaluate_field(field, demos, low, high, *, control=None, gradient=None, targ
     finite = all(np.all(np.isfinite(p)) for p in paths)
     e_traj = trajectory_error(paths, demos) if finite else float("inf")
     e_reverse = trajectory_error(paths, demos, reverse=True) if finite else float("inf")
-    share, distances = convergence_share(control, Box(low, high), target, dt=dt, n_steps=n_steps,
-                                         n_starts=n_starts, radius=radius, random_state=random_state)
+    share, distances = None, np.empty(0)
+    if n_starts:
+        share, distances = convergence_share(control, Box(low, high), target, dt=dt, n_steps=n_steps,
+                                             n_starts=n_starts, radius=radius, random_state=random_state)
     converged = distances[distances < radius]
     ends = [float(np.linalg.norm(p[-1] - target)) for p in paths]
     return {"e_traj": float(e_traj), "e_traj_reverse": float(e_reverse), "e_velo": velocity_error(field, demos),

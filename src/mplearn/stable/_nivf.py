@@ -42,6 +42,7 @@ LYAPUNOV_CANDIDATES = ("quadratic", "pquadratic", "elm")
 _KIND = "NiVF"
 _REFINE_GRID = {1: 1501, 2: 151, 3: 31}
 _PASSES = 4
+_COVERAGE = 1.25  # reverse / forward E_traj that accepts a draw (n_draws)
 
 
 class UnstableModelError(ValueError):
@@ -61,8 +62,16 @@ class NiVF:
         ``R`` (Tab. 4.2).
     epsilon : float, default 1e-8
         Ridge regularisation of Eq. (3.10) (Tab. 4.2).
-    input_scaling, slope, bias_range
-        Hidden layer (Tab. 4.2: 1, 1, [-1, 1]); inputs are Omega mapped to ``[-1, 1]^d``.
+    input_scaling : float, optional
+        Input weights of the field's hidden layer, uniform in ``[-s, s]`` on Omega
+        mapped to ``[-1, 1]^d`` (Tab. 4.2: 1). Default: 2 for ``"elm"``, 1 otherwise.
+        With ``s = 1`` the data span only about ``[-0.7, 0.7]`` of the inputs and the
+        logistic features are nearly linear there; with ``L_ELM`` the result then
+        depends strongly on the draw where the demos start against the candidate
+        (Leaf_2, seeds 0-5: E_traj 0.006-0.021, against 0.007-0.010 with ``s = 2``;
+        docs/results/nivf_speed.md). ``L_P`` and ``L_q`` do better with ``s = 1``.
+    slope, bias_range
+        Hidden layer (Tab. 4.2: 1, [-1, 1]).
     workspace_margin : float, default 0.4
         Omega is the data's bounding box with sides ``1 + margin`` as long (Tab. 4.2: 40 %).
     workspace : (array-like, array-like), optional
@@ -111,6 +120,19 @@ class NiVF:
     on_unstable : {"warn", "raise", "ignore"}, default "warn"
         What to do when the check's convergence share is below 1 or sampling did not
         converge: ``stable_`` is False in every case.
+    n_draws : int, optional
+        Beyond the thesis, off by default (None: 1). Fit up to ``n_draws`` random
+        initialisations (candidate network and hidden layer), one after the other,
+        until one *covers* the training demos: its reproductions from the demo starts
+        skip no part of them (E_traj demonstration -> reproduction at most 1.25 times
+        reproduction -> demonstration, Eq. 3.22 both ways; see
+        :func:`~mplearn.stable.trajectory_error`); if none does, the one with the
+        lowest sum of both is kept. A draw can leave a shortcut from a demo's start to
+        the target: LASA demos start at rest, moving against the candidate, where the
+        field follows ``-grad L`` of that draw (Leaf_2, ``input_scaling=1``, seeds 0-5:
+        mean E_traj 0.013 with one draw, 0.009 with up to 5). Each draw costs a fit;
+        only the kept one is verified; ``sampling_["draws"]`` lists each draw's
+        (forward, reverse) E_traj.
     random_state : int, Generator or None
 
     Attributes
@@ -136,14 +158,14 @@ class NiVF:
     """
 
     def __init__(self, lyapunov="pquadratic", *, n_hidden: int = 100, epsilon: float = 1e-8,
-                 input_scaling: float = 1.0, slope=1.0, bias_range=(-1.0, 1.0),
+                 input_scaling=None, slope=1.0, bias_range=(-1.0, 1.0),
                  workspace_margin: float = 0.4, workspace=None, n_candidates: int = 5000,
                  p: float = 1.0, max_rounds: int = 2000, refine_rounds: int = 10,
                  refine_batch: int = 2, border: bool = True,
                  constraint_region=None, fixed_point: bool = True, lyapunov_margin: float = 0.003,
                  alpha: float = 0.1, lyapunov_hidden: int = 100, lyapunov_epsilon: float = 1e-8,
                  lyapunov_input_scaling: float = 4.0, solver=None, verify: bool = True, n_starts: int = 100, radius: float = 1.0,
-                 on_unstable: str = "warn", random_state=None):
+                 on_unstable: str = "warn", n_draws=None, random_state=None):
         self.lyapunov = lyapunov
         self.n_hidden = n_hidden
         self.epsilon = epsilon
@@ -170,6 +192,7 @@ class NiVF:
         self.n_starts = n_starts
         self.radius = radius
         self.on_unstable = on_unstable
+        self.n_draws = n_draws
         self.random_state = random_state
 
     _PARAMS = ("lyapunov", "n_hidden", "epsilon", "input_scaling", "slope", "bias_range",
@@ -177,7 +200,7 @@ class NiVF:
                "refine_batch", "border",
                "constraint_region", "fixed_point", "lyapunov_margin", "alpha", "lyapunov_hidden",
                "lyapunov_epsilon", "lyapunov_input_scaling", "solver", "verify", "n_starts", "radius", "on_unstable",
-               "random_state")
+               "n_draws", "random_state")
 
     def get_params(self, deep: bool = True) -> dict:
         """The constructor's parameters (scikit-learn protocol)."""
@@ -209,6 +232,10 @@ class NiVF:
             raise ValueError(f"lyapunov_margin must be >= 0, got {self.lyapunov_margin}")
         if not np.isfinite(self.radius) or self.radius <= 0:
             raise ValueError(f"radius must be > 0, got {self.radius}")
+        if self.n_draws is not None and (isinstance(self.n_draws, bool)
+                                         or not isinstance(self.n_draws, (int, np.integer))
+                                         or self.n_draws < 1):
+            raise ValueError(f"n_draws must be a positive integer or None, got {self.n_draws!r}")
 
     def _candidate(self, X, V, box, rng):
         info = {}
@@ -241,7 +268,50 @@ class NiVF:
         self._validate()
         demos = as_trajectories(demos)
         started = time.perf_counter()
+        n_draws = 1 if self.n_draws is None else int(self.n_draws)
         rng = np.random.default_rng(self.random_state)
+        if n_draws == 1:
+            self._fit_draw(demos, rng)
+        else:
+            self._fit_best_draw(demos, rng, int(n_draws))
+        self.train_seconds_ = time.perf_counter() - started
+        self.verification_ = {}
+        if self.verify:
+            from mplearn.stable._verify import verify_field
+            self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
+                                              random_state=0)
+        self._judge()
+        return self
+
+    def _fit_best_draw(self, demos, rng, n_draws: int) -> None:
+        """Fit up to ``n_draws`` initialisations; keep the first that covers the demos.
+
+        A draw *covers* the demos when its reproductions from the demo starts skip no
+        part of them: E_traj demonstration -> reproduction is at most 1.25 times E_traj
+        reproduction -> demonstration (Eq. 3.22). If none does, the draw with the lowest
+        sum of both is kept.
+        """
+        from mplearn.stable._measures import reproduce, trajectory_error
+        best, scores = None, []
+        for seed in rng.integers(2**63 - 1, size=n_draws):
+            draw = NiVF(**{**self.get_params(), "n_draws": 1, "verify": False})
+            draw._fit_draw(demos, np.random.default_rng(seed))
+            with np.errstate(all="ignore"):
+                paths = reproduce(draw.control, demos, tolerance=self.radius)
+            forward, reverse = np.inf, np.inf
+            if all(np.all(np.isfinite(path)) for path in paths):
+                forward = trajectory_error(paths, demos)
+                reverse = trajectory_error(paths, demos, reverse=True)
+            scores.append([float(forward), float(reverse)])
+            if best is None or forward + reverse < best[0]:
+                best = (forward + reverse, draw)
+            if reverse <= _COVERAGE * forward:
+                break
+        self.__dict__.update({k: v for k, v in vars(best[1]).items() if k.endswith("_")})
+        self.sampling_ = {**self.sampling_, "draws": scores}
+
+    def _fit_draw(self, demos, rng) -> None:
+        """One initialisation: candidate, hidden layer and constrained read-out (no verification)."""
         d = demos[0].n_dims
         self.n_dims_ = d
         self.target_ = np.mean([demo.goal for demo in demos], axis=0)
@@ -265,7 +335,10 @@ class NiVF:
         self.lyapunov_, self.lyapunov_info_ = self._candidate(X, V, box, rng)
         self.violation_ = violation(self.lyapunov_, X, V)
 
-        self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=self.input_scaling,
+        scaling = self.input_scaling
+        if scaling is None:
+            scaling = 2.0 if isinstance(self.lyapunov, str) and self.lyapunov == "elm" else 1.0
+        self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=scaling,
                                         slope=self.slope, bias_range=self.bias_range,
                                         input_low=box.low, input_high=box.high, random_state=rng)
         readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon,
@@ -305,14 +378,6 @@ class NiVF:
         self.sampling_ = {"rounds": rounds, "passes": pass_index + 1, "converged": result.converged,
                           "message": result.message, "fulfilled": result.fulfilled,
                           "grid_refinements": refined}
-        self.train_seconds_ = time.perf_counter() - started
-        self.verification_ = {}
-        if self.verify:
-            from mplearn.stable._verify import verify_field
-            self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
-                                              random_state=0)
-        self._judge()
-        return self
 
     def _constraint_types(self):
         layer, box, candidate = self.layer_, self.box_, self.lyapunov_
