@@ -35,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 
-from _nivf_common import seed_stats, sweep  # noqa: E402
+from _nivf_common import over_shapes, seed_stats, seed_values, seeds_note, sweep  # noqa: E402
 from mplearn.data import LASA_SHAPES  # noqa: E402
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
@@ -44,38 +44,44 @@ KEYS = (("time", "t[s]", 2), ("stability", "S", 2), ("e_traj", "E_traj", 4),
         ("e_traj_reverse", "E_rev", 4), ("M", "M", 3))
 
 
-def _cell(results, model, shape, seeds, key, digits):
-    mean, std = seed_stats(results, model, shape, seeds, key)
+def _cell(results, model, shape, key, digits):
+    mean, std, _ = seed_stats(results, model, shape, key)
     return f"{mean:.{digits}f} ± {std:.{digits}f}"
 
 
-def summary(results, shapes, seeds) -> list[str]:
+def summary(results, shapes) -> list[str]:
     """The summary table and the target checks (Markdown lines)."""
-    def values(model, key):  # (n_shapes, n_seeds)
-        return np.array([[results[(model, s, int(k))][key] for k in seeds] for s in shapes], dtype=float)
+    def every(model, key):  # all fits of all shapes
+        return np.concatenate([seed_values(results, model, s, key) for s in shapes])
 
-    lines = ["## Summary (mean over shapes of the seed means; ± std over seeds of the shape means; time: median of all fits)", "",
+    def means(model, key="e_traj"):
+        return np.array([seed_stats(results, model, s, key)[0] for s in shapes])
+
+    def cvs(model):
+        return np.array([seed_stats(results, model, s)[1] / seed_stats(results, model, s)[0] for s in shapes])
+
+    lines = ["## Summary", "",
+             "Mean over shapes of the per-shape means over seeds (± std over the seeds that every "
+             "shape has of the mean over shapes); time: median of all fits.", "",
              "| model | median time [s] | min stability | fits with S=1 | mean E_traj | mean E_traj reverse | mean E_velo | mean M | worst std/mean of E_traj |",
              "|---|---|---|---|---|---|---|---|---|"]
     for m in MODELS:
-        e = values(m, "e_traj")
-        cv = e.std(axis=1) / e.mean(axis=1)
-        lines.append(f"| {m} | {np.median(values(m, 'time')):.2f} | {values(m, 'stability').min():.2f} | "
-                     f"{int(np.sum(values(m, 'stability') == 1.0))}/{e.size} | "
-                     f"{e.mean():.4f} ± {e.mean(axis=0).std():.4f} | {values(m, 'e_traj_reverse').mean():.4f} | "
-                     f"{values(m, 'e_velo').mean():.3f} | {np.nanmean(values(m, 'M')):.4f} | "
-                     f"{cv.max():.2f} ({shapes[int(np.argmax(cv))]}) |")
-    e = values("L_ELM", "e_traj")
-    cv = e.std(axis=1) / e.mean(axis=1)
-    checks = [(f"min stability ratio {m}", values(m, "stability").min(), 1.0, ">=") for m in MODELS]
+        stability, cv = every(m, "stability"), cvs(m)
+        mean, std = over_shapes(results, m, shapes)
+        lines.append(f"| {m} | {np.median(every(m, 'time')):.2f} | {np.nanmin(stability):.2f} | "
+                     f"{int(np.sum(stability == 1.0))}/{len(stability)} | {mean:.4f} ± {std:.4f} | "
+                     f"{means(m, 'e_traj_reverse').mean():.4f} | {means(m, 'e_velo').mean():.3f} | "
+                     f"{np.nanmean(means(m, 'M')):.4f} | {cv.max():.2f} ({shapes[int(np.argmax(cv))]}) |")
+    e, cv = means("L_ELM"), cvs("L_ELM")
+    checks = [(f"min stability ratio {m}", np.nanmin(every(m, "stability")), 1.0, ">=") for m in MODELS]
     checks.append(("mean E_traj L_ELM vs thesis 0.0145", e.mean(), 0.0145, "<="))
     for shape, thesis in (("Angle", 0.0066), ("JShape_2", 0.0079)):
         if shape in shapes:
-            checks.append((f"E_traj L_ELM {shape} vs thesis {thesis}", e[shapes.index(shape)].mean(), thesis, "<="))
+            checks.append((f"E_traj L_ELM {shape} vs thesis {thesis}", e[shapes.index(shape)], thesis, "<="))
     checks.append(("shapes with L_ELM std/mean <= 0.15", float(np.sum(cv <= 0.15)), float(len(shapes)), ">="))
     checks.append(("worst L_ELM std/mean of E_traj", cv.max(), 0.15, "<="))
-    checks.append(("median time L_P [s]", np.median(values("L_P", "time")), 0.5, "<="))
-    checks.append(("median time L_ELM [s]", np.median(values("L_ELM", "time")), 1.0, "<="))
+    checks.append(("median time L_P [s]", np.median(every("L_P", "time")), 0.5, "<="))
+    checks.append(("median time L_ELM [s]", np.median(every("L_ELM", "time")), 1.0, "<="))
     lines += ["", "## Targets (issue 16)", "", "| check | measured | target | ratio | met |",
               "|---|---|---|---|---|"]
     for name, value, target, how in checks:
@@ -89,27 +95,30 @@ def main(argv=None) -> int:
     parser.add_argument("--shapes", nargs="*", default=SINGLE)
     parser.add_argument("--seeds", type=int, default=10, help="initialisations 0 .. N-1 per shape")
     parser.add_argument("--jobs", type=int, default=2, help="processes (at most 2)")
+    parser.add_argument("--cached", action="store_true",
+                        help="only report the fits already in the cache (a sweep cut short)")
     parser.add_argument("--out", default=None, help="Also write the tables as Markdown here.")
     args = parser.parse_args(argv)
     if args.seeds < 1:
         parser.error("--seeds must be >= 1")
     warnings.simplefilter("ignore")
     seeds = range(args.seeds)
-    results = sweep(MODELS, args.shapes, seeds, jobs=args.jobs)
+    results = sweep(MODELS, args.shapes, seeds, jobs=args.jobs, compute=not args.cached)
     table = ["| shape | model | " + " | ".join(label for _, label, _ in KEYS) + " |",
              "|---|---|" + "---|" * len(KEYS)]
     for shape in args.shapes:
         for m in MODELS:
             table.append(f"| {shape} | {m} | " + " | ".join(
-                _cell(results, m, shape, seeds, key, digits) for key, _, digits in KEYS) + " |")
+                _cell(results, m, shape, key, digits) for key, _, digits in KEYS) + " |")
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     text = ["# nivf_speed: NiVF (L_P, L_ELM) and SEDS on the single-pattern LASA shapes", "",
-            f"`OPENBLAS_NUM_THREADS={threads} python benchmarks/nivf_speed.py --seeds {args.seeds}` "
-            f"({len(args.shapes)} shapes, seeds 0-{args.seeds - 1}, {platform.machine()}, "
+            f"`OPENBLAS_NUM_THREADS={threads} python benchmarks/nivf_speed.py --seeds {args.seeds}"
+            f"{' --cached' if args.cached else ''}` ({len(args.shapes)} shapes, "
+            f"{seeds_note(results, MODELS, args.shapes)}, {platform.machine()}, "
             f"{os.cpu_count()} cores shared with other jobs: times are wall-clock and inflated "
             "by the load; two fits ran at once). Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
-            "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes, seeds), "",
+            "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
             "## Per shape", "", *table]
     print("\n".join(text))
     if args.out:

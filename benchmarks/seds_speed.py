@@ -15,6 +15,12 @@ Usage::
 
     python benchmarks/seds_speed.py [--quick] [--seed N] [--objective mse|likelihood]
                                     [--markdown docs/results/seds.md] [--json]
+    python benchmarks/seds_speed.py --seeds 10 --markdown docs/results/seds_seeds.md
+
+``--seeds N`` fits seeds 0 .. N-1 of the default model (the thesis averages 10
+initialisations) through the cached Ch. 3 sweep of ``experiments/_nivf_common.py`` (the
+same Omega, starts and measures; shared with Tab. 3.2 and ``nivf_speed.py``) and writes
+per shape mean ± std over seeds.
 """
 
 from __future__ import annotations
@@ -130,6 +136,34 @@ def markdown(rows: list[dict], total: dict, args, elapsed: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def seeds_markdown(shapes, n_seeds: int, compute: bool = True) -> str:
+    """Per-shape mean ± std over seeds 0 .. n_seeds-1 of the default SEDS (cached sweep)."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    from _nivf_common import over_shapes, seed_stats, seeds_note, sweep
+    results = sweep(("SEDS",), shapes, range(n_seeds), compute=compute)
+    keys = (("time", 2), ("e_velo", 3), ("e_traj", 4), ("e_traj_reverse", 4), ("stability", 2), ("M", 3))
+    cell = lambda shape, key, digits: "{:.{d}f} ± {:.{d}f}".format(*seed_stats(results, "SEDS", shape, key)[:2], d=digits)
+    lines = ["# SEDS on the LASA handwriting shapes over seeds (thesis Tab. 3.2 protocol)", "",
+             f"Written by `benchmarks/seds_speed.py --seeds {n_seeds}{'' if compute else ' --cached'} "
+             "--markdown ...`: the default `mplearn.baselines.SEDS` (K = 5, mse, <= 500 L-BFGS-B "
+             f"iterations), {seeds_note(results, ['SEDS'], shapes)} (the EM initialisation), "
+             "mean ± std over seeds; measures as in "
+             "seds.md (E_traj reverse: demonstration -> reproduction). Times are wall-clock on a "
+             "shared 2-core machine with two fits at once.", "",
+             "| shape | time [s] | E_velo | E_traj | E_traj reverse | stability | M | thesis E_traj |",
+             "|---|---|---|---|---|---|---|---|"]
+    for shape in shapes:
+        thesis = THESIS.get(shape, (None, None, None))[2]
+        lines.append(f"| {shape} | " + " | ".join(cell(shape, k, d) for k, d in keys)
+                     + f" | {thesis if thesis else '-'} |")
+    mean, std = over_shapes(results, "SEDS", shapes)
+    lines += ["", f"Mean E_traj over the {len(shapes)} shapes: {mean:.4f} ± "
+              f"{std:.4f} over seeds (thesis, 20 shapes of the earlier release: "
+              f"{THESIS['all'][2]} ± .0003)."]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}")
@@ -141,7 +175,21 @@ def main(argv=None) -> dict:
                         help="use every N-th sample of each demonstration")
     parser.add_argument("--markdown", type=Path, help="write the tables to this file")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+    parser.add_argument("--cached", action="store_true", help="with --seeds: only the cached fits")
+    parser.add_argument("--seeds", type=int, default=None,
+                        help="seeds 0 .. N-1 of the default model, mean ± std (cached sweep)")
     args = parser.parse_args(argv)
+    if args.seeds is not None:
+        if args.seeds < 1 or args.json or args.objective != "mse" or args.epsilon != SEDS().epsilon \
+                or args.subsample != SEDS().subsample:
+            parser.error("--seeds takes N >= 1 and the default model (no --json, --objective, --epsilon, --subsample)")
+        text = seeds_markdown(QUICK if args.quick else SHAPES, args.seeds, compute=not args.cached)
+        print(text)
+        if args.markdown:
+            from mplearn._atomic import atomic_write
+            with atomic_write(args.markdown) as stream:
+                stream.write(text)
+        return {}
     start = time.perf_counter()
     rows = []
     if not args.json:

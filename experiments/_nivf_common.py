@@ -89,7 +89,7 @@ MODELS = ("SEDS", "L_q", "L_P", "L_ELM")
 CANDIDATE = {"L_q": "quadratic", "L_P": "pquadratic", "L_ELM": "elm"}
 ROOT = Path(__file__).resolve().parents[1]
 _CODE = [*sorted((ROOT / "src" / "mplearn" / "stable").glob("*.py")),
-         ROOT / "src" / "mplearn" / "baselines" / "_seds.py", Path(__file__)]
+         ROOT / "src" / "mplearn" / "baselines" / "_seds.py"]
 # readings of Eq. 3.22 measured from the same reproductions (tab3_2_measure_readings.md)
 READINGS = {"e_traj": "Eq. 3.22 as printed: reproduction -> own demo, resampled, stop rule",
             "e_traj_reverse": "demonstration -> reproduction (charges skipped parts)",
@@ -98,9 +98,9 @@ READINGS = {"e_traj": "Eq. 3.22 as printed: reproduction -> own demo, resampled,
             "e_traj_no_stop": "as printed, but reproductions run the whole horizon (no stop rule)"}
 
 
-def _code(path: Path) -> bytes:
-    """The code of a module without docstrings and comments (edits of text keep the cache)."""
-    tree = ast.parse(path.read_text())
+def _code(source: str) -> bytes:
+    """Code without docstrings and comments (edits of text keep the cache)."""
+    tree = ast.parse(source)
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
@@ -110,8 +110,11 @@ def _code(path: Path) -> bytes:
 
 
 def cache_dir() -> Path:
-    """``.cache/ch3/<hash of the Ch. 3 code>``: results of other code versions are not reused."""
-    digest = hashlib.sha1(b"".join(_code(path) for path in _CODE)).hexdigest()[:12]
+    """``.cache/ch3/<hash>`` of the Ch. 3 library code and of :func:`measure`: results of
+    other code versions are not reused."""
+    import inspect
+    sources = [path.read_text() for path in _CODE] + [inspect.getsource(measure)]
+    digest = hashlib.sha1(b"".join(_code(source) for source in sources)).hexdigest()[:12]
     return ROOT / ".cache" / "ch3" / digest
 
 
@@ -169,10 +172,12 @@ def _cached(path: Path, job) -> tuple[tuple, dict]:
     return job, row
 
 
-def sweep(models, shapes, seeds, jobs: int = 2) -> dict:
+def sweep(models, shapes, seeds, jobs: int = 2, compute: bool = True) -> dict:
     """Results of every (model, shape, seed), from the cache or computed on <= 2 processes.
 
-    Returns ``{(model, shape, seed): row}`` with the rows of :func:`measure`.
+    With ``compute=False`` only the cached results are returned (a report of a sweep
+    still running, or of one cut short). Returns ``{(model, shape, seed): row}`` with the
+    rows of :func:`measure`.
     """
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
@@ -181,7 +186,7 @@ def sweep(models, shapes, seeds, jobs: int = 2) -> dict:
         path = folder / f"{job[0]}_{job[1]}_{job[2]}.json"
         if path.exists():
             results[job] = json.loads(path.read_text())
-        else:
+        elif compute:
             todo.append((path, job))
     if todo:
         print(f"sweep: {len(todo)} of {len(results) + len(todo)} jobs to run on "
@@ -201,7 +206,40 @@ def _star_cached(item):
     return _cached(*item)
 
 
-def seed_stats(results, model, shape, seeds, key="e_traj") -> tuple[float, float]:
-    """Mean and std over seeds of one measure for one model and shape."""
-    values = np.array([results[(model, shape, int(k))][key] for k in seeds], dtype=float)
-    return float(np.mean(values)), float(np.std(values))
+def seed_values(results, model, shape, key="e_traj") -> np.ndarray:
+    """One measure over the seeds present in ``results`` for one model and shape."""
+    rows = sorted((k, row) for (m, s, k), row in results.items() if m == model and s == shape)
+    return np.array([row[key] if row[key] is not None else np.nan for _, row in rows], dtype=float)
+
+
+def complete(results, model, shapes) -> bool:
+    """Whether ``results`` hold at least one seed of ``model`` for every shape."""
+    present = {s for (m, s, _) in results if m == model}
+    return all(shape in present for shape in shapes)
+
+
+def seed_stats(results, model, shape, key="e_traj") -> tuple[float, float, int]:
+    """Mean, std and number of the seeds present, of one measure for one model and shape."""
+    values = seed_values(results, model, shape, key)
+    return float(np.mean(values)), float(np.std(values)), len(values)
+
+
+def common_seeds(results, models, shapes) -> list[int]:
+    """The seeds present for every model and shape (the per-seed means over shapes use these)."""
+    sets = [{k for (m, s, k) in results if m == model and s == shape} for model in models for shape in shapes]
+    return sorted(set.intersection(*sets)) if sets else []
+
+
+def over_shapes(results, model, shapes, key="e_traj") -> tuple[float, float]:
+    """Mean over shapes of the per-shape seed means, and the std over the common seeds of
+    the mean over shapes (the thesis's "LASA all" ± )."""
+    mean = float(np.mean([seed_stats(results, model, s, key)[0] for s in shapes]))
+    seeds = common_seeds(results, [model], shapes)
+    per_seed = [np.mean([results[(model, s, k)][key] for s in shapes]) for k in seeds]
+    return mean, float(np.std(per_seed)) if per_seed else float("nan")
+
+
+def seeds_note(results, models, shapes) -> str:
+    counts = [seed_stats(results, m, s)[2] for m in models for s in shapes]
+    low, high = min(counts), max(counts)
+    return f"{low} seeds" if low == high else f"{low}-{high} seeds (per model and shape)"

@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 
-from _nivf_common import MODELS, READINGS, header, mean_std, seed_stats, sweep
+from _nivf_common import MODELS, READINGS, complete, header, over_shapes, seed_stats, seed_values, seeds_note, sweep
 from _results import write
 from mplearn.data import LASA_SHAPES
 
@@ -70,45 +70,46 @@ READING = [
 ]
 
 
-def block(title, results, shapes, seeds):
-    """One part of Tab. 3.2; over several shapes: mean over shapes per seed, ± over seeds."""
-    lines = [f"| {title} | time [s] | M | E_velo | E_traj | E_traj reverse | min S/N_s | thesis time | thesis M | thesis E_velo | thesis E_traj |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+def block(title, results, shapes):
+    """One part of Tab. 3.2: mean over shapes of the seed means, ± over seeds (see over_shapes)."""
+    lines = [f"| {title} | time [s] | M | E_velo | E_traj | E_traj reverse | min S/N_s | seeds | thesis time | thesis M | thesis E_velo | thesis E_traj |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in MODELS:
-        agg = {k: [np.mean([results[(m, s, k_)][k] for s in shapes]) for k_ in seeds]
-               for k in ("time", "M", "e_velo", "e_traj", "e_traj_reverse")}
-        lines.append(f"| {m} | {mean_std(agg['time'], 2)} | {np.mean(agg['M']):.4f} | "
-                     f"{mean_std(agg['e_velo'], 3)} | {mean_std(agg['e_traj'], 4)} | "
-                     f"{mean_std(agg['e_traj_reverse'], 4)} | "
-                     f"{min(results[(m, s, k)]['stability'] for s in shapes for k in seeds):.2f} | "
+        if not complete(results, m, shapes):
+            lines.append(f"| {m} | not run | | | | | | | " + " | ".join(THESIS[title][m]) + " |")
+            continue
+        cells = []
+        for key, digits in (("time", 2), ("M", 4), ("e_velo", 3), ("e_traj", 4), ("e_traj_reverse", 4)):
+            mean, std = over_shapes(results, m, shapes, key)
+            cells.append(f"{mean:.{digits}f}" if key == "M" else f"{mean:.{digits}f} ± {std:.{digits}f}")
+        stability = min(np.nanmin(seed_values(results, m, s, "stability")) for s in shapes)
+        lines.append(f"| {m} | " + " | ".join(cells) + f" | {stability:.2f} | {seeds_note(results, [m], shapes)} | "
                      + " | ".join(THESIS[title][m]) + " |")
     return lines
 
 
-def readings(results, shapes, seeds) -> list[str]:
+def readings(results, shapes) -> list[str]:
     """docs/results/tab3_2_measure_readings.md: E_traj under each reading against the thesis."""
     groups = [("A-shape", ["Angle"]), ("J-2-shape", ["JShape_2"]), ("LASA all", shapes)]
     lines = ["# Tab. 3.2: which reading of Eq. 3.22 do the thesis's numbers come from?", "",
              header("tab3_2_lyapunov_candidates.py"), "",
-             f"Every reading is computed from the same fits ({len(list(seeds))} seeds per shape, "
-             "all 7 demos, mean ± std over seeds; 'LASA all': mean over "
-             f"{len(shapes)} shapes). SEDS is the published model, so its values decide the "
-             "reading; the thesis's numbers are in the last column.", ""]
+             "Every reading is computed from the same fits and reproductions (all 7 demos, mean "
+             f"± std over seeds; 'LASA all': mean over {len(shapes)} shapes). SEDS is the "
+             "published model, so its values decide the reading; the thesis's numbers are in "
+             "the last column.", ""]
     for key, text in READINGS.items():
         lines.append(f"- `{key}`: {text}.")
     lines.append("")
     for title, group in groups:
-        lines += [f"| {title} | " + " | ".join(f"`{k}`" for k in READINGS) + " | thesis E_traj |",
-                  "|---|" + "---|" * (len(READINGS) + 1)]
-        for m in MODELS:
-            cells = []
-            for key in READINGS:
-                per_seed = [np.mean([results[(m, s, k)][key] for s in group]) for k in seeds]
-                cells.append(mean_std(per_seed, 4))
-            lines.append(f"| {m} | " + " | ".join(cells) + f" | {THESIS[title][m][3]} |")
+        lines += [f"| {title} | " + " | ".join(f"`{k}`" for k in READINGS) + " | seeds | thesis E_traj |",
+                  "|---|" + "---|" * (len(READINGS) + 2)]
+        for m in (m for m in MODELS if complete(results, m, group)):
+            cells = ["{:.4f} ± {:.4f}".format(*over_shapes(results, m, group, key)) for key in READINGS]
+            lines.append(f"| {m} | " + " | ".join(cells) + f" | {seeds_note(results, [m], group)} | {THESIS[title][m][3]} |")
         lines.append("")
-    ratios = {key: [np.mean([results[("SEDS", s, k)][key] for k in seeds]) for s in ("Angle", "JShape_2")]
-              for key in READINGS}
+    if not complete(results, "SEDS", ["Angle", "JShape_2"]):
+        return lines + READINGS_TEXT
+    ratios = {key: [seed_stats(results, "SEDS", s, key)[0] for s in ("Angle", "JShape_2")] for key in READINGS}
     lines += ["Thesis / ours for SEDS (1 = reproduced), A-shape and J-2-shape: " + "; ".join(
         f"`{k}` {0.0168 / v[0]:.2f}, {0.0338 / v[1]:.2f}" for k, v in ratios.items()) + ".", ""]
     return lines + READINGS_TEXT
@@ -118,29 +119,34 @@ def main():
     quick = "--quick" in sys.argv
     shapes = ["Angle", "JShape_2", "Sshape", "Leaf_1", "Worm", "CShape"] if quick else SINGLE
     seeds = range(2) if quick else range(10)
-    results = sweep(MODELS, shapes, seeds)
+    results = sweep(MODELS, shapes, seeds, compute="--cached" not in sys.argv)
     lines = ["# Tab. 3.2: Lyapunov candidates against SEDS", "", header("tab3_2_lyapunov_candidates.py"), "",
-             f"{len(list(seeds))} initialisations per shape (seeds 0-{len(list(seeds)) - 1}; thesis: 10), "
-             "all 7 demos per shape. M for SEDS and L_q is the violation of the quadratic |x|^2. "
-             "'min S/N_s': the smallest stability ratio (100 starts, 1 mm) over shapes and seeds. "
-             f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes, ± over seeds. "
+             f"Up to {len(list(seeds))} initialisations per shape (thesis: 10; the column 'seeds' "
+             "says how many each row has), all 7 demos per shape. M for SEDS and L_q is the "
+             "violation of the quadratic |x|^2. 'min S/N_s': the smallest stability ratio (100 "
+             "starts, 1 mm) over shapes and seeds. "
+             f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes of the seed "
+             "means, ± std over the seeds every shape has of the mean over shapes. "
              "E_traj is Eq. 3.22 as printed (reproduction -> demonstration); E_traj reverse "
              "charges the parts of the demos a reproduction skips. Other readings of Eq. 3.22: "
              "tab3_2_measure_readings.md.", ""]
-    lines += block("A-shape", results, ["Angle"], seeds) + [""]
-    lines += block("J-2-shape", results, ["JShape_2"], seeds) + [""]
-    lines += block("LASA all", results, shapes, seeds) + [""]
-    lines += ["## Per shape: E_traj mean ± std over seeds (std / mean)", "",
+    lines += block("A-shape", results, ["Angle"]) + [""]
+    lines += block("J-2-shape", results, ["JShape_2"]) + [""]
+    lines += block("LASA all", results, shapes) + [""]
+    lines += ["## Per shape: E_traj mean ± std over seeds (std / mean; number of seeds)", "",
               "| shape | " + " | ".join(MODELS) + " |", "|---|" + "---|" * len(MODELS)]
     for s in shapes:
         cells = []
         for m in MODELS:
-            mean, std = seed_stats(results, m, s, seeds)
-            cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f})")
+            if not complete(results, m, [s]):
+                cells.append("-")
+                continue
+            mean, std, n = seed_stats(results, m, s)
+            cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f}; {n})")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     lines += ["", "## Where and why we differ", ""] + READING
     write("tab3_2_lyapunov_candidates" if not quick else "tab3_2_quick", lines)
-    write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes, seeds))
+    write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes))
 
 
 if __name__ == "__main__":

@@ -10,8 +10,8 @@ from mplearn.data import load
 from mplearn.elm import draw_hidden_layer, ridge_readout
 from mplearn.stable import (Box, ConstraintType, ELMLyapunov, NiVF, QuadraticLyapunov, Rollout,
                             UnstableModelError, WhitenedReadout, evaluate_field, fit_pquadratic,
-                            learn_elm_lyapunov, rollout, sample_constraints, violation,
-                            workspace_box)
+                            learn_elm_lyapunov, reproduce, rollout, sample_constraints,
+                            trajectory_error, violation, workspace_box)
 
 
 def lasa(shape, n_demos=3, step=5):
@@ -179,6 +179,24 @@ def test_nivf_with_learned_candidate_on_a_hard_shape():
     assert model.stable_ and isinstance(model.lyapunov_, ELMLyapunov)
     assert model.violation_ < 0.05  # L_q violates a third of J-2's samples
     assert model.n_constraints_["candidate_decrease"] > 0
+
+
+def test_choice_among_draws_keeps_the_first_that_covers_the_demos():
+    demos = lasa("Leaf_2", n_demos=4)
+    model = NiVF("elm", n_candidates=1000, n_draws=3, n_starts=30, random_state=1).fit(demos)
+    draws = np.array(model.sampling_["draws"])  # (forward, reverse) E_traj of each draw
+    assert 1 <= len(draws) <= 3 and model.stable_
+    covered = draws[:, 1] <= 1.25 * draws[:, 0]
+    # stops at the first covering draw; without one, keeps the best sum of both ways
+    assert covered[-1] if covered.any() else len(draws) == 3
+    kept = len(draws) - 1 if covered.any() else int(np.argmin(draws.sum(axis=1)))
+    paths = reproduce(model.control, demos, tolerance=model.radius)
+    assert trajectory_error(paths, demos) == pytest.approx(draws[kept, 0], rel=1e-9)
+    # the default is one draw, as in the thesis; a bad count is refused
+    assert "draws" not in NiVF("pquadratic", n_candidates=500, verify=False,
+                               random_state=0).fit(demos).sampling_
+    with pytest.raises(ValueError, match="n_draws"):
+        NiVF(n_draws=0).fit(demos)
 
 
 def test_nivf_in_three_dimensions():

@@ -81,7 +81,8 @@ def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:A
                             random_state=seed)
     document = {
         "uri": data, "train_seconds": model.fit_seconds_, "n_constraints": model.n_constraints_,
-        "e_traj": report["e_traj"], "e_velo": report["e_velo"],
+        "e_traj": report["e_traj"], "e_traj_reverse": report["e_traj_reverse"],
+        "e_velo": report["e_velo"],
         "stability_ratio": report["stability_ratio"], "violation": report["violation"],
         "objective": objective, "n_components": components, "n_iter": model.n_iter_,
         "objective_value": model.objective_value_, "stability_margin": model.stability_margin(),
