@@ -35,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 
-from _nivf_common import over_shapes, seed_stats, seed_values, seeds_note, sweep  # noqa: E402
+from _nivf_common import failures, over_shapes, seed_stats, seed_values, seeds_note, sweep  # noqa: E402
 from mplearn.data import LASA_SHAPES  # noqa: E402
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
@@ -119,7 +119,8 @@ def main(argv=None) -> int:
             "by the load; two fits ran at once). Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
             "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
-            "## Per shape", "", *table]
+            "## Failed fits (raised instead of returning a model)", "",
+            *(failures(results) or ["none"]), "", "## Per shape", "", *table]
     print("\n".join(text))
     if args.out:
         from mplearn._atomic import atomic_write

@@ -165,7 +165,10 @@ def measure(job) -> dict:
 
 
 def _cached(path: Path, job) -> tuple[tuple, dict]:
-    row = measure(job)
+    try:
+        row = measure(job)
+    except Exception as error:  # a failed fit is a result too: reported, not fatal to the sweep
+        row = {"error": f"{type(error).__name__}: {error}"}
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(row))
     tmp.replace(path)
@@ -208,13 +211,14 @@ def _star_cached(item):
 
 def seed_values(results, model, shape, key="e_traj") -> np.ndarray:
     """One measure over the seeds present in ``results`` for one model and shape."""
-    rows = sorted((k, row) for (m, s, k), row in results.items() if m == model and s == shape)
+    rows = sorted((k, row) for (m, s, k), row in results.items()
+                  if m == model and s == shape and "error" not in row)
     return np.array([row[key] if row[key] is not None else np.nan for _, row in rows], dtype=float)
 
 
 def complete(results, model, shapes) -> bool:
     """Whether ``results`` hold at least one seed of ``model`` for every shape."""
-    present = {s for (m, s, _) in results if m == model}
+    present = {s for (m, s, _), row in results.items() if m == model and "error" not in row}
     return all(shape in present for shape in shapes)
 
 
@@ -226,7 +230,8 @@ def seed_stats(results, model, shape, key="e_traj") -> tuple[float, float, int]:
 
 def common_seeds(results, models, shapes) -> list[int]:
     """The seeds present for every model and shape (the per-seed means over shapes use these)."""
-    sets = [{k for (m, s, k) in results if m == model and s == shape} for model in models for shape in shapes]
+    sets = [{k for (m, s, k), row in results.items() if m == model and s == shape and "error" not in row}
+            for model in models for shape in shapes]
     return sorted(set.intersection(*sets)) if sets else []
 
 
@@ -237,6 +242,12 @@ def over_shapes(results, model, shapes, key="e_traj") -> tuple[float, float]:
     seeds = common_seeds(results, [model], shapes)
     per_seed = [np.mean([results[(model, s, k)][key] for s in shapes]) for k in seeds]
     return mean, float(np.std(per_seed)) if per_seed else float("nan")
+
+
+def failures(results) -> list[str]:
+    """``model shape seed: error`` of every fit that raised (Markdown list items)."""
+    return [f"- {m} {s} seed {k}: {row['error']}" for (m, s, k), row in sorted(results.items())
+            if "error" in row]
 
 
 def seeds_note(results, models, shapes) -> str:

@@ -18,12 +18,35 @@ import sys
 
 import numpy as np
 
-from _nivf_common import MODELS, READINGS, complete, header, over_shapes, seed_stats, seed_values, seeds_note, sweep
+from _nivf_common import MODELS, READINGS, complete, failures, header, over_shapes, seed_stats, seed_values, seeds_note, sweep
 from _results import write
 from mplearn.data import LASA_SHAPES
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
-READINGS_TEXT = []  # filled in after the sweep (see main)
+READINGS_TEXT = [
+    "## Reading", "",
+    "- **No reading reproduces both of the thesis's SEDS values.** As printed (`e_traj`), our "
+    "SEDS is 1.6x (A-shape) and 2.1x (J-2-shape) the thesis's. Without resampling (`e_traj_raw`) "
+    "J-2 matches (slow SEDS reproductions put many raw points near the target, where they cost "
+    "little) but A-shape does not; the nearest point of any demo (`e_traj_all`) brings A-shape "
+    "below the thesis's value and leaves J-2 above it; the stop rule changes nothing "
+    "(`e_traj_no_stop`). The normalisation 1/(T N_ds) only scales all models alike and cannot "
+    "fix a ratio that differs between shapes.",
+    "- **The data differ, not only the measure.** M(L_q) depends on the data alone and is "
+    "0.203 on our A-shape against the thesis's 0.008, 0.335 against 0.198 on J-2 "
+    "(tab3_2_violation_check.md): the thesis's A-shape demos hardly move away from the target, "
+    "ours do for a fifth of their samples. The thesis used the 20 shapes of an earlier LASA "
+    "release; per-shape values cannot be expected to match, and the thesis's SEDS values "
+    "cannot pin the reading down.",
+    "- **Part of the SEDS gap is our SEDS**: a Python port of the published SEDS (SLSQP, about "
+    "an hour for 26 shapes) reached 0.0190 on A-shape under the printed reading, ours 0.028; "
+    "3000 L-BFGS-B iterations instead of 500 gave 0.0275 and 0.0243 on seeds 0 and 1 (500: "
+    "0.0299, 0.0242).",
+    "- **Comparison reading**: Eq. 3.22 as printed (`e_traj`) is used in every table, with "
+    "`e_traj_reverse` beside it (a reproduction that stops early or cuts a corner scores well "
+    "forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
+    "(`reference=\"all\"`, `resample=False`, `reverse=True`).",
+]
 THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
     "A-shape": {"SEDS": ("22.1 ± 1.3", "0.008", ".113 ± .0029", ".0168 ± .0004"),
                 "L_q": ("9.2 ± 0.9", "0.008", ".106 ± .0006", ".0081 ± .0003"),
@@ -144,6 +167,7 @@ def main():
             mean, std, n = seed_stats(results, m, s)
             cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f}; {n})")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    lines += ["", "## Failed fits (raised instead of returning a model)", "", *(failures(results) or ["none"])]
     lines += ["", "## Where and why we differ", ""] + READING
     write("tab3_2_lyapunov_candidates" if not quick else "tab3_2_quick", lines)
     write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes))

@@ -199,6 +199,12 @@ def test_choice_among_draws_keeps_the_first_that_covers_the_demos():
         NiVF(n_draws=0).fit(demos)
 
 
+def test_refinement_that_makes_the_qp_infeasible_keeps_the_last_pass():
+    # LASA Line, L_ELM, seed 1: a grid refinement left the next pass's QP infeasible
+    model = NiVF("elm", random_state=1).fit(load("lasa:Line"))
+    assert model.stable_ and model.sampling_["converged"]
+
+
 def test_nivf_in_three_dimensions():
     rng = np.random.default_rng(3)
     demos = []

@@ -83,6 +83,7 @@ def training_rmse(field, demos) -> float:
 
 
 _REFERENCES = ("own", "all")
+_SPLINE_LIMIT = 100_000  # longer reproductions are resampled linearly (dense enough already)
 
 
 def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndarray:
@@ -93,7 +94,12 @@ def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndar
         return reproduction
     if np.ptp(reproduction, axis=0).max() == 0.0:
         return np.repeat(reproduction[:1], n_points, axis=0)
-    return arc_length_path(reproduction, n_points)
+    if len(reproduction) <= _SPLINE_LIMIT:
+        return arc_length_path(reproduction, n_points)
+    # long paths: linear interpolation along the chord length, O(n) time and memory
+    chord = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(reproduction, axis=0), axis=1))]
+    at = np.linspace(0.0, chord[-1], int(n_points))
+    return np.column_stack([np.interp(at, chord, column) for column in reproduction.T])
 
 
 def trajectory_error(reproductions, demos, *, reverse: bool = False, reference: str = "own",
@@ -105,8 +111,9 @@ def trajectory_error(reproductions, demos, *, reverse: bool = False, reference: 
     points as demo ``i``; each of its points is charged its distance to the nearest
     point of the demo; the sum is divided by the number of points ``N_ds`` and by the
     mean path length ``T`` of the demos, so the measure is dimensionless. Nearest points
-    are found with a KD-tree (``scipy.spatial.cKDTree``): O(n log n) time and O(n)
-    memory, so demos of 10^6 samples take seconds.
+    are found with a KD-tree (``scipy.spatial.cKDTree``) and reproductions of more than
+    100 000 points are resampled by linear rather than spline interpolation: O(n log n)
+    time and O(n) memory, so demos of 10^6 samples take seconds.
 
     Parameters
     ----------

@@ -14,6 +14,8 @@ and the end points of random rollouts that do not reach the target join the
 constraints, and Alg. 3.1 runs again (at most 4 passes; the last pass is Alg. 3.1
 alone, so its stop criterion decides ``sampling_["converged"]``); (4) the ex-post check
 (grid scan and random starts, :mod:`mplearn.stable._verify`) is stored with the model.
+Optionally (``n_draws``), several initialisations are fitted and the first whose
+reproductions cover the demonstrations is kept, before the check.
 A model that misses its stability target is flagged (``stable_`` is False, a warning
 names the achieved ratio) or, with ``on_unstable="raise"``, refused.
 """
@@ -354,9 +356,15 @@ class NiVF:
         for pass_index in range(_PASSES):
             # Alg. 3.1; then close gaps on a grid and at stuck rollouts, and sample again,
             # since every re-solve may open new gaps elsewhere.
-            result = sample_constraints(readout, types, n_candidates=self.n_candidates, p=self.p,
-                                        max_rounds=self.max_rounds, random_state=rng,
-                                        point_of=lambda c, i: c[0][i])
+            try:
+                result = sample_constraints(readout, types, n_candidates=self.n_candidates, p=self.p,
+                                            max_rounds=self.max_rounds, random_state=rng,
+                                            point_of=lambda c, i: c[0][i])
+            except QPSolverError:
+                if pass_index == 0:
+                    raise
+                # a refinement made the QP infeasible (LASA Line, seed 1): keep the last pass
+                break
             rounds += result.rounds
             for name in counts:
                 points[name].append(result.points[name].reshape(-1, d))
