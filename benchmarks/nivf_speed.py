@@ -40,6 +40,22 @@ from mplearn.data import LASA_SHAPES  # noqa: E402
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 MODELS = ("L_P", "L_ELM", "SEDS")
+NOTES = [
+    "- Times: the machine was shared with six other jobs (load 10-16 on 2 cores) and two fits "
+    "ran at once, so the medians are several times an idle machine's (before this sweep, "
+    "idle: L_P 0.20 s, L_ELM 0.40 s); the time targets cannot be judged from this run.",
+    "- L_ELM's field uses input scaling 2 (NiVF's default for L_ELM since issue 16): with 1, "
+    "the logistic features are nearly linear on the data and Leaf_2 ranged 0.006-0.021 over "
+    "seeds (reproductions from some demo starts cut straight to the target); with 2 it is "
+    "0.0078 ± 0.0010 over 10 seeds. The mean over shapes moved from 0.0144 (3 seeds, scaling "
+    "1) to the value above; Angle and J-2 got slightly worse (0.0143 -> 0.0160, 0.0178 -> 0.0196).",
+    "- A fit that fails its own stability check is redone with the next draw (at most twice): "
+    "4 of the L_ELM fits here (CShape 0, Line 2, DoubleBendedLine 3, Sshape 3) failed at their "
+    "first draw and were rerun with that rule; the others never trigger it.",
+    "- E_rev much larger than E_traj (BendedLine, DoubleBendedLine, Leaf_1, Snake) means "
+    "reproductions that stop early (Alg. 4.3's rule: speed below 1 mm/s) in a slow region "
+    "before the target: Eq. 3.22 as printed does not charge the part they skip.",
+]
 KEYS = (("time", "t[s]", 2), ("stability", "S", 2), ("e_traj", "E_traj", 4),
         ("e_traj_reverse", "E_rev", 4), ("M", "M", 3))
 
@@ -119,6 +135,7 @@ def main(argv=None) -> int:
             "by the load; two fits ran at once). Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
             "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
+            "## Notes", "", *NOTES, "",
             "## Failed fits (raised instead of returning a model)", "",
             *(failures(results) or ["none"]), "", "## Per shape", "", *table]
     print("\n".join(text))

@@ -63,34 +63,45 @@ THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
 }
 
 
-READING = [
-    "- **Ranking as in the thesis**: L_ELM has the lowest E_traj on LASA as a whole and on "
-    "the hard J-2-shape, by far; L_P beats L_q; SEDS (quadratic Lyapunov function) is in the "
-    "range of L_q. Every model, SEDS included, has stability ratio 1 on every shape and "
-    "seed.",
-    "- **M is higher than the thesis's** for L_q/SEDS (mean 0.23 against 0.058; Angle 0.20 "
-    "against 0.008; J-2 0.335 against 0.198). We checked the preprocessing: recorded vs. "
-    "finite-difference velocities, 3 demos x 250 samples instead of 7 x 1000, the origin vs. each "
-    "demo's own end point, and a 'clearly violating' threshold (cos > 0.1) change M by at most "
-    "a few hundredths and never by the thesis's factor of 4 (see the table in "
-    "docs/results/tab3_2_violation_check.md). M of L_q is invariant to scaling, so the thesis's "
-    "rescaling of the data cannot explain it either. The remaining explanations are a different "
-    "data release (the thesis used 20 shapes of the 2012 release) or an M computed on other "
-    "samples than all training samples; we cannot decide which from the text. No LASA shape has "
-    "M(L_q) = 0.008 except Worm (0.002) and shapes near it (Line 0.025, Sine 0.045); we keep "
-    "Angle as the 'A-shape' because Fig. 3.3 (left) shows the Angle stroke.",
-    "- **E_velo is about 2-3x the thesis's** for every model, including SEDS: LASA demos start "
-    "and end at rest, and Eq. (3.21)'s magnitude term divides by |v|^2 + eps, which explodes at "
-    "those samples (mplearn's measure follows the SEDS paper's dimensionless form, see "
-    "mplearn.stable.velocity_error). The ranking of E_velo is therefore not informative.",
-    "- **E_traj of L_ELM** (0.0144) meets the thesis's 0.0145; on Angle and J-2 the thesis's "
-    "numbers are lower (0.0066, 0.0079 against 0.014, 0.018): our reproductions stop by Alg. "
-    "4.3's rule (speed below 1 mm/s after 40 steps) and E_traj is charged for the last few mm; "
-    "the thesis does not say how it ends reproductions.",
-    "- **Times** are 20-60x below the thesis's MATLAB times: the QP is solved in whitened "
-    "coordinates by DAQP (each round under 1 ms), candidates are evaluated in batches; N_C = "
-    "5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
-]
+def reading(results, shapes) -> list[str]:
+    """The 'where and why we differ' bullets, with this run's numbers."""
+    def value(model, group):
+        return over_shapes(results, model, group)[0] if complete(results, model, group) else float("nan")
+
+    elm = {name: value("L_ELM", group) for name, group in
+           (("A", ["Angle"]), ("J2", ["JShape_2"]), ("all", shapes))}
+    cv = max(seed_stats(results, "L_ELM", s)[1] / seed_stats(results, "L_ELM", s)[0]
+             for s in shapes if complete(results, "L_ELM", [s]))
+    return [
+        "- **Ranking as in the thesis**: L_ELM has the lowest E_traj on LASA as a whole and on "
+        "the hard J-2-shape, by far; L_P beats L_q; SEDS (quadratic Lyapunov function) is in the "
+        "range of L_q.",
+        "- **M is higher than the thesis's** for L_q/SEDS (mean 0.23 against 0.058; Angle 0.20 "
+        "against 0.008; J-2 0.335 against 0.198), and M depends on the data alone: no "
+        "preprocessing we tried closes the gap (tab3_2_violation_check.md). The thesis used the "
+        "20 shapes of an earlier LASA release, whose A-shape hardly moves away from the target; "
+        "we keep Angle as the 'A-shape' because Fig. 3.3 (left) shows the Angle stroke.",
+        "- **E_velo is about 2-3x the thesis's** for every model, including SEDS: LASA demos start "
+        "and end at rest, and Eq. (3.21)'s magnitude term divides by |v|^2 + eps, which explodes at "
+        "those samples (mplearn's measure follows the SEDS paper's dimensionless form, see "
+        "mplearn.stable.velocity_error). The ranking of E_velo is therefore not informative.",
+        f"- **E_traj of L_ELM**: {elm['all']:.4f} over the shapes (thesis 0.0145), "
+        f"{elm['A']:.4f} on A-shape and {elm['J2']:.4f} on J-2 (thesis 0.0066, 0.0079). Every "
+        "model, SEDS included, is 1.6-3x the thesis's on these two shapes, which points at the "
+        "data (previous point) and the protocol rather than at NiVF; no reading of Eq. 3.22 "
+        "reproduces the thesis's SEDS values on both shapes (tab3_2_measure_readings.md). "
+        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15). The field's "
+        "hidden layer of L_ELM uses input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 "
+        "ranged 0.006-0.021 over seeds (reproductions from some demo starts cut straight to the "
+        "target).",
+        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with six other "
+        "jobs (load 10-16) with two fits at once; they are several times the idle machine's "
+        "(earlier idle medians: L_P 0.20 s, L_ELM 0.40 s), and not comparable to the thesis's "
+        "MATLAB times. N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
+        "- **Stability**: 'min S/N_s' is the smallest share of the 100 random starts that reach "
+        "the target (NiVF: those of its ex-post verification).",
+    ]
+
 
 
 def block(title, results, shapes):
@@ -168,7 +179,7 @@ def main():
             cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f}; {n})")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     lines += ["", "## Failed fits (raised instead of returning a model)", "", *(failures(results) or ["none"])]
-    lines += ["", "## Where and why we differ", ""] + READING
+    lines += ["", "## Where and why we differ", ""] + reading(results, shapes)
     write("tab3_2_lyapunov_candidates" if not quick else "tab3_2_quick", lines)
     write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes))
 

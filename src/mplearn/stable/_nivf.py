@@ -13,7 +13,9 @@ samples are closed: the worst violators of a regular grid (not the verification 
 and the end points of random rollouts that do not reach the target join the
 constraints, and Alg. 3.1 runs again (at most 4 passes; the last pass is Alg. 3.1
 alone, so its stop criterion decides ``sampling_["converged"]``); (4) the ex-post check
-(grid scan and random starts, :mod:`mplearn.stable._verify`) is stored with the model.
+(grid scan and random starts, :mod:`mplearn.stable._verify`) is stored with the model;
+a fit that fails it is redone with the next random draw, at most twice
+(``sampling_["attempts"]``; LASA CShape and Line had one failing L_ELM seed in 26 x 3).
 Optionally (``n_draws``), several initialisations are fitted and the first whose
 reproductions cover the demonstrations is kept, before the check.
 A model that misses its stability target is flagged (``stable_`` is False, a warning
@@ -45,6 +47,7 @@ _KIND = "NiVF"
 _REFINE_GRID = {1: 1501, 2: 151, 3: 31}
 _PASSES = 4
 _COVERAGE = 1.25  # reverse / forward E_traj that accepts a draw (n_draws)
+_RETRIES = 2  # new draws after a fit that fails its own stability check
 
 
 class UnstableModelError(ValueError):
@@ -272,16 +275,21 @@ class NiVF:
         started = time.perf_counter()
         n_draws = 1 if self.n_draws is None else int(self.n_draws)
         rng = np.random.default_rng(self.random_state)
-        if n_draws == 1:
-            self._fit_draw(demos, rng)
-        else:
-            self._fit_best_draw(demos, rng, int(n_draws))
+        for attempt in range(_RETRIES + 1):
+            # a draw that fails its own check is replaced by the next one (at most _RETRIES)
+            if n_draws == 1:
+                self._fit_draw(demos, rng)
+            else:
+                self._fit_best_draw(demos, rng, int(n_draws))
+            self.verification_ = {}
+            if self.verify:
+                from mplearn.stable._verify import verify_field
+                self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
+                                                  random_state=0)
+            if not self.verify or not self._problems():
+                break
+        self.sampling_ = {**self.sampling_, "attempts": attempt + 1}
         self.train_seconds_ = time.perf_counter() - started
-        self.verification_ = {}
-        if self.verify:
-            from mplearn.stable._verify import verify_field
-            self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
-                                              random_state=0)
         self._judge()
         return self
 
@@ -517,7 +525,8 @@ class NiVF:
             added += len(u)
         return added
 
-    def _judge(self):
+    def _problems(self) -> list[str]:
+        """Why the fitted field misses its stability target (empty if it does not)."""
         share = self.verification_.get("convergence_share")
         problems = []
         if not self.sampling_["converged"]:
@@ -527,6 +536,10 @@ class NiVF:
         if share is not None and share < 1.0:
             problems.append(f"only {share:.2f} of {self.verification_['n_starts']} random starts "
                             f"converge within {self.radius:g} of the target")
+        return problems
+
+    def _judge(self):
+        problems = self._problems()
         self.stable_ = not problems
         if problems and self.on_unstable != "ignore":
             message = "NiVF missed its stability target: " + "; ".join(problems)
