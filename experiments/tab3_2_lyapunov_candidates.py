@@ -18,13 +18,35 @@ import sys
 
 import numpy as np
 
-from _nivf_common import fit_nivf, fit_seds, header, mean_std
+from _nivf_common import MODELS, READINGS, complete, failures, header, over_shapes, seed_stats, seed_values, seeds_note, sweep
 from _results import write
-from mplearn.data import LASA_SHAPES, load
+from mplearn.data import LASA_SHAPES
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
-MODELS = ("SEDS", "L_q", "L_P", "L_ELM")
-CANDIDATE = {"L_q": "quadratic", "L_P": "pquadratic", "L_ELM": "elm"}
+READINGS_TEXT = [
+    "## Reading", "",
+    "- **No reading reproduces both of the thesis's SEDS values.** As printed (`e_traj`), our "
+    "SEDS is 1.6x (A-shape) and 2.1x (J-2-shape) the thesis's. Without resampling (`e_traj_raw`) "
+    "J-2 matches (slow SEDS reproductions put many raw points near the target, where they cost "
+    "little) but A-shape does not; the nearest point of any demo (`e_traj_all`) brings A-shape "
+    "below the thesis's value and leaves J-2 above it; the stop rule changes nothing "
+    "(`e_traj_no_stop`). The normalisation 1/(T N_ds) only scales all models alike and cannot "
+    "fix a ratio that differs between shapes.",
+    "- **The data differ, not only the measure.** M(L_q) depends on the data alone and is "
+    "0.203 on our A-shape against the thesis's 0.008, 0.335 against 0.198 on J-2 "
+    "(tab3_2_violation_check.md): the thesis's A-shape demos hardly move away from the target, "
+    "ours do for a fifth of their samples. The thesis used the 20 shapes of an earlier LASA "
+    "release; per-shape values cannot be expected to match, and the thesis's SEDS values "
+    "cannot pin the reading down.",
+    "- **Part of the SEDS gap is our SEDS**: a Python port of the published SEDS (SLSQP, about "
+    "an hour for 26 shapes) reached 0.0190 on A-shape under the printed reading, ours 0.028; "
+    "3000 L-BFGS-B iterations instead of 500 gave 0.0275 and 0.0243 on seeds 0 and 1 (500: "
+    "0.0299, 0.0242).",
+    "- **Comparison reading**: Eq. 3.22 as printed (`e_traj`) is used in every table, with "
+    "`e_traj_reverse` beside it (a reproduction that stops early or cuts a corner scores well "
+    "forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
+    "(`reference=\"all\"`, `resample=False`, `reverse=True`).",
+]
 THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
     "A-shape": {"SEDS": ("22.1 ± 1.3", "0.008", ".113 ± .0029", ".0168 ± .0004"),
                 "L_q": ("9.2 ± 0.9", "0.008", ".106 ± .0006", ".0081 ± .0003"),
@@ -41,100 +63,125 @@ THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
 }
 
 
-READING = [
-    "- **Ranking as in the thesis**: L_ELM has the lowest E_traj on LASA as a whole and on "
-    "the hard J-2-shape, by far; L_P beats L_q; SEDS (quadratic Lyapunov function) is in the "
-    "range of L_q. Every model, SEDS included, has stability ratio 1 on every shape and "
-    "seed.",
-    "- **M is higher than the thesis's** for L_q/SEDS (mean 0.23 against 0.058; Angle 0.20 "
-    "against 0.008; J-2 0.335 against 0.198). We checked the preprocessing: recorded vs. "
-    "finite-difference velocities, 3 demos x 250 samples instead of 7 x 1000, the origin vs. each "
-    "demo's own end point, and a 'clearly violating' threshold (cos > 0.1) change M by at most "
-    "a few hundredths and never by the thesis's factor of 4 (see the table in "
-    "docs/results/tab3_2_violation_check.md). M of L_q is invariant to scaling, so the thesis's "
-    "rescaling of the data cannot explain it either. The remaining explanations are a different "
-    "data release (the thesis used 20 shapes of the 2012 release) or an M computed on other "
-    "samples than all training samples; we cannot decide which from the text. No LASA shape has "
-    "M(L_q) = 0.008 except Worm (0.002) and shapes near it (Line 0.025, Sine 0.045); we keep "
-    "Angle as the 'A-shape' because Fig. 3.3 (left) shows the Angle stroke.",
-    "- **E_velo is about 2-3x the thesis's** for every model, including SEDS: LASA demos start "
-    "and end at rest, and Eq. (3.21)'s magnitude term divides by |v|^2 + eps, which explodes at "
-    "those samples (mplearn's measure follows the SEDS paper's dimensionless form, see "
-    "mplearn.stable.velocity_error). The ranking of E_velo is therefore not informative.",
-    "- **E_traj of L_ELM** (0.0144) meets the thesis's 0.0145; on Angle and J-2 the thesis's "
-    "numbers are lower (0.0066, 0.0079 against 0.014, 0.018): our reproductions stop by Alg. "
-    "4.3's rule (speed below 1 mm/s after 40 steps) and E_traj is charged for the last few mm; "
-    "the thesis does not say how it ends reproductions.",
-    "- **Times** are 20-60x below the thesis's MATLAB times: the QP is solved in whitened "
-    "coordinates by DAQP (each round under 1 ms), candidates are evaluated in batches; N_C = "
-    "5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
-]
+def reading(results, shapes) -> list[str]:
+    """The 'where and why we differ' bullets, with this run's numbers."""
+    def value(model, group):
+        return over_shapes(results, model, group)[0] if complete(results, model, group) else float("nan")
+
+    elm = {name: value("L_ELM", group) for name, group in
+           (("A", ["Angle"]), ("J2", ["JShape_2"]), ("all", shapes))}
+    cv = max(seed_stats(results, "L_ELM", s)[1] / seed_stats(results, "L_ELM", s)[0]
+             for s in shapes if complete(results, "L_ELM", [s]))
+    return [
+        "- **Ranking as in the thesis**: L_ELM has the lowest E_traj on LASA as a whole and on "
+        "the hard J-2-shape, by far; L_P beats L_q; SEDS (quadratic Lyapunov function) is in the "
+        "range of L_q.",
+        "- **M is higher than the thesis's** for L_q/SEDS (mean 0.23 against 0.058; Angle 0.20 "
+        "against 0.008; J-2 0.335 against 0.198), and M depends on the data alone: no "
+        "preprocessing we tried closes the gap (tab3_2_violation_check.md). The thesis used the "
+        "20 shapes of an earlier LASA release, whose A-shape hardly moves away from the target; "
+        "we keep Angle as the 'A-shape' because Fig. 3.3 (left) shows the Angle stroke.",
+        "- **E_velo is about 2-3x the thesis's** for every model, including SEDS: LASA demos start "
+        "and end at rest, and Eq. (3.21)'s magnitude term divides by |v|^2 + eps, which explodes at "
+        "those samples (mplearn's measure follows the SEDS paper's dimensionless form, see "
+        "mplearn.stable.velocity_error). The ranking of E_velo is therefore not informative.",
+        f"- **E_traj of L_ELM**: {elm['all']:.4f} over the shapes (thesis 0.0145), "
+        f"{elm['A']:.4f} on A-shape and {elm['J2']:.4f} on J-2 (thesis 0.0066, 0.0079). Every "
+        "model, SEDS included, is 1.6-3x the thesis's on these two shapes, which points at the "
+        "data (previous point) and the protocol rather than at NiVF; no reading of Eq. 3.22 "
+        "reproduces the thesis's SEDS values on both shapes (tab3_2_measure_readings.md). "
+        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15). The field's "
+        "hidden layer of L_ELM uses input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 "
+        "ranged 0.006-0.021 over seeds (reproductions from some demo starts cut straight to the "
+        "target).",
+        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with six other "
+        "jobs (load 10-16) with two fits at once; they are several times the idle machine's "
+        "(earlier idle medians: L_P 0.20 s, L_ELM 0.40 s), and not comparable to the thesis's "
+        "MATLAB times. N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
+        "- **Stability**: 'min S/N_s' is the smallest share of the 100 random starts that reach "
+        "the target (NiVF: those of its ex-post verification).",
+    ]
 
 
-def run(shape, seeds):
-    demos = load(f"lasa:{shape}")
-    out = {m: [] for m in MODELS}
-    for seed in seeds:
-        workspace = None
-        for m in MODELS[1:]:
-            r = fit_nivf(demos, CANDIDATE[m], seed)
-            workspace = r["model"].workspace_
-            out[m].append({k: r[k] for k in ("time", "M", "e_velo", "e_traj", "stability_ratio")})
-        r = fit_seds(demos, seed, workspace.low, workspace.high)
-        if r is not None:
-            out["SEDS"].append({k: r[k] for k in ("time", "M", "e_velo", "e_traj", "stability_ratio")})
-    return out
 
-
-def block(title, per_shape, shapes):
-    lines = [f"| {title} | time [s] | M | E_velo | E_traj | min S/N_s | thesis time | thesis M | thesis E_velo | thesis E_traj |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+def block(title, results, shapes):
+    """One part of Tab. 3.2: mean over shapes of the seed means, ± over seeds (see over_shapes)."""
+    lines = [f"| {title} | time [s] | M | E_velo | E_traj | E_traj reverse | min S/N_s | seeds | thesis time | thesis M | thesis E_velo | thesis E_traj |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in MODELS:
-        rows = [r for s in shapes for r in per_shape[s][m]]
-        if not rows:
-            lines.append(f"| {m} | not available | | | | | " + " | ".join(THESIS[title][m]) + " |")
+        if not complete(results, m, shapes):
+            lines.append(f"| {m} | not run | | | | | | | " + " | ".join(THESIS[title][m]) + " |")
             continue
-        if len(shapes) > 1:  # mean over shapes of the per-shape means; std over seeds of the shape means
-            seeds = len(per_shape[shapes[0]][m])
-            agg = {k: [np.mean([per_shape[s][m][i][k] for s in shapes]) for i in range(seeds)]
-                   for k in ("time", "M", "e_velo", "e_traj")}
-        else:
-            agg = {k: [r[k] for r in rows] for k in ("time", "M", "e_velo", "e_traj")}
-        lines.append(f"| {m} | {mean_std(agg['time'], 2)} | {np.mean(agg['M']):.4f} | "
-                     f"{mean_std(agg['e_velo'], 3)} | {mean_std(agg['e_traj'], 4)} | "
-                     f"{min(r['stability_ratio'] for r in rows):.2f} | " + " | ".join(THESIS[title][m]) + " |")
+        cells = []
+        for key, digits in (("time", 2), ("M", 4), ("e_velo", 3), ("e_traj", 4), ("e_traj_reverse", 4)):
+            mean, std = over_shapes(results, m, shapes, key)
+            cells.append(f"{mean:.{digits}f}" if key == "M" else f"{mean:.{digits}f} ± {std:.{digits}f}")
+        stability = min(np.nanmin(seed_values(results, m, s, "stability")) for s in shapes)
+        lines.append(f"| {m} | " + " | ".join(cells) + f" | {stability:.2f} | {seeds_note(results, [m], shapes)} | "
+                     + " | ".join(THESIS[title][m]) + " |")
     return lines
+
+
+def readings(results, shapes) -> list[str]:
+    """docs/results/tab3_2_measure_readings.md: E_traj under each reading against the thesis."""
+    groups = [("A-shape", ["Angle"]), ("J-2-shape", ["JShape_2"]), ("LASA all", shapes)]
+    lines = ["# Tab. 3.2: which reading of Eq. 3.22 do the thesis's numbers come from?", "",
+             header("tab3_2_lyapunov_candidates.py"), "",
+             "Every reading is computed from the same fits and reproductions (all 7 demos, mean "
+             f"± std over seeds; 'LASA all': mean over {len(shapes)} shapes). SEDS is the "
+             "published model, so its values decide the reading; the thesis's numbers are in "
+             "the last column.", ""]
+    for key, text in READINGS.items():
+        lines.append(f"- `{key}`: {text}.")
+    lines.append("")
+    for title, group in groups:
+        lines += [f"| {title} | " + " | ".join(f"`{k}`" for k in READINGS) + " | seeds | thesis E_traj |",
+                  "|---|" + "---|" * (len(READINGS) + 2)]
+        for m in (m for m in MODELS if complete(results, m, group)):
+            cells = ["{:.4f} ± {:.4f}".format(*over_shapes(results, m, group, key)) for key in READINGS]
+            lines.append(f"| {m} | " + " | ".join(cells) + f" | {seeds_note(results, [m], group)} | {THESIS[title][m][3]} |")
+        lines.append("")
+    if not complete(results, "SEDS", ["Angle", "JShape_2"]):
+        return lines + READINGS_TEXT
+    ratios = {key: [seed_stats(results, "SEDS", s, key)[0] for s in ("Angle", "JShape_2")] for key in READINGS}
+    lines += ["Thesis / ours for SEDS (1 = reproduced), A-shape and J-2-shape: " + "; ".join(
+        f"`{k}` {0.0168 / v[0]:.2f}, {0.0338 / v[1]:.2f}" for k, v in ratios.items()) + ".", ""]
+    return lines + READINGS_TEXT
 
 
 def main():
     quick = "--quick" in sys.argv
     shapes = ["Angle", "JShape_2", "Sshape", "Leaf_1", "Worm", "CShape"] if quick else SINGLE
-    seeds = range(2) if quick else range(3)
-    per_shape = {}
-    for shape in shapes:
-        per_shape[shape] = run(shape, seeds)
-        print(shape, {m: round(float(np.mean([r["e_traj"] for r in v])), 4) for m, v in per_shape[shape].items() if v},
-              flush=True)
+    seeds = range(2) if quick else range(10)
+    results = sweep(MODELS, shapes, seeds, compute="--cached" not in sys.argv)
     lines = ["# Tab. 3.2: Lyapunov candidates against SEDS", "", header("tab3_2_lyapunov_candidates.py"), "",
-             f"{len(list(seeds))} initialisations per shape (thesis: 10), all 7 demos per shape. "
-             "M for SEDS and L_q is the violation of the quadratic |x|^2. 'min S/N_s': the "
-             "smallest stability ratio (100 starts, 1 mm) over shapes and seeds. 'LASA all': "
-             f"{len(shapes)} single-pattern shapes; mean over shapes, ± over seeds.", ""]
-    lines += block("A-shape", per_shape, ["Angle"]) + [""]
-    lines += block("J-2-shape", per_shape, ["JShape_2"]) + [""]
-    lines += block("LASA all", per_shape, shapes) + [""]
-    lines += ["## Per shape (mean over seeds): E_traj and M", "",
-              "| shape | " + " | ".join(f"{m} E_traj | {m} M" for m in MODELS) + " |",
-              "|---|" + "---|" * (2 * len(MODELS))]
+             f"Up to {len(list(seeds))} initialisations per shape (thesis: 10; the column 'seeds' "
+             "says how many each row has), all 7 demos per shape. M for SEDS and L_q is the "
+             "violation of the quadratic |x|^2. 'min S/N_s': the smallest stability ratio (100 "
+             "starts, 1 mm) over shapes and seeds. "
+             f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes of the seed "
+             "means, ± std over the seeds every shape has of the mean over shapes. "
+             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration); E_traj reverse "
+             "charges the parts of the demos a reproduction skips. Other readings of Eq. 3.22: "
+             "tab3_2_measure_readings.md.", ""]
+    lines += block("A-shape", results, ["Angle"]) + [""]
+    lines += block("J-2-shape", results, ["JShape_2"]) + [""]
+    lines += block("LASA all", results, shapes) + [""]
+    lines += ["## Per shape: E_traj mean ± std over seeds (std / mean; number of seeds)", "",
+              "| shape | " + " | ".join(MODELS) + " |", "|---|" + "---|" * len(MODELS)]
     for s in shapes:
         cells = []
         for m in MODELS:
-            rows = per_shape[s][m]
-            cells += [f"{np.mean([r['e_traj'] for r in rows]):.4f}" if rows else "-",
-                      f"{np.mean([r['M'] for r in rows]):.3f}" if rows else "-"]
+            if not complete(results, m, [s]):
+                cells.append("-")
+                continue
+            mean, std, n = seed_stats(results, m, s)
+            cells.append(f"{mean:.4f} ± {std:.4f} ({std / mean:.2f}; {n})")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    lines += ["", "## Where and why we differ", ""] + READING
+    lines += ["", "## Failed fits (raised instead of returning a model)", "", *(failures(results) or ["none"])]
+    lines += ["", "## Where and why we differ", ""] + reading(results, shapes)
     write("tab3_2_lyapunov_candidates" if not quick else "tab3_2_quick", lines)
+    write("tab3_2_measure_readings" if not quick else "tab3_2_readings_quick", readings(results, shapes))
 
 
 if __name__ == "__main__":
