@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mplearn._threads import single_threaded
 from mplearn.baselines._gmr import _logsumexp, log_gaussian, precision_cholesky
 from mplearn.trajectory import as_trajectories
 
@@ -89,6 +90,7 @@ class TPGMM:
                 frames[j].append(np.column_stack([s, x - origin]))
         return np.array([np.vstack(f) for f in frames])
 
+    @single_threaded
     def fit(self, demos) -> "TPGMM":
         """EM on the demonstrations seen from their start and goal frames."""
         K = self.n_components

@@ -9,6 +9,7 @@ from typing import Optional
 
 import typer
 
+from mplearn._threads import single_threaded
 from mplearn.cli._common import JsonOption, QuietOption, emit, seed_option
 
 nivf_app = typer.Typer(no_args_is_help=True,
@@ -21,6 +22,7 @@ class Candidate(str, Enum):
     elm = "elm"
 
 
+@single_threaded
 def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
     """Fit an NiVF on the demos of ``uri`` and compute the CLI's measures.
 

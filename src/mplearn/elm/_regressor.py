@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mplearn._threads import single_threaded
 from mplearn._persist import load_model, save_model
 from mplearn.elm._hidden import HiddenLayer, draw_hidden_layer
 from mplearn.elm._readout import OnlineReadout
@@ -67,6 +68,7 @@ class ELMRegressor:
             raise ValueError("X contains NaN or infinite values")
         return X
 
+    @single_threaded
     def fit(self, X, T) -> "ELMRegressor":
         """Draw the hidden layer and learn the ridge read-out.
 

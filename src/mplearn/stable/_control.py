@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mplearn._threads import single_threaded
 from mplearn.stable._measures import integrate
 
 __all__ = ["Rollout", "controlled_velocity", "rollout"]
@@ -41,6 +42,7 @@ def controlled_velocity(field, box, x, goal) -> np.ndarray:
     return field(box.project(relative))
 
 
+@single_threaded
 def rollout(model, starts, dt: float, n_steps: int, *, goal=None, tolerance: float = 1.0,
             min_steps: int = 40) -> np.ndarray:
     """Integrate a batch of starts under Alg. 4.3 (Euler, Eq. 3.3).
@@ -95,6 +97,7 @@ class Rollout:
         self.step_count = 0
         self.stopped = np.zeros(len(self.x), dtype=bool)
 
+    @single_threaded
     def step(self, dt: float, goal=None) -> np.ndarray:
         """Advance by ``dt`` toward ``goal`` (default the model's target); returns the velocities."""
         v = self.model.control(self.x, goal)

@@ -26,6 +26,7 @@ import warnings
 import numpy as np
 
 from mplearn._persist import load_model, save_model
+from mplearn._threads import single_threaded
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 from mplearn.elm._qp import QPSolverError, output_constraint_rows
 from mplearn.stable._control import controlled_velocity
@@ -225,6 +226,7 @@ class NiVF:
                                   n_candidates=self.n_candidates, p=self.p,
                                   max_rounds=self.max_rounds, solver=self.solver, random_state=rng)
 
+    @single_threaded
     def fit(self, demos) -> "NiVF":
         """Learn the field from demonstrations (Alg. 3.1, preceded by Alg. 3.2 for L_ELM).
 
