@@ -287,3 +287,31 @@ def test_verification_reports_an_unstable_field(sshape_model, tmp_path):
     assert report["convergence_share"] == 0.0
     good = verify_field(sshape_model, n_grid=41, n_starts=20)
     assert good["convergence_share"] == 1.0 and good["lyapunov_violation_share"] < 0.01
+
+
+def test_scan_points_grow_linearly_with_the_dimension():
+    for d in (5, 7, 9):
+        box = Box(-np.ones(d), 2 * np.ones(d))
+        inside = box.grid(11)
+        border, normals = box.border_grid(11)
+        assert len(inside) <= 5000 * d and len(border) <= 5000 * d
+        assert box.contains(inside).all() and box.contains(border).all()
+        on_face = np.isclose(np.abs(normals) * border, np.abs(normals) * np.where(normals > 0, 2, -1))
+        assert np.all(on_face.sum(axis=1) == d) and np.allclose(np.abs(normals).sum(axis=1), 1)
+        assert np.array_equal(inside, box.grid(11))  # reproducible
+    # small dimensions keep their regular grids
+    assert len(Box(-np.ones(3), np.ones(3)).grid(41)) == 41 ** 3
+
+
+def test_nivf_in_seven_dimensions_fits_with_bounded_scans():
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 2.0, 80)
+    s = 10 * (t / 2) ** 3 - 15 * (t / 2) ** 4 + 6 * (t / 2) ** 5
+    demos = [Trajectory(t, np.outer(1 - s, rng.uniform(0.5, 1.0, 7)) + np.outer(np.sin(np.pi * s), rng.normal(0, 0.1, 7)))
+             for _ in range(2)]
+    model = NiVF("quadratic", n_hidden=20, n_candidates=300, refine_rounds=2, n_starts=10,
+                 radius=0.05, on_unstable="ignore", random_state=0).fit(demos)
+    assert model.coef_.shape == (20, 7)
+    assert model.verification_["grid_points"] <= 5000 * 7
+    assert model.verification_["border_points"] <= 5000 * 7
+    assert model.predict(demos[0].x).shape == (80, 7)

@@ -102,23 +102,60 @@ class Box:
         return points, normals
 
     def grid(self, n_per_dim: int) -> np.ndarray:
-        """A regular grid of ``n_per_dim ** d`` points covering the box, shape (n, d)."""
-        axes = [np.linspace(lo, hi, int(n_per_dim)) for lo, hi in zip(self.low, self.high)]
-        return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, self.n_dims)
+        """Scan points covering the box, shape (n, d): a regular grid, or a linear-size set.
+
+        The regular grid of ``n_per_dim ** d`` points when that is at most
+        :data:`MAX_GRID_POINTS` (every grid of 1-D to 3-D NiVF and its check); beyond,
+        where the grid grows exponentially with ``d`` (9^7 = 4.8 million points for the
+        7-D refinement), ``SCAN_POINTS_PER_DIM * d`` points of a scrambled Halton
+        sequence (seed 0, so the same box gives the same points): a low-discrepancy set
+        that covers the box evenly at a cost linear in ``d``.
+        """
+        n_per_dim, d = int(n_per_dim), self.n_dims
+        if n_per_dim ** d <= MAX_GRID_POINTS:
+            axes = [np.linspace(lo, hi, n_per_dim) for lo, hi in zip(self.low, self.high)]
+            return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, d)
+        return self.low + _halton(d, SCAN_POINTS_PER_DIM * d) * self.span
 
     def border_grid(self, n_per_dim: int) -> tuple[np.ndarray, np.ndarray]:
-        """Regular grids on every face and the outward normals, shapes (n, d)."""
+        """Scan points on every face and their outward normals, shapes (n, d).
+
+        Per face the regular ``(d - 1)``-dimensional grid of :meth:`grid` (low face
+        before high face, axis by axis) while all ``2 d`` faces together hold at most
+        :data:`MAX_GRID_POINTS`; beyond, ``SCAN_POINTS_PER_DIM / 2`` scrambled Halton
+        points per face (``SCAN_POINTS_PER_DIM * d`` in all).
+        """
+        n_per_dim, d = int(n_per_dim), self.n_dims
+        regular = 2 * d * n_per_dim ** (d - 1) <= MAX_GRID_POINTS
         points, normals = [], []
-        for axis in range(self.n_dims):
+        for axis in range(d):
+            others = [k for k in range(d) if k != axis]
+            if d == 1:
+                face = np.empty((1, 0))
+            elif regular:
+                face = Box(self.low[others], self.high[others]).grid(n_per_dim)
+            else:
+                face = self.low[others] + _halton(d - 1, SCAN_POINTS_PER_DIM // 2,
+                                                  seed=axis) * self.span[others]
             for side, value in ((-1.0, self.low[axis]), (1.0, self.high[axis])):
-                face = self.grid(n_per_dim)
-                face = face[np.isclose(face[:, axis], self.low[axis])].copy()
-                face[:, axis] = value
-                normal = np.zeros_like(face)
+                part = np.empty((len(face), d))
+                part[:, others] = face
+                part[:, axis] = value
+                normal = np.zeros_like(part)
                 normal[:, axis] = side
-                points.append(face)
+                points.append(part)
                 normals.append(normal)
         return np.vstack(points), np.vstack(normals)
+
+
+MAX_GRID_POINTS = 100_000
+SCAN_POINTS_PER_DIM = 5000
+
+
+def _halton(d: int, n: int, seed: int = 0) -> np.ndarray:
+    """``n`` points of a scrambled Halton sequence in ``[0, 1)^d`` (reproducible)."""
+    from scipy.stats import qmc
+    return qmc.Halton(d, scramble=True, seed=seed).random(int(n))
 
 
 def workspace_box(points, margin: float = 0.4, include=None) -> Box:
