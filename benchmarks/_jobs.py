@@ -1,0 +1,255 @@
+"""One measured job per process: ``python benchmarks/_jobs.py '<json spec>'`` prints one JSON line.
+
+Each job loads its data first, then times the work alone (``seconds``) and reports the
+peak resident memory the work added (``peak_mb``: ``ru_maxrss`` after the work minus the
+resident size before it), so that the points of a scaling curve do not share a heap. The
+spec's ``"guard": false`` switches mplearn's single-thread guard off (the behaviour before
+it existed: thread pools as the environment leaves them), to measure whether threads help.
+
+Jobs (keys of the spec besides ``job``):
+
+- ``nivf``: ``lyapunov``, ``data`` (a data URI, or ``joint:<d>`` for :func:`joint_demos`),
+  ``n_demos``, ``n_samples`` (per demo, by subsampling), ``n_candidates``, ``verify``,
+  ``bound`` (also time the QP solver once on the final constraint set);
+- ``seds``: ``data``;
+- ``dmp``: ``data``, ``n_starts``, ``n_basis``, ``reference`` (also time movement_primitives);
+- ``decompose``: ``word``, ``repeat``, ``n_samples`` (0: as loaded);
+- ``bootstrap``: ``word``, ``iterations``;
+- ``benchmark``: ``models``, ``shapes``, ``draws``, ``workers``.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+
+def rss_mb() -> float:
+    with open("/proc/self/statm") as stream:
+        return int(stream.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+_BASE = [0.0]
+
+
+def start() -> float:
+    """Mark the start of the measured work: its resident size is the memory baseline."""
+    _BASE[0] = rss_mb()
+    return time.perf_counter()
+
+
+def added_peak_mb() -> float:
+    return max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - _BASE[0], 0.0)
+
+
+def joint_demos(d: int = 7, n_demos: int = 3, n_samples: int = 600, seed: int = 0):
+    """Joint-space-like demonstrations (rad): minimum-jerk strokes to one goal with a detour.
+
+    ``n_demos`` starts scattered by 0.05 rad around one start up to 1 rad from the goal in
+    every joint, a common bend of 0.3 rad (sine of the phase), 3 s, ``n_samples`` samples;
+    the shape of a 7-DoF arm's teach-in (the robot issue's real use).
+    """
+    from mplearn import Trajectory
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 3.0, int(n_samples))
+    s = 10 * (t / 3) ** 3 - 15 * (t / 3) ** 4 + 6 * (t / 3) ** 5
+    goal = rng.uniform(-0.5, 0.5, d)
+    base = goal + rng.uniform(-1.0, 1.0, d)
+    bend = rng.normal(0.0, 0.3, d)
+    return [Trajectory(t, start + np.outer(s, goal - start) + np.outer(np.sin(np.pi * s), bend))
+            for start in base + rng.normal(0.0, 0.05, (int(n_demos), d))]
+
+
+def _demos(spec):
+    from mplearn import Trajectory
+    from mplearn.data import load
+    data = spec.get("data", "lasa:Angle")
+    if data.startswith("joint:"):
+        return joint_demos(int(data.split(":")[1]), spec.get("n_demos", 3), spec.get("n_samples", 600))
+    demos = load(data)[:spec.get("n_demos", None)]
+    if spec.get("n_samples"):
+        demos = [Trajectory(d.t[idx], d.x[idx], v=d.v[idx]) for d in demos
+                 for idx in [np.linspace(0, d.n_steps - 1, spec["n_samples"]).round().astype(int)]]
+    return demos
+
+
+def job_nivf(spec):
+    from mplearn.stable import NiVF
+    from mplearn.stable import _sampling
+    demos = _demos(spec)
+    last = {}
+    solve = _sampling.WhitenedReadout.solve
+
+    def keep(readout):
+        last["readout"] = readout
+        return solve(readout)
+
+    _sampling.WhitenedReadout.solve = keep
+    model = NiVF(spec.get("lyapunov", "pquadratic"), n_candidates=spec.get("n_candidates", 5000),
+                 verify=spec.get("verify", True), on_unstable="ignore", random_state=spec.get("seed", 0))
+    started = start()
+    model.fit(demos)
+    out = {"seconds": model.train_seconds_, "total_seconds": time.perf_counter() - started,
+           "n_constraints": int(sum(model.n_constraints_.values())), "stable": bool(model.stable_),
+           "rounds": int(model.sampling_["rounds"])}
+    if spec.get("bound"):
+        from mplearn._threads import single_thread
+        readout = last["readout"]
+        with single_thread():
+            times = []
+            for _ in range(5):
+                began = time.perf_counter()
+                readout._qp.solve()
+                times.append(time.perf_counter() - began)
+        out["bound_seconds"] = float(np.min(times))
+        out["final_rows"] = int(readout.n_inequalities)
+    return out
+
+
+def job_seds(spec):
+    from mplearn.baselines import SEDS
+    demos = _demos(spec)
+    started = start()
+    SEDS(objective="mse", random_state=0).fit(demos)
+    return {"seconds": time.perf_counter() - started}
+
+
+def job_dmp(spec):
+    from mplearn.dmp import DMP, reproduction_rmse
+    demo = _demos(spec)[0]
+    n_starts, n_basis = spec.get("n_starts", 100), spec.get("n_basis", 50)
+    starts = demo.start + np.random.default_rng(0).normal(scale=5.0, size=(n_starts, demo.n_dims))
+    dt = demo.duration / (demo.n_steps - 1)
+    out = {}
+    began = start()
+    model = DMP("park", "gbf", n_basis=n_basis).fit(demo)
+    model.open_loop(starts, demo.goal, dt=dt)
+    out["seconds"] = time.perf_counter() - began
+    began = time.perf_counter()
+    model.open_loop(starts, demo.goal, dt=dt)
+    out["rollout_seconds"] = time.perf_counter() - began
+    out["rmse"] = float(model.rmse(demo))
+    # lower bound of a batched roll-out: one (n_starts, 2d) x (2d, 2d) product per step
+    x, step = np.ones((n_starts, 2 * demo.n_dims)), np.eye(2 * demo.n_dims) * 0.999
+    began = time.perf_counter()
+    for _ in range(demo.n_steps):
+        x = x @ step
+    out["bound_seconds"] = time.perf_counter() - began
+    if spec.get("reference", True):
+        from movement_primitives.dmp import DMP as ReferenceDMP
+        began = time.perf_counter()
+        reference = ReferenceDMP(n_dims=demo.n_dims, execution_time=demo.duration, dt=dt,
+                                 n_weights_per_dim=n_basis)
+        reference.imitate(demo.t - demo.t[0], demo.x)
+        for x0 in starts:
+            reference.configure(start_y=x0, goal_y=demo.goal)
+            reference.open_loop(step_function="rk4-cython")
+        out["reference_seconds"] = time.perf_counter() - began
+        reference.configure(start_y=demo.start, goal_y=demo.goal)
+        out["reference_rmse"] = float(reproduction_rmse(
+            [demo.x], [reference.open_loop(step_function="rk4-cython")[1][:demo.n_steps]]))
+    return out
+
+
+def job_decompose(spec):
+    from mplearn.data import load
+    from mplearn.decompose import Decomposer, mjm51
+    from mplearn.trajectory import arc_length_path
+    x = load("words:" + spec.get("word", "Amarsi") * spec.get("repeat", 1))[0].x
+    if spec.get("n_samples"):
+        x = arc_length_path(x, spec["n_samples"])
+    library = mjm51()
+    library.stacked(100), library.reach_envelope()
+    began = start()
+    result = Decomposer(library).fit(x).result_
+    seconds = time.perf_counter() - began
+    # lower bound: one vectorised pass over the trajectory (segment lengths and their sum)
+    times = []
+    for _ in range(5):
+        began = time.perf_counter()
+        np.cumsum(np.linalg.norm(np.diff(x, axis=0), axis=1))
+        times.append(time.perf_counter() - began)
+    return {"seconds": seconds, "n_steps": int(len(x)), "segments": int(result.n_segments),
+            "iterations": int(result.iterations), "bound_seconds": float(np.min(times))}
+
+
+def job_bootstrap(spec):
+    from mplearn.bootstrap import Bootstrapper
+    from mplearn.data import load
+    word = load("words:" + spec.get("word", "Hello"))[0]
+    model = Bootstrapper(spec.get("iterations", 10), random_state=0)
+    spent = {"decompose": 0.0}
+    original = model.decompose
+
+    def decompose(X, library=None):
+        began = time.perf_counter()
+        try:
+            return original(X, library)
+        finally:
+            spent["decompose"] += time.perf_counter() - began
+
+    model.decompose = decompose
+    began = start()
+    model.fit(word)
+    return {"seconds": time.perf_counter() - began, "decompose_seconds": spent["decompose"],
+            "n_steps": int(word.n_steps), "pmse": float(model.result_.pmse)}
+
+
+def job_benchmark(spec):
+    import tempfile
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_scaling import timed_run
+    with tempfile.TemporaryDirectory() as folder:
+        seconds, _ = timed_run(Path(folder) / "run", spec.get("workers", 1), spec.get("models", "linear"),
+                               spec.get("shapes", "Angle"), spec.get("draws", 4))
+    return {"seconds": seconds}
+
+
+def plain_environment(**extra) -> dict:
+    """The environment of a user's plain shell: no thread-count variable set, plus ``extra``."""
+    import os
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    env.update(extra)
+    return env
+
+
+def run(spec: dict, python: str | None = None, pythonpath: str | None = None, timeout: float = 600,
+        **env) -> dict:
+    """Run one job in a fresh process (``python``, default this one) and return its JSON.
+
+    ``env`` adds variables to :func:`plain_environment` (e.g. ``OPENBLAS_NUM_THREADS="1"``);
+    ``pythonpath`` puts another copy of ``mplearn`` first on the path.
+    """
+    import subprocess
+    environment = plain_environment(**env)
+    if pythonpath:
+        environment["PYTHONPATH"] = pythonpath
+    done = subprocess.run([python or sys.executable, str(Path(__file__).resolve()), json.dumps(spec)],
+                          env=environment, capture_output=True, text=True, timeout=timeout)
+    if done.returncode != 0:
+        raise RuntimeError(f"job {spec} failed: {done.stderr.strip().splitlines()[-1:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    spec = json.loads((argv or sys.argv[1:])[0])
+    if spec.get("guard", True) is False:
+        from mplearn import _threads
+        _threads._SingleThread.__enter__ = lambda self: self
+        _threads._SingleThread.__exit__ = lambda self, *exc: False
+    warnings.simplefilter("ignore")
+    start()
+    out = globals()["job_" + spec["job"]](spec)
+    out["peak_mb"] = added_peak_mb()
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,106 @@
+"""Speed as users get it: a plain shell against ``OPENBLAS_NUM_THREADS=1``, in one run.
+
+1. The issue's command, ``mplearn nivf fit --data lasa:Angle --lyapunov elm --json``, run
+   ``--repeats`` times in each environment (interleaved, each a fresh process):
+   ``train_seconds`` in a plain shell (no thread variable set) against the same command
+   under ``OPENBLAS_NUM_THREADS=1``; target: plain <= 0.5 s and <= 1.5x the single-thread run.
+2. Every main job (``benchmarks/_jobs.py``) in three settings: plain shell, plain shell
+   with ``OPENBLAS_NUM_THREADS=1``, and plain shell with mplearn's single-thread guard
+   switched off (the thread pools as the environment leaves them: do threads help?).
+
+Run: ``python benchmarks/threads_speed.py [--repeats 3]``. The ratios are what counts on a
+shared machine; :mod:`benchmarks.performance` includes these tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _jobs import plain_environment, run  # noqa: E402
+
+CLI = ["nivf", "fit", "--data", "lasa:Angle", "--lyapunov", "elm", "--json"]
+
+#: (label, spec) of the jobs compared across the thread settings
+JOBS = (
+    ("NiVF L_P fit, lasa:Angle", {"job": "nivf", "lyapunov": "pquadratic"}),
+    ("NiVF L_ELM fit, lasa:Angle", {"job": "nivf", "lyapunov": "elm"}),
+    ("SEDS fit, lasa:Angle", {"job": "seds"}),
+    ("DMP fit + 100 roll-outs, lasa:Angle", {"job": "dmp", "reference": False}),
+    ("decomposition, words:Amarsi", {"job": "decompose"}),
+    ("bootstrapping, 5 iterations, words:Hello", {"job": "bootstrap", "iterations": 5}),
+)
+SETTINGS = (("plain shell", {}), ("OPENBLAS_NUM_THREADS=1", {"OPENBLAS_NUM_THREADS": "1"}),
+            ("guard off (threads on)", {"guard": False}))
+
+
+def cli_seconds(**env) -> float:
+    """``train_seconds`` of one run of the issue's command in a fresh process."""
+    mplearn = Path(sys.executable).with_name("mplearn")
+    done = subprocess.run([str(mplearn), *CLI], env=plain_environment(**env), capture_output=True,
+                          text=True, check=True, timeout=600)
+    return float(json.loads(done.stdout)["train_seconds"])
+
+
+def cli_comparison(repeats: int) -> dict:
+    plain, single = [], []
+    for _ in range(repeats):
+        plain.append(cli_seconds())
+        single.append(cli_seconds(OPENBLAS_NUM_THREADS="1"))
+    out = {"plain": statistics.median(plain), "single": statistics.median(single),
+           "plain_all": plain, "single_all": single}
+    out["ratio"] = out["plain"] / out["single"]
+    out["met"] = out["plain"] <= 0.5 and out["ratio"] <= 1.5
+    return out
+
+
+def job_comparison(repeats: int) -> list[dict]:
+    rows = []
+    for label, spec in JOBS:
+        times = {name: [] for name, _ in SETTINGS}
+        for _ in range(repeats):
+            for name, setting in SETTINGS:
+                env = {k: v for k, v in setting.items() if k != "guard"}
+                job = {**spec, **({"guard": False} if "guard" in setting else {})}
+                times[name].append(run(job, **env)["seconds"])
+        rows.append({"job": label, **{name: statistics.median(t) for name, t in times.items()}})
+    return rows
+
+
+def lines(cli: dict, rows: list[dict]) -> list[str]:
+    out = [
+        "## Threads: a plain shell against OPENBLAS_NUM_THREADS=1",
+        "",
+        f"`mplearn {' '.join(CLI)}`, {len(cli['plain_all'])} runs each, interleaved, fresh processes: "
+        f"`train_seconds` median **{cli['plain']:.3f} s** in a plain shell against "
+        f"{cli['single']:.3f} s under `OPENBLAS_NUM_THREADS=1`: ratio **{cli['ratio']:.2f}** "
+        f"(target <= 0.5 s and <= 1.5: {'met' if cli['met'] else 'MISSED'}; "
+        f"runs: plain {', '.join(f'{t:.2f}' for t in cli['plain_all'])}; "
+        f"single {', '.join(f'{t:.2f}' for t in cli['single_all'])}).",
+        "",
+        "Main jobs (median seconds of the work alone; ratios to the plain shell):",
+        "",
+        "| job | plain shell [s] | OPENBLAS_NUM_THREADS=1 [s] | guard off, threads on [s] | plain / single | guard off / plain |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        plain, single, off = (row[name] for name, _ in SETTINGS)
+        out.append(f"| {row['job']} | {plain:.3f} | {single:.3f} | {off:.3f} | {plain / single:.2f} | "
+                   f"{off / plain:.2f} |")
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args(argv)
+    print("\n".join(lines(cli_comparison(args.repeats), job_comparison(args.repeats))))
+
+
+if __name__ == "__main__":
+    main()
