@@ -22,8 +22,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# every main job in the default environment (no thread variable), ratios measured in one run:
+# docs/results/performance.md (+ .png); BENCH_ARGS=--seven adds the full 7-D NiVF point
 bench: $(STAMP)
-	$(BIN)/python benchmarks/qp_solvers.py
+	$(BIN)/python benchmarks/performance.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

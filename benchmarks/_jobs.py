@@ -246,9 +246,34 @@ def main(argv=None):
         _threads._SingleThread.__exit__ = lambda self, *exc: False
     warnings.simplefilter("ignore")
     start()
-    out = globals()["job_" + spec["job"]](spec)
-    out["peak_mb"] = added_peak_mb()
+    job = globals()["job_" + spec["job"]]
+    if spec.get("profile"):
+        out = profiled(job, spec)
+    else:
+        out = job(spec)
+        out["peak_mb"] = added_peak_mb()
     print(json.dumps(out))
+
+
+def profiled(job, spec, top: int = 6) -> dict:
+    """Run ``job`` under pyinstrument; returns its output and the functions with most own time."""
+    from pyinstrument import Profiler
+    profiler = Profiler(interval=0.001)
+    profiler.start()
+    out = job(spec)
+    profiler.stop()
+    own = {}
+    stack = [profiler.last_session.root_frame()]
+    while stack:
+        frame = stack.pop()
+        stack.extend(frame.children)
+        if frame.function and not frame.function.startswith("["):
+            where = f"{Path(frame.file_path or '?').name}:{frame.function}"
+            own[where] = own.get(where, 0.0) + frame.total_self_time
+    total = sum(own.values()) or 1.0
+    out["profile"] = [[name, seconds / total] for name, seconds in
+                      sorted(own.items(), key=lambda item: -item[1])[:top]]
+    return out
 
 
 if __name__ == "__main__":

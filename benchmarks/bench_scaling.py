@@ -2,25 +2,22 @@
 
 Runs the same small benchmark (several participants x shapes x the four scenarios) on a
 ``dask.distributed.LocalCluster`` with one worker process and then with two (one
-thread each, BLAS limited to one thread), in fresh folders, and prints the wall times
+thread each; mplearn's fits limit BLAS to one thread themselves), in fresh folders, and prints the wall times
 and their ratio side by side. The results of both runs are checked to be identical
 (except the measured processing time).
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_scaling.py [--models linear,elm,promp,dmp2]
+    python benchmarks/bench_scaling.py [--models linear,elm,promp,dmp2]
         [--shapes Angle,Sshape,CShape,GShape] [--draws 20]
 """
 
 import os
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+import argparse
+import tempfile
+import time
+from pathlib import Path
 
-import argparse  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
+import numpy as np
 
 
 def timed_run(out, n_workers, models, shapes, draws):
@@ -41,7 +38,7 @@ def main():
     parser.add_argument("--shapes", default="Angle,Sshape,CShape,GShape")
     parser.add_argument("--draws", type=int, default=20)
     args = parser.parse_args()
-    print(f"cpus: {os.cpu_count()}, OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
+    print(f"cpus: {os.cpu_count()}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     print(f"models {args.models}; shapes {args.shapes}; 4 scenarios; {args.draws} draws")
     with tempfile.TemporaryDirectory() as folder:
         one, first = timed_run(Path(folder) / "w1", 1, args.models, args.shapes, args.draws)

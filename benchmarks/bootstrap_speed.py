@@ -1,6 +1,6 @@
 """Speed of the bootstrapping cycle (Ch. 8): 100 iterations on ``words:Hello``.
 
-Measures, in one run and on this machine (``OPENBLAS_NUM_THREADS=1``):
+Measures, in one run and on this machine (default environment; the fits limit BLAS themselves):
 
 1. one trial of G = 100 iterations (Tab. 8.1 defaults), with the share of the time
    spent in decomposition (step 1 of Fig. 8.1) against chunking + learning +
@@ -8,7 +8,7 @@ Measures, in one run and on this machine (``OPENBLAS_NUM_THREADS=1``):
 2. two trials serially against two trials in two processes (the speed-up of
    :func:`mplearn.bootstrap.run_trials`).
 
-Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bootstrap_speed.py [--iterations 100]``.
+Run: ``python benchmarks/bootstrap_speed.py [--iterations 100]``.
 """
 
 from __future__ import annotations
@@ -17,11 +17,8 @@ import argparse
 import os
 import time
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-
-from mplearn.bootstrap import Bootstrapper, run_trials  # noqa: E402
-from mplearn.data import load  # noqa: E402
+from mplearn.bootstrap import Bootstrapper, run_trials
+from mplearn.data import load
 
 
 def main():

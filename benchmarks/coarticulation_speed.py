@@ -1,8 +1,8 @@
 """Speed of the co-articulation loop: 100 epochs x 10 roll-outs, vectorised vs one roll-out at a time.
 
 Both variants run the same loop (same seed, same maths); the looped one integrates the
-M roll-outs of an epoch one after another instead of as one batch. Run with
-``OPENBLAS_NUM_THREADS=1`` on a shared machine. Prints seconds (best of three) and ratios
+M roll-outs of an epoch one after another instead of as one batch. Runs in the default
+environment (the loop's fit and roll-outs limit BLAS to one thread themselves). Prints seconds (best of three) and ratios
 measured side by side in one run.
 """
 

@@ -17,17 +17,13 @@ of a least-squares fit ``time ~ size^b`` on log-log axes. Run:
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
-os.environ.setdefault("OMP_NUM_THREADS", "2")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "2")
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from mplearn.data import load  # noqa: E402
-from mplearn.decompose import Decomposer, PrimitiveLibrary, minimum_jerk_curve, mjm51  # noqa: E402
-from mplearn.trajectory import arc_length_path  # noqa: E402
+from mplearn.data import load
+from mplearn.decompose import Decomposer, PrimitiveLibrary, minimum_jerk_curve, mjm51
+from mplearn.trajectory import arc_length_path
 
 
 def timed(function, repeats: int):

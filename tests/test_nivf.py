@@ -315,3 +315,11 @@ def test_nivf_in_seven_dimensions_fits_with_bounded_scans():
     assert model.verification_["grid_points"] <= 5000 * 7
     assert model.verification_["border_points"] <= 5000 * 7
     assert model.predict(demos[0].x).shape == (80, 7)
+
+
+def test_small_border_grids_are_the_regular_face_grids():
+    border, normals = Box(np.array([0.0, 0.0]), np.array([1.0, 2.0])).border_grid(3)
+    expected = [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [1, 2],    # x = low, x = high
+                [0, 0], [0.5, 0], [1, 0], [0, 2], [0.5, 2], [1, 2]]  # y = low, y = high
+    assert np.array_equal(border, expected)
+    assert np.array_equal(normals[[0, 3, 6, 9]], [[-1, 0], [1, 0], [0, -1], [0, 1]])
