@@ -92,11 +92,13 @@ def job_nivf(spec):
 
     _sampling.WhitenedReadout.solve = keep
     model = NiVF(spec.get("lyapunov", "pquadratic"), n_candidates=spec.get("n_candidates", 5000),
-                 verify=spec.get("verify", True), on_unstable="ignore", random_state=spec.get("seed", 0))
+                 n_starts=spec.get("n_starts", 100), verify=spec.get("verify", True),
+                 on_unstable="ignore", random_state=spec.get("seed", 0))
     started = start()
     model.fit(demos)
     out = {"seconds": model.train_seconds_, "total_seconds": time.perf_counter() - started,
-           "n_constraints": int(sum(model.n_constraints_.values())), "stable": bool(model.stable_),
+           "n_constraints": int(model.n_constraints_["lyapunov"] + model.n_constraints_["border"]),
+           "stable": bool(model.stable_),
            "rounds": int(model.sampling_["rounds"])}
     if spec.get("bound"):
         from mplearn._threads import single_thread
@@ -107,8 +109,16 @@ def job_nivf(spec):
                 began = time.perf_counter()
                 readout._qp.solve()
                 times.append(time.perf_counter() - began)
-        out["bound_seconds"] = float(np.min(times))
-        out["final_rows"] = int(readout.n_inequalities)
+            out["bound_seconds"] = float(np.min(times))
+            out["final_rows"] = int(readout.n_inequalities)
+            # Alg. 3.1's own floor: every round scores N_C fresh candidates (hidden states)
+            candidates = model.box_.sample_interior(np.random.default_rng(0), model.n_candidates)
+            times = []
+            for _ in range(5):
+                began = time.perf_counter()
+                model.layer_.states(candidates) @ model.coef_
+                times.append(time.perf_counter() - began)
+            out["round_floor_seconds"] = float(np.min(times)) * (out["rounds"] + 1)
     return out
 
 
@@ -238,8 +248,19 @@ def run(spec: dict, python: str | None = None, pythonpath: str | None = None, ti
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+#: modules a job imports, loaded before the memory baseline and the profiler start
+IMPORTS = {"nivf": ["mplearn.stable"], "seds": ["mplearn.baselines", "sklearn.mixture", "sklearn.cluster"],
+           "dmp": ["mplearn.dmp", "movement_primitives.dmp"], "decompose": ["mplearn.decompose"],
+           "bootstrap": ["mplearn.bootstrap", "mplearn.decompose", "mplearn.dmp"],
+           "benchmark": ["mplearn.benchmark", "distributed"]}
+
+
 def main(argv=None):
     spec = json.loads((argv or sys.argv[1:])[0])
+    import importlib
+    import mplearn.data  # noqa: F401  (LASA, words: loaded by every job)
+    for module in IMPORTS[spec["job"]]:
+        importlib.import_module(module)
     if spec.get("guard", True) is False:
         from mplearn import _threads
         _threads._SingleThread.__enter__ = lambda self: self

@@ -91,7 +91,8 @@ def nivf_against_seds(shapes) -> tuple[list[str], dict]:
         for label, lyapunov in (("L_P", "pquadratic"), ("L_ELM", "elm")):
             out = run({"job": "nivf", "lyapunov": lyapunov, "data": f"lasa:{shape}", "bound": True})
             row[label] = out["seconds"]
-            bounds.setdefault(label, []).append((out["seconds"], out["bound_seconds"], out["final_rows"]))
+            bounds.setdefault(label, []).append((out["seconds"], out["bound_seconds"], out["final_rows"],
+                                                 out["round_floor_seconds"], out["rounds"]))
         row["SEDS"] = run({"job": "seds", "data": f"lasa:{shape}"})["seconds"]
         rows.append(row)
     median = {m: float(np.median([r[m] for r in rows])) for m in ("L_P", "L_ELM", "SEDS")}
@@ -182,9 +183,12 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
     bootstrap = run({"job": "bootstrap", "iterations": 5})
     rows = []
     for label in ("L_P", "L_ELM"):
-        fit, bound, n_rows = np.median(np.array(nivf_bounds[label]), axis=0)
+        fit, bound, n_rows, floor, rounds = np.median(np.array(nivf_bounds[label]), axis=0)
         rows.append((f"NiVF {label} fit (median over the peer shapes)",
                      f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
+        rows.append((f"NiVF {label} fit (median over the peer shapes)",
+                     f"Alg. 3.1's floor: {rounds:.0f} rounds x one scoring of N_C = 5000 candidates "
+                     "(hidden states, one product)", fit, floor))
     dmp = dmp_outs[0]
     rows.append((f"DMP batched roll-out, 100 starts, lasa:{dmp['shape']}",
                  "one (100, 2d) x (2d, 2d) product per step", dmp["rollout_seconds"], dmp["bound_seconds"]))
@@ -196,7 +200,16 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
              "| job | lower bound measured here | job [s] | bound [s] | job / bound |", "|---|---|---|---|---|"]
     for job, bound_label, seconds, bound in rows:
         lines.append(f"| {job} | {bound_label} | {seconds:.4f} | {bound:.6f} | {seconds / bound:,.0f} |")
-    return lines + [""]
+    return lines + [
+        "",
+        "The QP solver is not where NiVF's time goes: DAQP solves the final constraint set in a",
+        "fraction of a millisecond. Against the floor of the algorithm itself (Alg. 3.1 scores N_C",
+        "fresh candidates every round, one hidden-state evaluation each) the fit is a small factor",
+        "away; the rest is the candidate (L_P's L-BFGS, L_ELM's own Alg. 3.2), the refinement scans",
+        "and the repair roll-outs (see the profiles). A DMP roll-out evaluates the forcing term's",
+        "features at every step, which the bound (one product per step) leaves out.",
+        "",
+    ]
 
 
 def profiles() -> list[str]:
@@ -228,15 +241,16 @@ def scaling(quick: bool, seven: bool) -> tuple[list[str], list]:
     demos = (1, 3, 7)
     t, m, _ = sweep([{"job": "nivf", "n_demos": n, "verify": False} for n in demos])
     curves.append(("NiVF L_P, lasa:Angle, 1000 samples each", "demonstrations", demos, t, m))
-    dims = (2, 3, 4, 5) if quick else (2, 3, 4, 5, 6, 7)
+    dims = (2, 3, 4) if quick else (2, 3, 4, 5)
     t, m, dim_outs = sweep([{"job": "nivf", "data": f"joint:{d}", "n_demos": 1, "n_samples": 200,
-                             "n_candidates": 1000} for d in dims])
-    curves.append(("NiVF L_P, joint-space demo (1 x 200, N_C = 1000)", "dimension d", dims, t, m))
-    lengths = (1, 2, 4) if quick else (1, 2, 4, 8)
+                             "n_candidates": 1000, "n_starts": 20, "verify": False} for d in dims])
+    curves.append(("NiVF L_P, joint-space demo (1 x 200, N_C = 1000, 20 repair starts)", "dimension d",
+                   dims, t, m))
+    lengths = (1, 2, 4)
     t, m, outs = sweep([{"job": "decompose", "repeat": r} for r in lengths])
     curves.append(("decomposition, words:Amarsi repeated, mjm51", "path length [samples]",
                    [o["n_steps"] for o in outs], t, m))
-    iterations = (2, 5, 10) if quick else (2, 5, 10, 20)
+    iterations = (2, 5, 10)
     t, m, _ = sweep([{"job": "bootstrap", "iterations": g} for g in iterations])
     curves.append(("bootstrapping, words:Hello", "iterations G", iterations, t, m))
     words = ("Hi", "Hello", "Hello world")
@@ -245,10 +259,11 @@ def scaling(quick: bool, seven: bool) -> tuple[list[str], list]:
                    "path length [samples]", [o["n_steps"] for o in outs], t, m))
     draws = (2, 4, 8)
     t, m, _ = sweep([{"job": "benchmark", "draws": n, "workers": 1} for n in draws])
-    curves.append(("benchmark, linear model, lasa:Angle, 4 scenarios, 1 worker", "draws", draws, t, m))
+    curves.append(("benchmark, linear model, lasa:Angle, 4 scenarios, 1 worker (memory: client)", "draws",
+                   draws, t, m))
     workers = (1, 2)
     t, m, _ = sweep([{"job": "benchmark", "draws": 8, "workers": n, "models": "linear,elm"} for n in workers])
-    curves.append(("benchmark, linear + ELM, 8 draws", "Dask workers", workers, t, m))
+    curves.append(("benchmark, linear + ELM, 8 draws (memory: client)", "Dask workers", workers, t, m))
     lines = ["## Costs that scale", "",
              "Time of the work and the peak resident memory it added (fresh process per point);",
              "`b` is the exponent of a least-squares fit time ~ size^b.", "",
@@ -276,16 +291,23 @@ def figure(curves):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, len(curves), figsize=(3.1 * len(curves), 5.6))
+    columns = 4
+    n_rows = 2 * int(np.ceil(len(curves) / columns))
+    fig, axes = plt.subplots(n_rows, columns, figsize=(3.4 * columns, 2.6 * n_rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_visible(False)
     for k, (title, xlabel, xs, t, m) in enumerate(curves):
         for row, (values, ylabel) in enumerate(((t, "time [s]"), (m, "peak memory added [MB]"))):
-            ax = axes[row, k]
+            ax = axes[2 * (k // columns) + row, k % columns]
+            ax.set_visible(True)
             ax.plot(xs, values, "o-")
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
+            ax.set_ylim(bottom=0, top=max(max(values) * 1.15, 1e-3))
+            ax.set_xticks(xs if len(xs) <= 4 else ax.get_xticks())
             ax.grid(alpha=0.3)
             if row == 0:
-                ax.set_title("\n".join(_wrap(title, 28)), fontsize=8)
+                ax.set_title("\n".join(_wrap(title, 40)), fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -303,13 +325,12 @@ def main(argv=None):
     from _results import write
     load = os.getloadavg()[0]
     began = time.perf_counter()
-    repeats = 1 if args.quick else 3
-    cli = threads_speed.cli_comparison(repeats)
+    cli = threads_speed.cli_comparison(3)
     body = threads_speed.lines(cli, threads_speed.job_comparison(1)) + [""]
-    shapes = PEER_SHAPES[:2] if args.quick else PEER_SHAPES
+    shapes = PEER_SHAPES[:1] if args.quick else PEER_SHAPES
     nivf_lines, bounds = nivf_against_seds(shapes)
     dmp_lines, dmp_outs = dmp_against_reference(("Angle",) if args.quick else ("Angle", "Sshape"))
-    body += nivf_lines + dmp_lines + against_previous(repeats)
+    body += nivf_lines + dmp_lines + against_previous(1 if args.quick else 2)
     body += limits(bounds, dmp_outs) + profiles()
     scaling_lines, curves = scaling(args.quick, args.seven)
     body += scaling_lines + ["![time and peak memory against the size of the work](performance.png)", ""]
