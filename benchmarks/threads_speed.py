@@ -68,7 +68,8 @@ def job_comparison(repeats: int) -> list[dict]:
                 env = {k: v for k, v in setting.items() if k != "guard"}
                 job = {**spec, **({"guard": False} if "guard" in setting else {})}
                 times[name].append(run(job, **env)["seconds"])
-        rows.append({"job": label, **{name: statistics.median(t) for name, t in times.items()}})
+        rows.append({"job": label, "repeats": repeats,
+                     **{name: statistics.median(t) for name, t in times.items()}})
     return rows
 
 
@@ -83,7 +84,8 @@ def lines(cli: dict, rows: list[dict]) -> list[str]:
         f"runs: plain {', '.join(f'{t:.2f}' for t in cli['plain_all'])}; "
         f"single {', '.join(f'{t:.2f}' for t in cli['single_all'])}).",
         "",
-        "Main jobs (median seconds of the work alone; ratios to the plain shell):",
+        f"Main jobs (median of {rows[0]['repeats']} run(s) per setting, seconds of the work alone; ratios to the",
+        "plain shell; on a loaded machine one run varies by up to 2x, see the command's runs above):",
         "",
         "| job | plain shell [s] | OPENBLAS_NUM_THREADS=1 [s] | guard off, threads on [s] | plain / single | guard off / plain |",
         "|---|---|---|---|---|---|",
