@@ -189,11 +189,8 @@ def job_decompose(spec):
             "iterations": int(result.iterations), "bound_seconds": float(np.min(times))}
 
 
-def job_bootstrap(spec):
-    from mplearn.bootstrap import Bootstrapper
-    from mplearn.data import load
-    word = load("words:" + spec.get("word", "Hello"))[0]
-    model = Bootstrapper(spec.get("iterations", 10), random_state=0)
+def timed_decompositions(model) -> dict:
+    """Wrap ``model.decompose`` (a Bootstrapper's step 1) so that ``spent["decompose"]`` sums its seconds."""
     spent = {"decompose": 0.0}
     original = model.decompose
 
@@ -205,6 +202,15 @@ def job_bootstrap(spec):
             spent["decompose"] += time.perf_counter() - began
 
     model.decompose = decompose
+    return spent
+
+
+def job_bootstrap(spec):
+    from mplearn.bootstrap import Bootstrapper
+    from mplearn.data import load
+    word = load("words:" + spec.get("word", "Hello"))[0]
+    model = Bootstrapper(spec.get("iterations", 10), random_state=0)
+    spent = timed_decompositions(model)
     began = start()
     model.fit(word)
     return {"seconds": time.perf_counter() - began, "decompose_seconds": spent["decompose"],

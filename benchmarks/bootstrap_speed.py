@@ -15,10 +15,15 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
 from mplearn.bootstrap import Bootstrapper, run_trials
 from mplearn.data import load
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _jobs import timed_decompositions  # noqa: E402
 
 
 def main():
@@ -28,17 +33,7 @@ def main():
     hello = load("words:Hello")[0]
 
     model = Bootstrapper(args.iterations, random_state=0)
-    spent = {"decompose": 0.0}
-    original = model.decompose
-
-    def timed(X, library=None):
-        started = time.perf_counter()
-        try:
-            return original(X, library)
-        finally:
-            spent["decompose"] += time.perf_counter() - started
-
-    model.decompose = timed
+    spent = timed_decompositions(model)
     started = time.perf_counter()
     model.fit(hello)
     total = time.perf_counter() - started
