@@ -182,3 +182,19 @@ def test_accurate_at_nivf_regularisation():
         objectives.append(readout.objective(readout.W_))
     assert objectives[0] > readout.objective(ridge)
     assert np.ptp(objectives) / objectives[0] < 1e-9
+
+
+@pytest.mark.skipif("daqp" not in qpsolvers.available_solvers, reason="DAQP not installed")
+def test_daqp_resolves_start_from_the_previous_multipliers(problem, monkeypatch):
+    layer, H, T = problem
+    G, h = lyapunov_constraints(layer, np.random.default_rng(5), 12)
+    A = output_constraint_rows(layer.states(np.zeros((1, 2))), np.array([[1.0, 0.0]]))
+    readout = ConstrainedReadout(H, T, EPSILON, solver="daqp").set_equalities(A, [0.0])
+    starts, solve = [], qpsolvers.solve_problem
+    monkeypatch.setattr(qpsolvers, "solve_problem",
+                        lambda *args, **kwargs: starts.append(kwargs.get("dual_start")) or solve(*args, **kwargs))
+    readout.add_inequalities(G[:8], h[:8]).solve()
+    readout.add_inequalities(G[8:], h[8:]).solve()
+    assert starts[0] is None and starts[1].shape == (13,)   # 12 inequalities + 1 equality
+    assert np.all(starts[1][8:12] == 0) and np.any(starts[1][:8] > 0)   # new rows start inactive
+    assert relative_error(readout.W_, constrained_readout(H, T, EPSILON, G, h, A, [0.0], solver="daqp")) < 1e-6
