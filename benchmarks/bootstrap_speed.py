@@ -1,6 +1,6 @@
 """Speed of the bootstrapping cycle (Ch. 8): 100 iterations on ``words:Hello``.
 
-Measures, in one run and on this machine (``OPENBLAS_NUM_THREADS=1``):
+Measures, in one run and on this machine (default environment; the fits limit BLAS themselves):
 
 1. one trial of G = 100 iterations (Tab. 8.1 defaults), with the share of the time
    spent in decomposition (step 1 of Fig. 8.1) against chunking + learning +
@@ -8,20 +8,22 @@ Measures, in one run and on this machine (``OPENBLAS_NUM_THREADS=1``):
 2. two trials serially against two trials in two processes (the speed-up of
    :func:`mplearn.bootstrap.run_trials`).
 
-Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bootstrap_speed.py [--iterations 100]``.
+Run: ``python benchmarks/bootstrap_speed.py [--iterations 100]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+from mplearn.bootstrap import Bootstrapper, run_trials
+from mplearn.data import load
 
-from mplearn.bootstrap import Bootstrapper, run_trials  # noqa: E402
-from mplearn.data import load  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _jobs import timed_decompositions  # noqa: E402
 
 
 def main():
@@ -31,17 +33,7 @@ def main():
     hello = load("words:Hello")[0]
 
     model = Bootstrapper(args.iterations, random_state=0)
-    spent = {"decompose": 0.0}
-    original = model.decompose
-
-    def timed(X, library=None):
-        started = time.perf_counter()
-        try:
-            return original(X, library)
-        finally:
-            spent["decompose"] += time.perf_counter() - started
-
-    model.decompose = timed
+    spent = timed_decompositions(model)
     started = time.perf_counter()
     model.fit(hello)
     total = time.perf_counter() - started

@@ -5,8 +5,8 @@ candidate read-outs x 10 noisy roll-outs each, all of an epoch's 100 roll-outs i
 batch. Each loop runs at its own default noise.
 
 Both variants run the same loop (same seed, same maths); the looped one integrates the
-M roll-outs of an epoch one after another instead of as one batch. Run with
-``OPENBLAS_NUM_THREADS=1`` on a shared machine. Prints seconds (best of three) and ratios
+M roll-outs of an epoch one after another instead of as one batch. Runs in the default
+environment (the loop's fit and roll-outs limit BLAS to one thread themselves). Prints seconds (best of three) and ratios
 measured side by side in one run.
 """
 

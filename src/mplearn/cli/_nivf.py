@@ -9,6 +9,7 @@ from typing import Optional
 
 import typer
 
+from mplearn._threads import single_threaded
 from mplearn.cli._common import (PICTURE_SUFFIXES, JsonOption, QuietOption, bounded_int_option, emit,
                                  output_option, seed_option)
 
@@ -22,6 +23,7 @@ class Candidate(str, Enum):
     elm = "elm"
 
 
+@single_threaded
 def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
     """Fit an NiVF on the demos of ``uri`` and compute the CLI's measures.
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from mplearn._limits import check_limit, limit
 from mplearn._persist import array_entry, check_params, load_model, meta_number, save_model
+from mplearn._threads import single_threaded
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 from mplearn.elm._qp import QPSolverError, output_constraint_rows
 from mplearn.stable._control import controlled_velocity
@@ -258,6 +259,7 @@ class NiVF:
                                   n_candidates=self.n_candidates, p=self.p,
                                   max_rounds=self.max_rounds, solver=self.solver, random_state=rng)
 
+    @single_threaded
     def fit(self, demos) -> "NiVF":
         """Learn the field from demonstrations (Alg. 3.1, preceded by Alg. 3.2 for L_ELM).
 
