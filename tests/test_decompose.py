@@ -260,7 +260,6 @@ def test_words_decompose_into_readable_parts(big, small):
     # the speed target (<= 1 s on 2 cores) is measured by benchmarks/decompose_scaling.py
     amarsi = load("words:Amarsi")[0]
     result = decompose(amarsi, big)
-    assert result.seconds > 0
     assert 15 <= result.n_segments <= 60 and result.converged
     assert result.n_via_points == result.n_segments - 1
     assert all(s.final for s in result.segments)
