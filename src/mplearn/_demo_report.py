@@ -29,11 +29,16 @@ def _headline(s: dict) -> str:
             f"<b>{t['pmse_ratio_mjm51']:.2f}&times;</b> the PMSE of the hand-made mjm51 set, using "
             f"<b>{t['n_via_points']:.1f}</b> via points instead of {t['n_via_points_mjm51']:.1f} "
             f"(it wins on {t['n_wins']} of {t['n_words']}).")
+    if u and u["n_wins"] < u["n_words"] / 2:
+        tail = (" Bad: the library does not carry over to handwriting it never saw; it holds pieces of its "
+                "training words, and on other words the decomposition uses them for fewer but looser segments.")
+    else:
+        tail = ""
     if u:
         text += (f" On {u['n_words']} word(s) it never saw, the PMSE ratio is <b>{u['pmse_ratio_mjm51']:.2f}</b> "
                  f"with {u['n_via_points']:.1f} via points against {u['n_via_points_mjm51']:.1f}; it wins "
                  f"(lower PMSE and no more via points) on <b>{u['n_wins']} of {u['n_words']}</b>.")
-    return text
+    return text + tail
 
 
 def render_demo_report(s: dict, thesis: str) -> str:
@@ -80,11 +85,13 @@ in the library, l = life counter (a primitive is deleted when it drops below 1, 
 <h2>Learning curves</h2>
 <figure><img src="{p['learning_curves']}" alt="learning curves">
 <figcaption>Per iteration, mean &plusmn; std of the trials. Left: primitives in the library and used by the
-decomposition; right: the reproduction's RMSE (&radic;PMSE). With only the straight primitive (iteration 1)
-a word needs {s['before']['n_via_points']} via points for PMSE {s['before']['pmse']:.3f} mm&sup2;; as learned
-primitives replace runs of short segments the via points drop, so the error first <i>rises</i> towards the
-decomposition's tolerance (the library buys compactness first) and then falls as the primitives are refined
-against the handwriting.</figcaption></figure>
+decomposition; middle: the reproduction's RMSE (&radic;PMSE); right: via points. With only the straight
+primitive (iteration 1) {html.escape(s['train'][0])} needs {s['before']['n_via_points']} via points for PMSE
+{s['before']['pmse']:.3f} mm&sup2;. Within a few iterations learned primitives replace runs of short segments:
+the via points drop to a quarter and the error <i>rises</i> to the decomposition's tolerance (the cycle buys
+compactness, not accuracy). Spikes are single trials in which a new primitive briefly gave a worse
+decomposition; the next iteration recovers. The accuracy in the table above comes after the last
+iteration, when the used primitives are refined against the handwriting itself.</figcaption></figure>
 <h2>Where this departs from the thesis</h2>
 <p>The cycle's defaults depart from the text where measurement showed it pays off (each departure, its
 measurement and the text's reading, which stays available as <code>mplearn bootstrap --cycle thesis</code>,

@@ -63,7 +63,8 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     train = [load(f"words:{word}")[0] for word in words]
     tests = {word: load(f"words:{word}")[0] for word in TEST_WORDS}
     model = Bootstrapper(iterations)
-    task = progress.add_task("bootstrapping trials", total=len(seeds) + 1) if progress is not None else None
+    task = (progress.add_task(f"{len(seeds)} bootstrapping trial(s), then the report", total=len(seeds) + 1)
+            if progress is not None else None)
     results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
                          on_done=(lambda r: progress.advance(task)) if task is not None else None)
     rows = [_compare(model, results, word, [demo], word in words)
