@@ -30,8 +30,9 @@ def _headline(s: dict) -> str:
             f"<b>{t['n_via_points']:.1f}</b> via points instead of {t['n_via_points_mjm51']:.1f} "
             f"(it wins on {t['n_wins']} of {t['n_words']}).")
     if u and u["n_wins"] < u["n_words"] / 2:
-        tail = (" Bad: the library does not carry over to handwriting it never saw; it holds pieces of its "
-                "training words, and on other words the decomposition uses them for fewer but looser segments.")
+        tail = (" Bad: the library does not carry over to handwriting it never saw: it holds pieces of its "
+                "training words, which fit other words less closely than the hand-made curves do "
+                "(<code>docs/results/fig8_generalisation.md</code>).")
     else:
         tail = ""
     if u:
