@@ -37,7 +37,7 @@ def main():
         "# Fig. 8.3: bootstrapping on three concatenated parabolas",
         "",
         "Made by `experiments/fig8_3_parabolas.py`: `mplearn.bootstrap.three_parabolas()` "
-        f"(chord, angle [deg], height/chord of each arch: {PARABOLAS}), Tab. 8.1 defaults, "
+        f"(chord, angle [deg], height/chord of each arch: {PARABOLAS}), the default cycle of `Bootstrapper` (Tab. 8.1 with the departures of Tab. 8.2), "
         "20 iterations, 10 trials (seeds 0-9).",
         "",
         "![Fig. 8.3](fig8_3_parabolas.png)",

@@ -36,15 +36,18 @@ def main():
                        title=f"Fig. 8.4(a): Amarsi 1 after {ITERATIONS} iterations (trial 0)")
     ax.legend(fontsize=6)
     plot_library(results[0].library.snapshot(), figure.add_subplot(grid[1, 0]), columns=8,
-                 title=f"Fig. 8.4(b): library of trial 0 ({len(results[0].library)} primitives)")
+                 title=f"Fig. 8.4(b): library of trial 0 ({len(results[0].library)} primitives; "
+                       "overview; one cell per primitive: `mplearn library show`)")
     ax = figure.add_subplot(grid[1, 1])
     for i, d in enumerate(demos):
         ax.plot(d.x[:, 0], d.x[:, 1] - 32 * i, linewidth=0.8, label=f"Amarsi {i + 1}")
     ax.set_aspect("equal")
     ax.set_title("Fig. 8.5(a): the four demonstrations", fontsize=9)
     ax.axis("off")
-    plot_learning_curves([r.history for r in results], (figure.add_subplot(grid[2, 0]), figure.add_subplot(grid[2, 1])),
-                         title="Fig. 8.4(c): 10 trials")
+    curves = plot_learning_curves([r.history for r in results],
+                                  (figure.add_subplot(grid[2, 0]), figure.add_subplot(grid[2, 1])),
+                                  title="Fig. 8.4(c): 10 trials")
+    curves[1].set_ylabel("RMSE of the reproduction [mm]")
     rows = [f"| Amarsi {i + 1} ({'train' if i == 0 else 'test'}; {font}, seed {seed}, wobble {wobble}) | "
             f"{mean_std(rmse[:, i])} | {rmse[:, i].mean() / rmse[:, 0].mean():.2f} | {static[i]:.3f} |"
             for i, (font, seed, wobble) in enumerate(AMARSI_RECIPES)]
@@ -52,7 +55,7 @@ def main():
     lines = [
         "# Fig. 8.4-8.5: bootstrapping on Amarsi and generalising to three more demonstrations",
         "",
-        "Made by `experiments/fig8_4_5_amarsi.py`: Tab. 8.1 defaults, 100 iterations, 10 trials "
+        "Made by `experiments/fig8_4_5_amarsi.py`: the default cycle of `Bootstrapper` (Tab. 8.1 with the departures of Tab. 8.2: chunks from the demonstration, refinement against it), 100 iterations, 10 trials "
         "(seeds 0-9), trained on Amarsi 1 only.",
         "",
         "No handwritten recordings ship with mplearn. Amarsi 1 is `words:Amarsi` (Hershey "
