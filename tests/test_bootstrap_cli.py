@@ -117,3 +117,16 @@ def test_progress_off_a_terminal_prints_plain_lines(capsys):
         for _ in range(3):
             bar.advance(task)
     assert capsys.readouterr().err.strip().splitlines()[-1].startswith("long: 3/3")
+
+
+def test_heartbeat_says_a_long_step_is_still_working(capsys):
+    import time
+
+    from mplearn.cli._common import heartbeat
+    with heartbeat("fit", interval=0.05):
+        time.sleep(0.18)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) >= 2 and all(line.startswith("fit: still working") for line in lines)
+    with heartbeat("fit", quiet=True, interval=0.01):
+        time.sleep(0.05)
+    assert capsys.readouterr().err == ""

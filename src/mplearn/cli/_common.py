@@ -22,7 +22,7 @@ from pathlib import Path
 
 import typer
 
-__all__ = ["JsonOption", "PlainProgress", "QuietOption", "emit", "progress", "seed_option", "to_json",
+__all__ = ["JsonOption", "PlainProgress", "heartbeat", "QuietOption", "emit", "progress", "seed_option", "to_json",
            "bounded_int_option", "output_option", "PICTURE_SUFFIXES", "RESUMABLE_COMMANDS"]
 
 JsonOption = typer.Option(False, "--json", help="Print one JSON object on stdout.")
@@ -142,3 +142,34 @@ class PlainProgress:
             total = "" if entry[1] is None else f"/{entry[1]}"
             sys.stderr.write(f"{entry[0]}: {entry[2]}{total}, {now - self._started:.0f} s\n")
             sys.stderr.flush()
+
+
+class heartbeat:
+    """While a long step without a progress bar runs: ``label: still working, N s`` every ``interval`` s.
+
+    Written to stderr (``--json`` keeps stdout clean), so that no command runs a minute
+    without saying so; silent with ``quiet``. A context manager around the step.
+    """
+
+    def __init__(self, label: str, quiet: bool = False, interval: float = 10.0):
+        import threading
+        self.label, self.quiet, self.interval = label, quiet, float(interval)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True)
+
+    def _beat(self) -> None:
+        import time
+        started = time.monotonic()
+        while not self._stop.wait(self.interval):
+            sys.stderr.write(f"{self.label}: still working, {time.monotonic() - started:.0f} s\n")
+            sys.stderr.flush()
+
+    def __enter__(self) -> "heartbeat":
+        if not self.quiet:
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()

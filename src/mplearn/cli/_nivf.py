@@ -11,7 +11,7 @@ import typer
 
 from mplearn._threads import single_threaded
 from mplearn.cli._common import (PICTURE_SUFFIXES, JsonOption, QuietOption, bounded_int_option, emit,
-                                 output_option, seed_option)
+                                 heartbeat, output_option, seed_option)
 
 nivf_app = typer.Typer(no_args_is_help=True,
                        help="Neurally imprinted stable vector fields (NiVF, Ch. 3).")
@@ -69,8 +69,9 @@ def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:S
              n_hidden: int = bounded_int_option(100, "--n-hidden", help="Hidden neurons R.", limit="N_HIDDEN"),
              quiet: bool = QuietOption, as_json: bool = JsonOption):
     """Learn a stable vector field from the demonstrations of a data URI."""
-    model, _, document = fit_and_evaluate(data, lyapunov.value, seed, epsilon=epsilon,
-                                          n_candidates=n_candidates, n_hidden=n_hidden)
+    with heartbeat("nivf fit", quiet):
+        model, _, document = fit_and_evaluate(data, lyapunov.value, seed, epsilon=epsilon,
+                                              n_candidates=n_candidates, n_hidden=n_hidden)
     if out is not None:
         model.save(out)
         document["out"] = str(out)

@@ -24,7 +24,8 @@ from typing import Optional
 import numpy as np
 import typer
 
-from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, bounded_int_option, emit, output_option, seed_option
+from mplearn.cli._common import (PICTURE_SUFFIXES, JsonOption, bounded_int_option, emit, heartbeat, output_option,
+                                 seed_option)
 
 seds_app = typer.Typer(no_args_is_help=True,
                        help="SEDS baseline (Khansari-Zadeh & Billard 2011): fit and measure.")
@@ -77,12 +78,13 @@ def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:A
     if objective not in ("mse", "likelihood"):
         raise ValueError(f"--objective must be mse or likelihood, got {objective!r}")
     demos = load(data)
-    model = SEDS(n_components=components, objective=objective, max_iter=max_iter,
-                 random_state=seed).fit(demos)
-    box = workspace_box(np.vstack([demo.x for demo in demos]), include=model.target_)
-    report = evaluate_field(model.predict, demos, box.low, box.high,
-                            gradient=model.lyapunov_gradient, target=model.target_,
-                            random_state=seed)
+    with heartbeat("seds fit"):
+        model = SEDS(n_components=components, objective=objective, max_iter=max_iter,
+                     random_state=seed).fit(demos)
+        box = workspace_box(np.vstack([demo.x for demo in demos]), include=model.target_)
+        report = evaluate_field(model.predict, demos, box.low, box.high,
+                                gradient=model.lyapunov_gradient, target=model.target_,
+                                random_state=seed)
     document = {
         "uri": data, "train_seconds": model.fit_seconds_, "n_constraints": model.n_constraints_,
         "e_traj": report["e_traj"], "e_traj_reverse": report["e_traj_reverse"],
