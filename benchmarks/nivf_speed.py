@@ -16,10 +16,10 @@ data's bounding box 40 % larger) and the same 100 starts. Training time is the f
 alone (NiVF: candidate + constraint sampling + grid refinement + choice among draws,
 without the ex-post verification). Results are cached (``experiments/_nivf_common.py``,
 ``.cache/ch3/``), so a rerun after ``experiments/tab3_2_lyapunov_candidates.py`` only
-formats. Run with OPENBLAS_NUM_THREADS=1 (small problems; thread pools only add
-overhead)::
+formats. Run in a plain shell (mplearn keeps its fits on one BLAS thread itself,
+``mplearn._threads``)::
 
-    OPENBLAS_NUM_THREADS=1 nice -n 10 python benchmarks/nivf_speed.py --seeds 10 --out docs/results/nivf_speed.md
+    python benchmarks/nivf_speed.py --seeds 10 --out docs/results/nivf_speed.md
 """
 
 from __future__ import annotations
