@@ -104,19 +104,21 @@ def test_out_that_is_a_file_fails_before_the_work(cli, tmp_path, toy_csv):
 
 
 def test_progress_off_a_terminal_prints_plain_lines(capsys):
+    import time
+
     from mplearn.cli._common import PlainProgress, progress
     assert isinstance(progress(False), PlainProgress)            # pytest's stderr is no terminal
-    with PlainProgress(interval=0.0) as bar:
+    with PlainProgress(interval=3600.0) as bar:                  # only the completion is printed
         task = bar.add_task("trials", total=2)
         bar.advance(task)
         bar.advance(task)
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert [line.split(",")[0] for line in lines] == ["trials: 1/2", "trials: 2/2"]
-    with PlainProgress(interval=3600.0) as bar:                  # only the completion is printed
+    assert [line.split(",")[0] for line in capsys.readouterr().err.strip().splitlines()] == ["trials: 2/2"]
+    with PlainProgress(interval=0.05) as bar:                    # lines keep coming during a long step
         task = bar.add_task("long", total=3)
-        for _ in range(3):
-            bar.advance(task)
-    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("long: 3/3")
+        bar.advance(task)
+        time.sleep(0.18)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) >= 2 and all(line.startswith("long: 1/3") for line in lines)
 
 
 def test_heartbeat_says_a_long_step_is_still_working(capsys):

@@ -111,60 +111,24 @@ def progress(quiet: bool, interval: float = 10.0):
 
 
 class PlainProgress:
-    """Progress for logs: one line ``description: done/total, elapsed`` at most every ``interval`` s.
+    """Progress for logs: every ``interval`` s a line ``description: done/total, elapsed`` per open task.
 
-    A line is also written when a task completes, so a log always shows the end.
+    A line is also written when a task completes, so a log always shows the end; a task
+    without a total reads ``description: still working, elapsed``. Lines go to stderr
+    from a background thread, so they keep coming while one long step runs; nothing
+    with ``quiet``.
     """
 
-    def __init__(self, interval: float = 10.0):
-        self.interval = float(interval)
+    def __init__(self, interval: float = 10.0, quiet: bool = False):
+        import threading
+        self.interval, self.quiet = float(interval), quiet
         self._tasks: list[list] = []        # [description, total, done]
+        self._lock, self._stop = threading.Lock(), threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True)
 
     def __enter__(self) -> "PlainProgress":
         import time
-        self._started = self._last = time.monotonic()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        return None
-
-    def add_task(self, description: str, total: int | None = None) -> int:
-        self._tasks.append([description, total, 0])
-        return len(self._tasks) - 1
-
-    def advance(self, task: int, step: int = 1) -> None:
-        import time
-        entry = self._tasks[task]
-        entry[2] += step
-        now = time.monotonic()
-        if now - self._last >= self.interval or entry[2] == entry[1]:
-            self._last = now
-            total = "" if entry[1] is None else f"/{entry[1]}"
-            sys.stderr.write(f"{entry[0]}: {entry[2]}{total}, {now - self._started:.0f} s\n")
-            sys.stderr.flush()
-
-
-class heartbeat:
-    """While a long step without a progress bar runs: ``label: still working, N s`` every ``interval`` s.
-
-    Written to stderr (``--json`` keeps stdout clean), so that no command runs a minute
-    without saying so; silent with ``quiet``. A context manager around the step.
-    """
-
-    def __init__(self, label: str, quiet: bool = False, interval: float = 10.0):
-        import threading
-        self.label, self.quiet, self.interval = label, quiet, float(interval)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._beat, daemon=True)
-
-    def _beat(self) -> None:
-        import time
-        started = time.monotonic()
-        while not self._stop.wait(self.interval):
-            sys.stderr.write(f"{self.label}: still working, {time.monotonic() - started:.0f} s\n")
-            sys.stderr.flush()
-
-    def __enter__(self) -> "heartbeat":
+        self._started = time.monotonic()
         if not self.quiet:
             self._thread.start()
         return self
@@ -173,3 +137,40 @@ class heartbeat:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join()
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.interval):
+            with self._lock:
+                for entry in self._tasks:
+                    if entry[1] is None or entry[2] < entry[1]:
+                        self._write(entry)
+
+    def _write(self, entry: list) -> None:
+        import time
+        elapsed = time.monotonic() - self._started
+        state = "still working" if entry[1] is None else f"{entry[2]}/{entry[1]}"
+        sys.stderr.write(f"{entry[0]}: {state}, {elapsed:.0f} s\n")
+        sys.stderr.flush()
+
+    def add_task(self, description: str, total: int | None = None) -> int:
+        with self._lock:
+            self._tasks.append([description, total, 0])
+            return len(self._tasks) - 1
+
+    def advance(self, task: int, step: int = 1) -> None:
+        with self._lock:
+            entry = self._tasks[task]
+            entry[2] += step
+            if entry[2] == entry[1] and not self.quiet:
+                self._write(entry)
+
+
+def heartbeat(label: str, quiet: bool = False, interval: float = 10.0) -> PlainProgress:
+    """Around a long step without a progress bar: ``label: still working, N s`` every ``interval`` s.
+
+    On stderr (``--json`` keeps stdout clean), so that no command runs a minute without
+    saying so; silent with ``quiet``. Use as a context manager.
+    """
+    bar = PlainProgress(interval, quiet)
+    bar.add_task(label)
+    return bar
