@@ -58,6 +58,7 @@ via points than mjm51 under the same settings), none of which reached 80 %:
 | primitives never used in training dropped at the end | 3 of 10 |
 | only the primitives of the final decomposition kept | 0 of 10 |
 | decomposition that deletes a segmentation point only when the longer part is at least as accurate (applied to both libraries) | 3 of 10 |
+| demonstration chunks cut at the curvature maximum within ±10 (±25) path samples of each segmentation point, so that pieces start and end at features that recur across words | 2 (1) of 10 |
 
 The target (≥ 80 % of unseen words) is not met."""
 
