@@ -20,9 +20,8 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import machine_note, trials, write  # noqa: E402
 
-from mplearn.bootstrap import Bootstrapper, amarsi_demonstrations  # noqa: E402
+from mplearn.bootstrap import Bootstrapper, amarsi_demonstrations, compare_with_static  # noqa: E402
 from mplearn.data import load  # noqa: E402
-from mplearn.decompose import compare_libraries  # noqa: E402
 
 SEEDS = [0, 1, 2]
 #: The several-word training set: covers most of the alphabet.
@@ -72,23 +71,19 @@ def test_words() -> dict:
 
 
 def table(runs, words: dict, trained: tuple) -> tuple[list[str], int, int]:
-    decomposer = Bootstrapper().decomposer(runs[0].library)
+    model, libraries = Bootstrapper(), [r.library for r in runs]
     lines, wins, counted = [], 0, 0
     for name, demo in words.items():
-        learned = [compare_libraries([demo], [r.library], decomposer)[0] for r in runs]
-        static = {row["library"]: row for row in compare_libraries([demo], ["mjm7", "mjm51"], decomposer)}
-        pmse = np.array([row["pmse"] for row in learned])
-        vp = np.array([row["n_via_points"] for row in learned])
-        mjm = static["mjm51"]
+        row = compare_with_static(model, libraries, [demo])
+        mjm51, mjm7 = row["static"]["mjm51"], row["static"]["mjm7"]
         seen = name.split("@")[0] in trained and "@" not in name
-        win = pmse.mean() <= mjm["pmse"] and vp.mean() <= mjm["n_via_points"]
         if not seen:
             counted += 1
-            wins += win
-        lines.append(f"| {name}{' (trained)' if seen else ''} | {pmse.mean():.3f} ± {pmse.std():.3f} | "
-                     f"{vp.mean():.1f} ± {vp.std():.1f} | {mjm['pmse']:.3f} | {mjm['n_via_points']:g} | "
-                     f"{static['mjm7']['pmse']:.3f} | {static['mjm7']['n_via_points']:g} | "
-                     f"**{pmse.mean() / mjm['pmse']:.2f}** | {'win' if win else 'loss'} |")
+            wins += row["wins"]
+        lines.append(f"| {name}{' (trained)' if seen else ''} | {row['pmse']:.3f} ± {row['pmse_std']:.3f} | "
+                     f"{row['n_via_points']:.1f} ± {row['n_via_points_std']:.1f} | {mjm51['pmse']:.3f} | "
+                     f"{mjm51['n_via_points']:g} | {mjm7['pmse']:.3f} | {mjm7['n_via_points']:g} | "
+                     f"**{row['pmse_ratio_mjm51']:.2f}** | {'win' if row['wins'] else 'loss'} |")
     return lines, wins, counted
 
 

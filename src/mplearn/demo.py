@@ -52,7 +52,7 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     dict
         The summary written to ``summary.json``.
     """
-    from mplearn.bootstrap import Bootstrapper, run_trials
+    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials
     from mplearn.data import load
 
     started = time.perf_counter()
@@ -76,6 +76,8 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
                "unseen": _totals([r for r in rows if not r["trained"]]),
                "n_library": float(np.mean([len(r.library) for r in results])),
                "history": _history(results), "library_file": "library.npz", "report": "report.html"}
+    before = model.decompose(train[0], BootstrapLibrary(precision=model.precision))[0]
+    summary["before"] = {"pmse": before.pmse, "n_via_points": before.n_via_points}
     results[0].library.save(out / "library.npz")
     summary["pictures"] = _figures(out, model, results, summary, train[0], tests)
     if task is not None:
@@ -112,7 +114,7 @@ def _history(results) -> list[dict]:
 
 def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> dict:
     """The report's pictures; returns their file names by key."""
-    from mplearn.bootstrap import BootstrapLibrary, plot_learning_curves
+    from mplearn.bootstrap import plot_learning_curves
     from mplearn.decompose import plot_decomposition, plot_library_cells
     from mplearn.plot import _pyplot, save_figure
     plt = _pyplot()
@@ -146,8 +148,6 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
             ax.set_ylabel("y [mm]")
             ax.legend(fontsize=6, loc="lower right")
     pictures["decompositions"] = save_figure(figure, out / "decompositions.png").name
-    before = model.decompose(first, BootstrapLibrary(precision=model.precision))[0]
-    summary["before"] = {"pmse": before.pmse, "n_via_points": before.n_via_points}
     figure = plot_library_cells(results[0].library, columns=10,
                                 title=f"learned library of trial seed 0: {len(results[0].library)} primitives, "
                                       "each normalised to chord 1 (dot: start; u/a/l: usage, age, life)")

@@ -53,7 +53,7 @@ from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
 from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
-from mplearn.decompose import Decomposer, validate_path
+from mplearn.decompose import Decomposer, load_library, validate_path
 from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.trajectory import Trajectory
 
@@ -270,7 +270,7 @@ class Bootstrapper:
         via-point count of the cycle is measured; compare other libraries with it
         (:func:`mplearn.decompose.compare_libraries`).
         """
-        library = self.library_ if library is None else library
+        library = load_library(self.library_ if library is None else library)   # one snapshot, not one per fit
         max_error = self.error_margin if self.stop_rule == "max_error" else None
         return Decomposer(library, criterion=self.criterion, reach=self.reach, max_error=max_error,
                           precision=self.precision, n_points=self.n_points)

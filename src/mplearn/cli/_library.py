@@ -32,9 +32,10 @@ def show(library: str = typer.Argument(..., help="mjm7, mjm51, elm or a library 
                 "precision": lib.precision, "primitives": rows}
     if plot is not None:
         from mplearn.plot import save_figure
+        counters = "; u/a/l: usage, age, life" if any("usage" in row for row in rows) else ""
         figure = plot_library_cells(lib, columns=columns,
                                     title=f"{lib.name}: {len(lib)} primitives, each normalised to "
-                                          "chord 1 (dot: start; u/a/l: usage, age, life)")
+                                          f"chord 1 (dot: start{counters})")
         document["plot"] = str(save_figure(figure, plot))
     header = [f"{library}: {len(lib)} primitives ({lib.name}, precision p = {lib.precision:g})"]
     shown = [key for key in COUNTERS if any(key in row for row in rows)]
