@@ -27,6 +27,7 @@ from mplearn.stable import (
     violation,
     workspace_box,
 )
+from mplearn.stable._lyapunov import GRADIENT_BLOCK
 
 
 def lasa(shape, n_demos=3, step=5):
@@ -202,6 +203,12 @@ def test_elm_candidate_satisfies_the_conditions_of_eq_3_19():
     numeric = [(candidate.value(x0 + step * e) - candidate.value(x0 - step * e))[0] / (2 * step)
                for e in np.eye(2)]
     assert np.allclose(candidate.gradient(x0)[0], numeric, rtol=1e-4, atol=1e-8)
+    # evaluated in blocks, the gradient of a scan grid equals Eq. 3.20 through the Jacobian
+    u = box.grid(75)  # 5625 points: three blocks, the last one partial
+    assert len(u) > 2 * GRADIENT_BLOCK and len(u) % GRADIENT_BLOCK
+    reference = np.einsum("j,nji->ni", candidate.weights, candidate.layer.jacobian(u))
+    scale = np.einsum("j,nji->ni", np.abs(candidate.weights), np.abs(candidate.layer.jacobian(u)))
+    assert np.all(np.abs(candidate.gradient(u) - reference) <= 1e-12 * scale)
 
 
 # ----------------------------------------------------------------------- NiVF

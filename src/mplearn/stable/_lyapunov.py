@@ -29,6 +29,9 @@ __all__ = ["ELMLyapunov", "QuadraticLyapunov", "fit_pquadratic", "learn_elm_lyap
            "violation"]
 
 
+GRADIENT_BLOCK = 2048  # rows per block of ELMLyapunov.gradient: (2048, 100) states are 1.6 MB
+
+
 def _effective_weights(layer: HiddenLayer) -> np.ndarray:
     """``a_j W_ji g_i``, shape (R, d): d(activation_j) / d x_i of the layer."""
     return layer.slopes[:, None] * layer.weights * layer.input_gain[None, :]
@@ -241,12 +244,22 @@ class ELMLyapunov:
         return self.layer.states(x) @ self.weights - offset[0]
 
     def gradient(self, x) -> np.ndarray:
-        """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``."""
-        h = self.layer.states(x)
-        slope = 1.0 - h  # h (1 - h) w, in place (same numbers, no (n, R) temporaries)
-        slope *= h
-        slope *= self.weights
-        return slope @ _effective_weights(self.layer)
+        """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``.
+
+        Evaluated in blocks of :data:`GRADIENT_BLOCK` rows: the (block, R) states stay in
+        the cache and are reused, where one (n, R) array for a scan grid (22 801 points
+        at 2-D) costs a fresh round of page faults on every call.
+        """
+        x = self.layer._check(x)
+        effective = _effective_weights(self.layer)
+        out = np.empty((len(x), self.n_dims))
+        for start in range(0, len(x), GRADIENT_BLOCK):
+            h = self.layer.states(x[start:start + GRADIENT_BLOCK])
+            slope = 1.0 - h  # h (1 - h) w, in place (same numbers, no further temporaries)
+            slope *= h
+            slope *= self.weights
+            np.matmul(slope, effective, out=out[start:start + GRADIENT_BLOCK])
+        return out
 
     def to_arrays(self) -> dict:
         arrays = {f"lyapunov_{k}": v for k, v in self.layer.to_arrays().items()}

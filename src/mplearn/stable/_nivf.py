@@ -349,7 +349,7 @@ class NiVF(Persistent, BaseEstimator):
         types = self._constraint_types()
         counts = {t.name: 0 for t in types}
         points = {t.name: [] for t in types}
-        rounds, refined = 0, 0
+        rounds, refined, scan = 0, 0, None
         for pass_index in range(_PASSES):
             # Alg. 3.1; then close gaps on a grid and at stuck rollouts, and sample again,
             # since every re-solve may open new gaps elsewhere.
@@ -368,7 +368,8 @@ class NiVF(Persistent, BaseEstimator):
                 points[name].append(result.points[name].reshape(-1, d))
             added = 0
             if result.converged and self.refine_rounds and pass_index < _PASSES - 1:
-                added = self._refine(readout, result)
+                scan = self._refine_scan() if scan is None else scan
+                added = self._refine(readout, result, scan)
                 added += self._repair(readout, result)
             for name in counts:
                 counts[name] += result.counts.get(name, 0)
@@ -432,14 +433,14 @@ class NiVF(Persistent, BaseEstimator):
                                         strict=False))
         return types
 
-    def _refine(self, readout, result) -> int:
-        """Close the gaps that sampling left on a regular grid (after Alg. 3.1).
+    def _refine_scan(self) -> tuple:
+        """The refinement's scan points and what :meth:`_refine` reads there, per draw.
 
-        The grid (``REFINE_GRID`` points per dimension, deliberately not the
-        verification grid) is scanned for ``dL/dt >= 0`` and, on the border, for
-        ``n^T v > 0``; the ``refine_batch`` worst points of each kind join the
-        constraints and the QP is re-solved, for at most ``refine_rounds`` rounds.
-        Returns the number of points added (also counted in ``n_constraints_``).
+        Returns ``(grid, H, G), (border, Hb, normals)``: the interior grid (``REFINE_GRID``
+        points per dimension, deliberately not the verification grid; inputs relative
+        to the target) with its hidden states and candidate gradients, and the border
+        grid with its hidden states and outward normals. Neither the hidden layer nor
+        the candidate changes between passes, so one scan serves all of them.
         """
         d, box = self.n_dims_, self.box_
         n_grid = _REFINE_GRID.get(d, 9)
@@ -447,9 +448,20 @@ class NiVF(Persistent, BaseEstimator):
         grid = grid[np.linalg.norm(grid, axis=1) > 1e-9]
         if self.constraint_region is not None:
             grid = grid[np.asarray(self.constraint_region(grid + self.target_), dtype=bool)]
-        H, G = self.layer_.states(grid), self.lyapunov_.gradient(grid)
         border, normals = box.border_grid(n_grid)
-        Hb = self.layer_.states(border)
+        return ((grid, self.layer_.states(grid), self.lyapunov_.gradient(grid)),
+                (border, self.layer_.states(border), normals))
+
+    def _refine(self, readout, result, scan) -> int:
+        """Close the gaps that sampling left on a regular grid (after Alg. 3.1).
+
+        The interior points of ``scan`` (:meth:`_refine_scan`) are checked for
+        ``dL/dt >= 0`` and its border points for ``n^T v > 0``; the ``refine_batch``
+        worst points of each kind join the constraints and the QP is re-solved, for at
+        most ``refine_rounds`` rounds. Returns the number of points added (also counted
+        in ``n_constraints_``).
+        """
+        (grid, H, G), (border, Hb, normals) = scan
         rows = [t.rows for t in self._constraint_types()]
         added = 0
         for _ in range(int(self.refine_rounds)):
