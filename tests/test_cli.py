@@ -85,3 +85,32 @@ def test_demo_quick_writes_pictures_and_a_summary(cli, tmp_path):
     assert all((tmp_path / name).read_bytes()[:4] == b"\x89PNG" for name in summary["pictures"].values())
     assert "<img" in (tmp_path / "report.html").read_text()
     assert json.loads((tmp_path / "summary.json").read_text()) == summary
+
+
+_FAULTS_OF_FRESH_ARRAYS = """
+import resource, sys
+import numpy as np
+from mplearn.cli import _keep_freed_memory
+if sys.argv[1] == "kept":
+    assert _keep_freed_memory()
+def rounds(n):
+    for _ in range(n):
+        a, b = np.ones((5000, 100)), np.ones((5000, 100))  # 4 MB each, freed every round
+        (a + b).sum()
+rounds(3)  # the first touch of the working set, and glibc's adaptive threshold settled
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+rounds(20)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(__import__("platform").libc_ver()[0] != "glibc", reason="glibc's mallopt")
+def test_the_command_keeps_freed_memory_so_fresh_arrays_cost_no_page_faults():
+    import subprocess
+    import sys
+    faults = {mode: int(subprocess.run([sys.executable, "-c", _FAULTS_OF_FRESH_ARRAYS, mode],
+                                       capture_output=True, text=True, check=True).stdout)
+              for mode in ("default", "kept")}
+    # three 4 MB arrays a round are 3000 pages: by default most come fresh every round
+    assert faults["default"] > 20 * 1000
+    assert faults["kept"] < faults["default"] / 10

@@ -8,6 +8,7 @@ import pytest
 from mplearn import Trajectory
 from mplearn.data import load
 from mplearn.elm import draw_hidden_layer, ridge_readout
+from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable import (
     Box,
     ConstraintType,
@@ -27,7 +28,6 @@ from mplearn.stable import (
     violation,
     workspace_box,
 )
-from mplearn.stable._lyapunov import GRADIENT_BLOCK
 
 
 def lasa(shape, n_demos=3, step=5):
@@ -205,7 +205,7 @@ def test_elm_candidate_satisfies_the_conditions_of_eq_3_19():
     assert np.allclose(candidate.gradient(x0)[0], numeric, rtol=1e-4, atol=1e-8)
     # evaluated in blocks, the gradient of a scan grid equals Eq. 3.20 through the Jacobian
     u = box.grid(75)  # 5625 points: three blocks, the last one partial
-    assert len(u) > 2 * GRADIENT_BLOCK and len(u) % GRADIENT_BLOCK
+    assert len(u) > 2 * BLOCK_ROWS and len(u) % BLOCK_ROWS
     reference = np.einsum("j,nji->ni", candidate.weights, candidate.layer.jacobian(u))
     scale = np.einsum("j,nji->ni", np.abs(candidate.weights), np.abs(candidate.layer.jacobian(u)))
     assert np.all(np.abs(candidate.gradient(u) - reference) <= 1e-12 * scale)

@@ -11,6 +11,7 @@ status 2, never a traceback; any other exception is a bug and exits 70; Ctrl-C e
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import shlex
 import signal
@@ -123,6 +124,31 @@ def _choose_agg() -> None:
         os.environ["MPLBACKEND"] = "Agg"
 
 
+#: glibc's mallopt parameters (malloc.h) and the values the command sets
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_TRIM_BYTES, _MMAP_BYTES = 256 * 2**20, 32 * 2**20
+
+
+def _keep_freed_memory() -> bool:
+    """The command keeps freed memory for its next arrays (glibc; elsewhere nothing changes).
+
+    glibc's malloc gives arrays above its mmap threshold (128 KiB at first, adapting up
+    to 32 MiB) fresh pages and returns a free heap top above its trim threshold to the
+    kernel, so a fit that allocates arrays of a few MiB round after round pays one page
+    fault per 4 KiB page per array, every round: about 17 000 faults in
+    ``nivf fit --lyapunov elm`` on ``lasa:Angle`` (5 000 with these settings), and up to
+    0.3 s of system time on a busy machine. The command is a program of its own, so it
+    sets the thresholds (arrays up to 32 MiB from the heap, a free top kept up to
+    256 MiB); the library leaves a host program's allocator alone. Returns whether the
+    settings were applied.
+    """
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    return bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_BYTES)) and bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_BYTES))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; every failure ends in one line on stderr and an exit status.
 
@@ -139,6 +165,7 @@ def main(argv: list[str] | None = None) -> None:
     argv = [arg for arg in argv if arg != "--debug"]
     _RECEIVED.clear()
     _choose_agg()
+    _keep_freed_memory()
     try:
         with _interruptible():
             status = app(args=argv, prog_name="mplearn", standalone_mode=False)

@@ -22,6 +22,12 @@ from mplearn._errors import MplearnValueError
 
 __all__ = ["HiddenLayer", "draw_hidden_layer", "logistic"]
 
+#: Rows per block of the hidden-layer evaluations: (1024, 100) states are 0.8 MB, so a
+#: block stays in the cache between its steps and its memory is reused, where one
+#: (n, R) pass per step over a scan of thousands of points streams through memory and,
+#: array by array, through fresh pages.
+BLOCK_ROWS = 1024
+
 
 def logistic(z: np.ndarray) -> np.ndarray:
     """The Fermi function ``1 / (1 + exp(-z))``, computed without overflow."""
@@ -92,17 +98,27 @@ class HiddenLayer:
         """Net inputs ``a * (W x~) + b``, shape (n_samples, n_hidden)."""
         return self._net(x, 1.0)
 
-    def _net(self, x, factor: float) -> np.ndarray:
-        """``factor`` times the net inputs, in one fresh array (the bias added in place)."""
+    def _net(self, x, factor: float, *, squash: bool = False) -> np.ndarray:
+        """``factor`` times the net inputs ``z``, or with ``squash`` ``logistic(2 factor z)``.
+
+        One fresh array, filled in blocks of :data:`BLOCK_ROWS` rows, each finished
+        (bias, and the logistic with ``squash``) while it is in the cache.
+        """
         x = self._check(x)
-        net = (x - self.input_center) @ (factor * self._effective_weights()).T
-        net += factor * self.biases
+        weights, bias = (factor * self._effective_weights()).T, factor * self.biases
+        net = np.empty((len(x), self.n_hidden))
+        for start in range(0, len(x), BLOCK_ROWS):
+            block = net[start:start + BLOCK_ROWS]
+            np.matmul(x[start:start + BLOCK_ROWS] - self.input_center, weights, out=block)
+            block += bias
+            if squash:
+                _logistic_inplace(block)
         return net
 
     def states(self, x) -> np.ndarray:
         """Hidden states ``h(x)`` (Eq. 3.9), shape (n_samples, n_hidden), for ``x`` (n_samples, n_inputs)."""
         # half the net input straight from halved weights: a power of 2, so the same numbers
-        return _logistic_inplace(self._net(x, 0.5))
+        return self._net(x, 0.5, squash=True)
 
     def jacobian(self, x) -> np.ndarray:
         """Analytic Jacobian ``dh_j / dx_i`` (used by Eq. 3.9 and 3.20).

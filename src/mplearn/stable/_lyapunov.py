@@ -23,13 +23,11 @@ from scipy.special import expit
 
 from mplearn._errors import MplearnValueError
 from mplearn.elm import HiddenLayer, draw_hidden_layer, logistic
+from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints
 
 __all__ = ["ELMLyapunov", "QuadraticLyapunov", "fit_pquadratic", "learn_elm_lyapunov",
            "violation"]
-
-
-GRADIENT_BLOCK = 2048  # rows per block of ELMLyapunov.gradient: (2048, 100) states are 1.6 MB
 
 
 def _effective_weights(layer: HiddenLayer) -> np.ndarray:
@@ -246,19 +244,19 @@ class ELMLyapunov:
     def gradient(self, x) -> np.ndarray:
         """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``.
 
-        Evaluated in blocks of :data:`GRADIENT_BLOCK` rows: the (block, R) states stay in
-        the cache and are reused, where one (n, R) array for a scan grid (22 801 points
-        at 2-D) costs a fresh round of page faults on every call.
+        Evaluated in blocks of :data:`~mplearn.elm._hidden.BLOCK_ROWS` rows: the
+        (block, R) states stay in the cache and are reused, where one (n, R) array for a
+        scan grid (22 801 points at 2-D) costs a fresh round of page faults on every call.
         """
         x = self.layer._check(x)
         effective = _effective_weights(self.layer)
         out = np.empty((len(x), self.n_dims))
-        for start in range(0, len(x), GRADIENT_BLOCK):
-            h = self.layer.states(x[start:start + GRADIENT_BLOCK])
+        for start in range(0, len(x), BLOCK_ROWS):
+            h = self.layer.states(x[start:start + BLOCK_ROWS])
             slope = 1.0 - h  # h (1 - h) w, in place (same numbers, no further temporaries)
             slope *= h
             slope *= self.weights
-            np.matmul(slope, effective, out=out[start:start + GRADIENT_BLOCK])
+            np.matmul(slope, effective, out=out[start:start + BLOCK_ROWS])
         return out
 
     def to_arrays(self) -> dict:
@@ -345,8 +343,10 @@ def learn_elm_lyapunov(X, V, box: Box, *, n_hidden: int = 100, epsilon: float = 
         speed = 1.0
     else:
         speed = float(np.median(norms[norms > 0])) if np.any(norms > 0) else 1.0
-    J = layer.jacobian(Xs)                                   # (n, R, d)
-    H_rows = J.transpose(0, 2, 1).reshape(-1, n_hidden)      # row (k, i): d h / d x_i at x_k
+    slope = layer.states(Xs)
+    slope *= 1.0 - slope                                     # h (1 - h), (n, R)
+    # row (k, i): d h / d x_i at x_k = h (1 - h) a W_i g_i (the Jacobian, rows by input)
+    H_rows = (slope[:, None, :] * _effective_weights(layer).T[None, :, :]).reshape(-1, n_hidden)
     readout = WhitenedReadout(H_rows, -(Vs / speed).reshape(-1, 1), epsilon, solver=solver)
     origin = np.zeros((1, d))
     h0, J0 = layer.states_and_jacobian(origin)
@@ -355,15 +355,22 @@ def learn_elm_lyapunov(X, V, box: Box, *, n_hidden: int = 100, epsilon: float = 
 
     a0 = layer.activations(origin)
 
+    buffers = {}  # one (h, radial) pair for every round: its rows are read within the round
+
     def draw(rng_, n):
         u = box.sample_interior(rng_, n)
-        a = layer.activations(u)
-        h = logistic(a)
-        # d h(u) / d u applied to u: h (1 - h) (a(u) - a(0)), shape (n, R), in place
-        radial = 1.0 - h
-        radial *= h
-        a -= a0
-        radial *= a
+        if n not in buffers:
+            buffers[n] = np.empty((n, n_hidden)), np.empty((n, n_hidden))
+        h, radial = buffers[n]
+        for start in range(0, n, BLOCK_ROWS):  # block by block, in the cache
+            rows = slice(start, start + BLOCK_ROWS)
+            a = layer.activations(u[rows])
+            np.copyto(h[rows], logistic(a))
+            # d h(u) / d u applied to u: h (1 - h) (a(u) - a(0)), shape (n, R), in place
+            np.subtract(1.0, h[rows], out=radial[rows])
+            radial[rows] *= h[rows]
+            a -= a0
+            radial[rows] *= a
         return u, h, radial
 
     def positive_score(W, c):

@@ -248,8 +248,9 @@ class WhitenedReadout:
             raise MplearnValueError(f"epsilon (the ridge regularisation) must be > 0, got {epsilon}")
         n_hidden = H.shape[1]
         self.n_hidden, self.n_outputs = n_hidden, T.shape[1]
-        R = qr(np.vstack([H, np.sqrt(epsilon) * np.eye(n_hidden)]), mode="r", overwrite_a=True)[0]
-        R = R[:n_hidden]
+        # Householder QR in place; "raw" returns the (R, R) triangle, where "r" would copy
+        # the whole (n + R, R) factored matrix into a triangular one
+        _, R = qr(np.vstack([H, np.sqrt(epsilon) * np.eye(n_hidden)]), mode="raw", overwrite_a=True)
         self._R_inv = solve_triangular(R, np.eye(n_hidden))
         Y0 = solve_triangular(R, H.T @ T, trans="T")
         # ||Y - Y0||^2 + 1e-12 ||Y||^2: the tiny extra ridge only keeps ConstrainedReadout's check happy.

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from mplearn.elm._hidden import BLOCK_ROWS
+
 __all__ = ["convergence_share", "verify_field"]
 
 _GRID = {1: 2001, 2: 201, 3: 41}
@@ -92,11 +94,12 @@ def verify_field(model, *, n_grid: int | None = None, n_starts: int = 100, radiu
     report = {"grid_points": int(len(grid))}
     lyap = np.empty(len(grid))
     cand = np.zeros(len(grid), dtype=bool)
-    for start in range(0, len(grid), 20000):
-        part = grid[start:start + 20000]
+    for start in range(0, len(grid), BLOCK_ROWS):  # block by block, in the cache
+        rows = slice(start, start + BLOCK_ROWS)
+        part = grid[rows]
         gradient = model.lyapunov_.gradient(part)
-        lyap[start:start + 20000] = np.sum(gradient * model.predict_relative(part), axis=1)
-        cand[start:start + 20000] = (model.lyapunov_.value(part) <= 0) | (np.sum(part * gradient, axis=1) <= 0)
+        lyap[rows] = np.sum(gradient * model.predict_relative(part), axis=1)
+        cand[rows] = (model.lyapunov_.value(part) <= 0) | (np.sum(part * gradient, axis=1) <= 0)
     bad = lyap >= 0
     report["lyapunov_violations"] = int(bad.sum())
     report["lyapunov_violation_share"] = float(bad.mean())
