@@ -95,3 +95,21 @@ def test_violation_of_lasa_data_by_the_quadratic_candidate():
     # the J-2 shape first moves away from the target: L_q is violated (Fig. 3.8a)
     assert lyapunov_violation(lambda x: 2 * x, load("lasa:JShape_2")) > 0.1
     assert lyapunov_violation(lambda x: 2 * x, load("lasa:Worm")) < 0.05
+
+
+def test_convergence_share_sets_arrived_runs_aside_and_lets_a_blow_up_stop_only_itself():
+    from mplearn.stable import Box, convergence_share
+    target = np.array([1.0, -2.0])
+
+    def field(x):  # towards the target where x_0 < 1, away from it (exploding) elsewhere
+        u = x - target
+        return np.where(u[:, :1] < 0, -u, 500.0 * u)  # inf within 400 steps
+
+    box = Box(target - 10.0, target + 10.0)
+    share, distances, ends = convergence_share(field, box, target, dt=0.01, n_steps=5000,
+                                               radius=1.0, random_state=3, return_ends=True)
+    starts = box.sample_interior(np.random.default_rng(3), 100)
+    towards = starts[:, 0] < target[0]
+    assert share == np.mean(towards)  # every converging run finished despite the blow-ups
+    assert np.all(distances[towards] < 1.0 / 100) and np.all(np.isinf(distances[~towards]))
+    assert np.allclose(np.linalg.norm(ends[towards] - target, axis=1), distances[towards])

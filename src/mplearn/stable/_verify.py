@@ -20,13 +20,15 @@ _GRID = {1: 2001, 2: 201, 3: 41}
 
 
 def convergence_share(control, box, target, *, dt: float, n_steps: int, n_starts: int = 100,
-                      radius: float = 1.0, random_state=0, chunk: int = 200,
+                      radius: float = 1.0, random_state=0, check_every: int = 20,
                       return_ends: bool = False):
     """Share of ``n_starts`` uniform starts in Omega ending within ``radius`` of the target.
 
     Euler steps (Eq. 3.3) of the controlled field, without the stop rule, for at most
-    ``n_steps`` steps; integration ends early once every run lies within
-    ``radius / 100`` of the target (they have converged to the fixed point).
+    ``n_steps`` steps. Every ``check_every`` steps a run that lies within
+    ``radius / 100`` of the target (it has converged to the fixed point) or has blown
+    up is set aside, and the others go on: the batch shrinks as runs arrive, and the
+    integration ends when none is left.
 
     Parameters
     ----------
@@ -35,6 +37,8 @@ def convergence_share(control, box, target, *, dt: float, n_steps: int, n_starts
     box : Box
         Omega in absolute coordinates.
     target : array-like, shape (d,)
+    check_every : int, default 20
+        Steps between the checks that set arrived runs aside.
 
     Returns
     -------
@@ -45,19 +49,24 @@ def convergence_share(control, box, target, *, dt: float, n_steps: int, n_starts
         Final positions, only with ``return_ends=True``.
     """
     rng = np.random.default_rng(random_state)
-    x = box.sample_interior(rng, n_starts)
+    ends = box.sample_interior(rng, n_starts)
     target = np.asarray(target, dtype=float)
+    moving, index = ends.copy(), np.arange(len(ends))
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(int(n_steps)):
-            x = x + dt * control(x)
-            if (step + 1) % chunk == 0:
-                distance = np.linalg.norm(x - target, axis=1)
-                if not np.all(np.isfinite(distance)) or np.all(distance < radius / 100):
+            moving = moving + dt * control(moving)
+            if (step + 1) % check_every == 0:
+                distance = np.linalg.norm(moving - target, axis=1)
+                arrived = ~np.isfinite(distance) | (distance < radius / 100)
+                ends[index[arrived]] = moving[arrived]
+                moving, index = moving[~arrived], index[~arrived]
+                if len(index) == 0:
                     break
-        distances = np.linalg.norm(x - target, axis=1)
+        ends[index] = moving
+        distances = np.linalg.norm(ends - target, axis=1)
     distances = np.where(np.isfinite(distances), distances, np.inf)
     if return_ends:
-        return float(np.mean(distances < radius)), distances, x
+        return float(np.mean(distances < radius)), distances, ends
     return float(np.mean(distances < radius)), distances
 
 
