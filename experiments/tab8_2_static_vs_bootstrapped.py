@@ -49,7 +49,7 @@ def variant_row(label, runs, static, seconds) -> tuple[str, np.ndarray]:
 
 def main():
     hello = load("words:Hello")[0]
-    decomposer = Bootstrapper().decomposer("mjm51")
+    decomposer = Bootstrapper().decomposer_for("mjm51")
     static = compare_libraries([hello], ["mjm51"], decomposer)[0]
     rows, per_seed, default_runs = [], [], None
     for label, params, seeds in VARIANTS:

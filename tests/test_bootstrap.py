@@ -198,12 +198,13 @@ def test_bad_demonstrations_are_refused(X, message):
 
 @pytest.mark.parametrize("params, message", [
     ({"theta": 1.2}, "theta"), ({"life": 0}, "life"), ({"iterations": -1}, "iterations"),
-    ({"error_margin": 0.0}, "error_margin"), ({"n_hidden": 1}, "n_hidden"),
-    ({"fit_target": "positions"}, "fit_target"),
+    ({"n_hidden": 1}, "n_hidden"), ({"fit_target": "positions"}, "fit_target"),
+    ({"decomposer": "mjm51"}, "decomposer must be"), ({"decomposer": Decomposer(reach=-1)}, "reach"),
 ])
 def test_impossible_parameters_are_refused(params, message):
+    params = dict(params)
     iterations = params.pop("iterations", 1)
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises((ValueError, TypeError), match=message):
         bootstrap(TOY, iterations=iterations, **params)
 
 
@@ -264,3 +265,32 @@ def test_decomposition_reports_its_settings():
     assert result.settings["precision"] == 20.0 and result.settings["reach"] == 1
     assert result.to_dict()["stop_rule"] == "max_error"
     assert Decomposer("mjm51").fit(TOY).result_.settings["stop_rule"] == "intersection"
+
+
+def test_the_decomposer_is_a_sub_estimator_whose_settings_the_cycle_measures_under():
+    from sklearn.base import clone
+
+    from mplearn.bootstrap import margin_decomposer
+    default = Bootstrapper(1, polish_rounds=0, random_state=0)
+    assert default.get_params()["decomposer"] is None
+    assert default.precision == 40.0 == margin_decomposer().precision
+    model = Bootstrapper(1, decomposer=margin_decomposer(0.05, stop_rule="max_error", reach=1), polish_rounds=0,
+                         random_state=0)
+    assert model.get_params()["decomposer__reach"] == 1 and model.get_params()["decomposer__precision"] == 20.0
+    copy = clone(model).set_params(decomposer__precision=25.0)
+    assert copy.decomposer is not model.decomposer and model.decomposer.precision == 20.0
+    result = copy.fit(TOY).result_
+    settings = result.decompositions[0].settings
+    assert (settings["precision"], settings["stop_rule"], settings["reach"]) == (25.0, "max_error", 1)
+    assert settings["max_error"] == 0.05 and result.library.primitives.precision == 25.0
+    assert result.params["decomposer"]["precision"] == 25.0 and "library" not in result.params["decomposer"]
+    assert copy.decomposer.library == "mjm51"               # the template's library is replaced, not changed
+    unset = Bootstrapper(1, decomposer=Decomposer(), polish_rounds=0)
+    assert unset.precision == 40.0 and unset.decomposer_for("mjm7").settings()["precision"] == 40.0
+
+
+@pytest.mark.parametrize("args, message", [((0.0,), "error_margin"), ((0.02, "budget"), "stop_rule")])
+def test_margin_decomposer_refuses_impossible_settings(args, message):
+    from mplearn.bootstrap import margin_decomposer
+    with pytest.raises(ValueError, match=message):
+        margin_decomposer(*args)

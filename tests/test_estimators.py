@@ -66,7 +66,8 @@ def _fits(angle):
 
 ESTIMATORS = [NiVF(), SEDS(), CLFDM(), TPGMM(), DMP(), PrimitiveNetwork(), Coarticulation(),
               ExpectedCostRefinement(), Decomposer(), Bootstrapper(), ELMRegressor(),
-              QuadraticCandidate(), PQuadraticCandidate(), ELMCandidate(), NiVF(ELMCandidate())]
+              QuadraticCandidate(), PQuadraticCandidate(), ELMCandidate(), NiVF(ELMCandidate()),
+              Bootstrapper(decomposer=Decomposer(precision=40.0))]
 
 #: scikit-learn's checks that need no data: all of them run on every estimator
 API_CHECKS = ["check_no_attributes_set_in_init", "check_parameters_default_constructible",

@@ -155,7 +155,7 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
     for (name, demo, budget), pair in zip(panels, axes):
         for ax, library, label in ((pair[0], results[0].library, "learned library (trial seed 0)"),
                                    (pair[1], "mjm51", "static mjm51")):
-            decomposer = model.decomposer(library)
+            decomposer = model.decomposer_for(library)
             decomposer.via_points = budget
             result = decomposer.fit(demo).result_
             rule = "cycle's rule" if budget is None else f"at most {budget} via points"

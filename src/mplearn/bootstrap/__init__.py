@@ -22,7 +22,15 @@ from mplearn.bootstrap._chunks import (
                                        reproduced_pieces,
 )
 from mplearn.bootstrap._compare import STATIC_LIBRARIES, compare_with_static, compare_words
-from mplearn.bootstrap._cycle import CYCLES, STOP_RULES, TAB_8_1, Bootstrapper, BootstrapResult, bootstrap
+from mplearn.bootstrap._cycle import (
+                                       CYCLES,
+                                       STOP_RULES,
+                                       TAB_8_1,
+                                       Bootstrapper,
+                                       BootstrapResult,
+                                       bootstrap,
+                                       margin_decomposer,
+)
 from mplearn.bootstrap._plot import plot_learning_curves
 from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._similarity import assign_chunks, path_r2, r2_scores
@@ -33,4 +41,5 @@ from mplearn.bootstrap._variants import AMARSI_RECIPES, amarsi_demonstrations, v
 
 __all__ = ["CHUNK_SOURCES", "CYCLES", "STATIC_LIBRARIES", "compare_with_static", "compare_words", "STOP_RULES", "STRAIGHT", "TAB_8_1", "polish", "BootstrapLibrary", "BootstrapResult", "Bootstrapper",
            "PrimitiveState", "assign_chunks", "bootstrap", "chunk_trajectory", "demonstrated_pieces", "generate_chunks",
-           "path_r2", "r2_scores", "reproduced_pieces", "run_trials", "three_parabolas", "AMARSI_RECIPES", "amarsi_demonstrations", "vary_handwriting", "plot_learning_curves"]
+           "path_r2", "r2_scores", "reproduced_pieces", "run_trials", "three_parabolas", "AMARSI_RECIPES", "amarsi_demonstrations", "vary_handwriting", "plot_learning_curves",
+           "margin_decomposer"]

@@ -20,7 +20,7 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
 
     Two comparisons, each under settings shared by all libraries:
 
-    * the cycle's stop rule (:meth:`Bootstrapper.decomposer`: p, intersection or error
+    * the cycle's stop rule (:meth:`Bootstrapper.decomposer_for`: p, intersection or error
       stop rule), as in Tab. 8.2: each library finds its own number of via points;
     * with ``equal_via_points``, *at equal compactness*: each demonstration gets the
       budget of via points that mjm51 needs under the cycle's rule, and every library
@@ -32,7 +32,7 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
     Parameters
     ----------
     model : Bootstrapper
-        Its decomposition settings (:meth:`Bootstrapper.decomposer`) are used for all.
+        Its decomposition settings (:meth:`Bootstrapper.decomposer_for`) are used for all.
     libraries : sequence of BootstrapLibrary
         One per trial.
     demos : sequence of Trajectory or array-like, shape (n_steps, 2)
@@ -49,7 +49,7 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
         plus its ``via_points`` (the mean budget).
     """
     libraries = [load_library(library) for library in libraries]    # one snapshot each, caches kept
-    decomposer = model.decomposer(libraries[0])
+    decomposer = model.decomposer_for(libraries[0])
     static_per_demo = [compare_libraries([demo], STATIC_LIBRARIES, decomposer) for demo in demos]
     row = _summary([compare_libraries(demos, [library], decomposer)[0] for library in libraries],
                    [_mean_rows([rows[s] for rows in static_per_demo]) for s in range(len(STATIC_LIBRARIES))])

@@ -44,23 +44,26 @@ the static mjm51 set under identical settings (10 seeds,
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
 from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
-from mplearn.decompose import Decomposer, load_library, validate_path
+from mplearn.decompose import Decomposer, Decomposition, PrimitiveLibrary, load_library, validate_path
 from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.metrics import decomposition_error
 from mplearn.trajectory import Trajectory
 
-__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "CYCLES", "TAB_8_1", "STOP_RULES"]
+__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "CYCLES", "TAB_8_1", "STOP_RULES", "margin_decomposer"]
 
 #: How the decomposition of step (1) finalises a segment: the intersection and reach
 #: tests of Sec. 7.2.3 at precision ``1 / epsilon``, or a maximum error of ``epsilon``
@@ -78,7 +81,37 @@ TAB_8_1 = {"error_margin": 0.025, "reach": 2, "regularization": 1e-10, "n_hidden
            "theta": 0.98, "life": 1}
 
 
-def as_paths(X) -> list[np.ndarray]:
+def margin_decomposer(error_margin: float = TAB_8_1["error_margin"], stop_rule: str = "intersection",
+                      **params: Any) -> Decomposer:
+    """The decomposition of Tab. 8.1 for an error margin ``epsilon`` (the Bootstrapper's default).
+
+    Parameters
+    ----------
+    error_margin : float, default 0.025
+        ``epsilon``: the primitives' thickness as a fraction of the drawing size; the
+        decomposer runs at precision ``p = 1 / epsilon`` (Sec. 7.2.3).
+    stop_rule : {"intersection", "max_error"}, default "intersection"
+        The intersection and reachable-area tests of Sec. 7.2.3, or a maximum error of
+        ``epsilon`` times the drawing size (:data:`STOP_RULES`).
+    **params
+        Further :class:`~mplearn.decompose.Decomposer` parameters (``reach``,
+        ``criterion``, ``n_points``, ...).
+
+    Returns
+    -------
+    Decomposer
+        ``Decomposer(precision=1 / epsilon, max_error=epsilon or None, **params)``.
+    """
+    if isinstance(error_margin, bool) or not np.isscalar(error_margin) or not np.isfinite(error_margin) \
+            or error_margin <= 0:
+        raise MplearnValueError(f"error_margin must be a positive number, got {error_margin!r}")
+    if stop_rule not in STOP_RULES:
+        raise MplearnValueError(f"stop_rule must be one of {STOP_RULES}, got {stop_rule!r}")
+    max_error = float(error_margin) if stop_rule == "max_error" else None
+    return Decomposer(precision=1.0 / float(error_margin), max_error=max_error, **params)
+
+
+def as_paths(X: object) -> list[np.ndarray]:
     """One or several 2-D demonstrations (Trajectory or array (n, 2)) as a list of arrays."""
     if isinstance(X, Trajectory) or (isinstance(X, np.ndarray) and X.ndim == 2):
         X = [X]
@@ -145,12 +178,15 @@ class Bootstrapper(BaseEstimator):
         ``theta``: R^2 (Eq. 8.1) at or above which a chunk refines an existing primitive.
     life : int, default 1
         ``gamma``: the life counter a new primitive starts with.
-    error_margin : float, default 0.025
-        ``epsilon``: the primitives' thickness as a fraction of the drawing size; the
-        decomposition runs at precision ``p = 1 / epsilon`` with the intersection and
-        reachable-area tests of Sec. 7.2.3.
-    reach : int, default 2
-        ``delta``: challenged segmentation points.
+    decomposer : Decomposer, optional
+        The decomposition of step (1) (Ch. 7), a sub-estimator: its ``library`` is
+        replaced by the cycle's library at every decomposition, its other parameters
+        are the settings under which every PMSE and via-point count of the cycle is
+        measured (``set_params(decomposer__reach=1)``). Default
+        :func:`margin_decomposer` (): Tab. 8.1's error margin ``epsilon`` = 0.025 read as
+        precision ``p = 1 / epsilon = 40`` with the intersection and reachable-area tests
+        of Sec. 7.2.3, ``delta`` = 2 challenged points, the PMSE criterion. A decomposer
+        without a ``precision`` decomposes at Tab. 8.1's ``p = 40`` too.
     n_hidden : int, default 15
         ``R``: ELM hidden neurons of each DMP.
     regularization : float, default 1e-10
@@ -163,8 +199,8 @@ class Bootstrapper(BaseEstimator):
     n_steps : int, default 200
         ``tau``: time steps of a chunk.
     n_points : int, default 100
-        ``T_norm``: points of the R^2 comparison (and of the decomposition's matching).
-    criterion : str, default "pmse"
+        ``T_norm``: points of the R^2 comparison of Eq. (8.1) (the decomposition's
+        matching has the decomposer's ``n_points``).
     fit_target : {"forcing", "trajectory"}, default "forcing"
         What each primitive's read-out is fitted to (:class:`~mplearn.dmp.DMP`): the
         forcing term of Eq. (8.2)-(8.5), as in the thesis, or the chunk's positions
@@ -174,10 +210,6 @@ class Bootstrapper(BaseEstimator):
         Cut the training chunks from the demonstration between the segmentation
         points (departure, see the module notes) or, as Sec. 8.2.1 and Fig. 8.2 read,
         from the reproduced trajectory (:func:`generate_chunks`).
-    stop_rule : {"intersection", "max_error"}, default "intersection"
-        How the decomposition finalises a segment (:data:`STOP_RULES`): the
-        intersection and reach tests of Sec. 7.2.3 at precision ``1 / epsilon``, or a
-        maximum error of ``epsilon`` times the drawing size.
     polish_rounds : int, default 3
         Rounds of the final refinement against the demonstration
         (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle.
@@ -199,18 +231,15 @@ class Bootstrapper(BaseEstimator):
         With the decomposition by the final (refined) library.
     """
 
-    def __init__(self, iterations: int = 100, *, theta: float = 0.98, life: int = 1,
-                 error_margin: float = 0.025, reach: int = 2, n_hidden: int = 15,
-                 regularization: float = 1e-10, input_scaling: float = 1.0, bias_scaling: float = 1.0,
-                 stiffness: float = 20.0, n_steps: int = 200,
-                 n_points: int = 100, criterion: str = "pmse", fit_target: str = "forcing",
-                 chunks: str = "demonstration", stop_rule: str = "intersection", polish_rounds: int = 3,
-                 polish_scaling: float = 10.0, random_state=None):
+    def __init__(self, iterations: int = 100, *, decomposer: Decomposer | None = None, theta: float = 0.98,
+                 life: int = 1, n_hidden: int = 15, regularization: float = 1e-10, input_scaling: float = 1.0,
+                 bias_scaling: float = 1.0, stiffness: float = 20.0, n_steps: int = 200, n_points: int = 100,
+                 fit_target: str = "forcing", chunks: str = "demonstration", polish_rounds: int = 3,
+                 polish_scaling: float = 10.0, random_state: int | np.random.Generator | None = None):
         self.iterations = iterations
+        self.decomposer = decomposer
         self.theta = theta
         self.life = life
-        self.error_margin = error_margin
-        self.reach = reach
         self.n_hidden = n_hidden
         self.regularization = regularization
         self.input_scaling = input_scaling
@@ -218,10 +247,8 @@ class Bootstrapper(BaseEstimator):
         self.stiffness = stiffness
         self.n_steps = n_steps
         self.n_points = n_points
-        self.criterion = criterion
         self.fit_target = fit_target
         self.chunks = chunks
-        self.stop_rule = stop_rule
         self.polish_rounds = polish_rounds
         self.polish_scaling = polish_scaling
         self.random_state = random_state
@@ -239,48 +266,56 @@ class Bootstrapper(BaseEstimator):
 
         integer("iterations", 0)
         integer("life", 1)
-        integer("reach", 0)
         integer("n_hidden", 2)
         integer("n_steps", 10)
         integer("n_points", 10)
         integer("polish_rounds", 0)
-        for name in ("error_margin", "regularization", "input_scaling", "bias_scaling", "stiffness",
-                     "polish_scaling"):
+        for name in ("regularization", "input_scaling", "bias_scaling", "stiffness", "polish_scaling"):
             positive(name)
         if isinstance(self.theta, bool) or not np.isscalar(self.theta) or not 0.0 < self.theta < 1.0:
             raise MplearnValueError(f"theta must lie in (0, 1), got {self.theta!r}")
         if self.fit_target not in FIT_TARGETS:
             raise MplearnValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
-        if self.stop_rule not in STOP_RULES:
-            raise MplearnValueError(f"stop_rule must be one of {STOP_RULES}, got {self.stop_rule!r}")
         if self.chunks not in CHUNK_SOURCES:
             raise MplearnValueError(f"chunks must be one of {CHUNK_SOURCES}, got {self.chunks!r}")
+        if self.decomposer is not None and not isinstance(self.decomposer, Decomposer):
+            raise MplearnTypeError(f"decomposer must be a mplearn.decompose.Decomposer or None, "
+                                   f"got {type(self.decomposer).__name__}")
+        self.decomposer_for(PrimitiveLibrary())._check_params()   # its settings, before any work
+
+    def _decomposer(self) -> Decomposer:
+        return margin_decomposer() if self.decomposer is None else self.decomposer
 
     @property
     def precision(self) -> float:
-        """``p = 1 / epsilon``: the precision the cycle decomposes at (Sec. 7.2.3)."""
-        return 1.0 / float(self.error_margin)
+        """``p``: the precision the cycle decomposes at (Sec. 7.2.3), the decomposer's or Tab. 8.1's 40."""
+        precision = self._decomposer().precision
+        return 1.0 / TAB_8_1["error_margin"] if precision is None else float(precision)
 
-    def decomposer(self, library=None) -> Decomposer:
+    def decomposer_for(self, library: PrimitiveLibrary | BootstrapLibrary | str | None = None) -> Decomposer:
         """The decomposition of step (1), with ``library`` (default: the learned ``library_``).
 
-        Its settings (:meth:`Decomposer.settings`) are those under which every PMSE and
-        via-point count of the cycle is measured; compare other libraries with it
+        A copy of :attr:`decomposer` at :attr:`precision` with ``library``: the settings
+        (:meth:`Decomposer.settings`) under which every PMSE and via-point count of the
+        cycle is measured; compare other libraries with it
         (:func:`mplearn.decompose.compare_libraries`).
         """
         if library is None:
             check_fitted(self, "library_", "fit or pass a library")
         library = load_library(self.library_ if library is None else library)   # one snapshot, not one per fit
-        max_error = self.error_margin if self.stop_rule == "max_error" else None
-        return Decomposer(library, criterion=self.criterion, reach=self.reach, max_error=max_error,
-                          precision=self.precision, n_points=self.n_points)
+        template = self._decomposer()
+        return type(template)(**{**template.get_params(deep=False), "library": library,
+                                 "precision": self.precision})
 
-    def decompose(self, X, library=None) -> list:
+    def decompose(self, X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory],
+                  library: PrimitiveLibrary | BootstrapLibrary | str | None = None) -> list[Decomposition]:
         """Decompose demonstrations with ``library`` (default: the learned ``library_``)."""
-        decomposer = self.decomposer(library)
+        decomposer = self.decomposer_for(library)
         return [decomposer.fit(x).result_ for x in as_paths(X)]
 
-    def fit(self, X, library: BootstrapLibrary | None = None, callback=None) -> Bootstrapper:
+    def fit(self, X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory],
+            library: BootstrapLibrary | None = None,
+            callback: Callable[[dict[str, Any]], object] | None = None) -> Bootstrapper:
         """Run ``iterations`` cycles of Fig. 8.1 on the demonstrations ``X``.
 
         Parameters
@@ -301,7 +336,7 @@ class Bootstrapper(BaseEstimator):
         rng = np.random.default_rng(self.random_state)
         library = BootstrapLibrary(precision=self.precision) if library is None else library.copy()
         library.primitives.precision = self.precision
-        params = self.get_params()
+        params = self._record()
         started = time.perf_counter()
         history = []
         for g in range(1, int(self.iterations) + 1):
@@ -316,6 +351,13 @@ class Bootstrapper(BaseEstimator):
                                        seconds=time.perf_counter() - started,
                                        seed=None if seed is None else int(seed), params=params)
         return self
+
+    def _record(self) -> dict[str, Any]:
+        """The parameters as :attr:`BootstrapResult.params` keeps them (JSON-able): the
+        decomposer as its own parameters (without the library) at :attr:`precision`."""
+        decomposer = {key: value for key, value in self.decomposer_for(PrimitiveLibrary()).get_params().items()
+                      if key != "library"}
+        return {**self.get_params(deep=False), "decomposer": decomposer}
 
     def _iteration(self, g, paths, library, params, rng) -> dict:
         decompositions = self.decompose(paths, library)                      # (1)
@@ -358,6 +400,8 @@ class Bootstrapper(BaseEstimator):
                 "n_deleted": n_deleted, "n_library_after": len(library)}
 
 
-def bootstrap(X, iterations: int = 100, random_state=None, callback=None, **params) -> BootstrapResult:
+def bootstrap(X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory], iterations: int = 100,
+              random_state: int | np.random.Generator | None = None,
+              callback: Callable[[dict[str, Any]], object] | None = None, **params: Any) -> BootstrapResult:
     """Shorthand: ``Bootstrapper(iterations, random_state=..., **params).fit(X).result_``."""
     return Bootstrapper(iterations, random_state=random_state, **params).fit(X, callback=callback).result_

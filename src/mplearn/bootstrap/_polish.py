@@ -39,7 +39,7 @@ def polish(model, paths, library, params: dict, rounds: int, rng) -> list:
     Parameters
     ----------
     model : Bootstrapper
-        Gives the decomposition settings (:meth:`Bootstrapper.decomposer`).
+        Gives the decomposition settings (:meth:`Bootstrapper.decomposer_for`).
     paths : list of ndarray, shape (n_steps, 2)
         The demonstrations.
     library : BootstrapLibrary

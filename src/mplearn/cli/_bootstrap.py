@@ -9,7 +9,7 @@ from typing import Any
 import typer
 
 from mplearn._errors import MplearnValueError
-from mplearn.bootstrap import Bootstrapper
+from mplearn.bootstrap import Bootstrapper, margin_decomposer
 from mplearn.cli._common import (
     JsonOption,
     QuietOption,
@@ -54,7 +54,8 @@ def bootstrap(
         life: int | None = typer.Option(None, "--life", help="gamma: initial life counter."),
         error_margin: float | None = typer.Option(None, "--error-margin",
                                                   help="epsilon: primitive thickness as a fraction of the "
-                                                       "drawing size (p = 1/epsilon)."),
+                                                       "drawing size (p = 1/epsilon; default "
+                                                       f"{default_of(margin_decomposer, 'error_margin')})."),
         chunks: str | None = typer.Option(None, "--chunks", help="Cut training chunks from the "
                                                                  "'demonstration' or, as Sec. 8.2.1 reads, the "
                                                                  "'reproduction'."),
@@ -79,7 +80,8 @@ def bootstrap(
         raise MplearnValueError(f"--jobs must be >= 1, got {jobs}")
     X = [d for uri in data for d in _demos(uri, demo)]
     tests = {uri: _demos(uri, None) for uri in (test or [])}
-    given = {"theta": theta, "life": life, "error_margin": error_margin, "chunks": chunks}
+    given = {"theta": theta, "life": life, "chunks": chunks,
+             "decomposer": None if error_margin is None else margin_decomposer(error_margin)}
     params: dict[str, Any] = {**CYCLES[cycle or "payoff"], **{k: v for k, v in given.items() if v is not None}}
     model = Bootstrapper(iterations, **params)
     model._check_params()

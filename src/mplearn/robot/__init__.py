@@ -34,7 +34,7 @@ from mplearn.robot._ik import follow_path
 from mplearn.robot._model import DEFAULT_VELOCITY_LIMIT, ICUB, ICUB_CHAIN, Robot, robot_names
 from mplearn.robot._plot import plot_postures, plot_reaching, plot_skill
 from mplearn.robot._reach import ReachingSkill
-from mplearn.robot._skill import FISHING_BOOTSTRAP, FishingSkill
+from mplearn.robot._skill import FISHING_BOOTSTRAP, FISHING_DECOMPOSITION, FishingSkill
 from mplearn.robot._teach import (
                                  FISHING_WAYPOINTS,
                                  OBSTACLE_VIA_POINTS,
@@ -45,7 +45,7 @@ from mplearn.robot._teach import (
                                  save_recording,
 )
 
-__all__ = ["DEFAULT_VELOCITY_LIMIT", "FISHING_BOOTSTRAP", "FISHING_WAYPOINTS", "FishingSkill", "ICUB", "ICUB_CHAIN",
+__all__ = ["DEFAULT_VELOCITY_LIMIT", "FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FISHING_WAYPOINTS", "FishingSkill", "ICUB", "ICUB_CHAIN",
            "ICUB_REST", "ICUB_ROD", "KinestheticDemo", "OBSTACLE_TARGET", "OBSTACLE_VIA_POINTS",
            "REACHABLE_OMEGA", "ReachingSkill", "Robot", "TASK_ROTATION", "THESIS_WORKSPACE",
            "fishing_demonstration", "follow_path", "load_recording", "obstacle_demonstrations",

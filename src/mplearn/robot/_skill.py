@@ -24,20 +24,22 @@ import numpy as np
 from mplearn import metrics
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._threads import single_threaded
-from mplearn.bootstrap import BootstrapLibrary, Bootstrapper
+from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, margin_decomposer
 from mplearn.elm import ELMRegressor
 from mplearn.robot._ik import follow_path
 from mplearn.robot._teach import KinestheticDemo, _default_robot
 from mplearn.trajectory import arc_length_path, cumulative_arc_length
 
-__all__ = ["FISHING_BOOTSTRAP", "FishingSkill"]
+__all__ = ["FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FishingSkill"]
 
 #: The bootstrapping parameters of Sec. 8.4: Tab. 8.1, "only the error margin epsilon is
-#: slightly increased to cope with the noise in the data" (0.075); given explicitly so
-#: that the skill does not change with the library's defaults.
-FISHING_BOOTSTRAP = {"theta": 0.98, "life": 1, "reach": 2, "n_hidden": 15, "regularization": 1e-10,
+#: slightly increased to cope with the noise in the data" (0.075, the skill's ``error_margin``,
+#: decomposed by :func:`~mplearn.bootstrap.margin_decomposer` with ``FISHING_DECOMPOSITION``);
+#: given explicitly so that the skill does not change with the library's defaults.
+FISHING_BOOTSTRAP = {"theta": 0.98, "life": 1, "n_hidden": 15, "regularization": 1e-10,
                      "input_scaling": 1.0, "bias_scaling": 1.0, "stiffness": 20.0, "n_steps": 200,
-                     "n_points": 100, "criterion": "pmse", "fit_target": "forcing", "chunks": "reproduction"}
+                     "n_points": 100, "fit_target": "forcing", "chunks": "reproduction"}
+FISHING_DECOMPOSITION = {"reach": 2, "criterion": "pmse", "n_points": 100}
 
 _MM = 1000.0
 
@@ -113,7 +115,8 @@ class FishingSkill:
         turn = np.array([pin.log3(self.mean_rotation_.T @ R) for R in rotation])
         self.expansion_ = ELMRegressor(self.n_hidden, epsilon=1e-8, random_state=int(rng.integers(2**31 - 1)))
         self.expansion_.fit(demo.marker, np.hstack([hand, turn]))
-        self.bootstrapper_ = Bootstrapper(self.iterations, error_margin=self.error_margin,
+        decomposer = margin_decomposer(self.error_margin, **FISHING_DECOMPOSITION)
+        self.bootstrapper_ = Bootstrapper(self.iterations, decomposer=decomposer,
                                           random_state=int(rng.integers(2**31 - 1)), **FISHING_BOOTSTRAP)
         self.initial_ = self.bootstrapper_.decompose(self.plane_path_, BootstrapLibrary())[0]
         self.bootstrapper_.fit(self.plane_path_)
