@@ -9,7 +9,7 @@ from typing import Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ArrayLike", "FloatArray", "PathLike", "VectorField"]
+__all__ = ["ArrayLike", "FloatArray", "PathLike", "Seed", "VectorField"]
 
 #: a file path as ``open`` takes it
 PathLike = Union[str, "os.PathLike[str]"]
@@ -17,3 +17,6 @@ PathLike = Union[str, "os.PathLike[str]"]
 FloatArray = NDArray[np.float64]
 #: a batched vector field: states (n, d) -> velocities (n, d)
 VectorField = Callable[[np.ndarray], ArrayLike]
+#: what seeds the random draws of an estimator (``random_state``): an integer, a numpy
+#: Generator (drawn from), or None (fresh entropy)
+Seed = int | np.integer | np.random.Generator | None

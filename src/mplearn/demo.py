@@ -20,10 +20,12 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from mplearn._atomic import atomic_write
+from mplearn._typing import PathLike
 
 __all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "THESIS"]
 
@@ -38,7 +40,7 @@ THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajector
           "doctoral thesis, Bielefeld University")
 
 
-def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None) -> dict:
+def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_jobs: int | None = None) -> dict:
     """Bootstrap a library from the training words and write the report into ``out``.
 
     Parameters

@@ -28,10 +28,18 @@ The name is ``r_squared``, not ``r2_score``, so that it never shadows
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, FloatArray
 from mplearn.trajectory import arc_length_path
+
+if TYPE_CHECKING:
+    from mplearn.decompose import Decomposition
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["r_squared", "rmse", "path_rmse", "decomposition_error", "trajectory_error"]
 
@@ -57,7 +65,7 @@ def _value(result):
     return float(result) if np.ndim(result) == 0 else result
 
 
-def r_squared(reference, estimate):
+def r_squared(reference: ArrayLike, estimate: ArrayLike) -> float | FloatArray:
     """``R^2 = 1 - sum |r - e|^2 / sum |r - mean(r)|^2`` over samples and dimensions.
 
     The mean is taken over the reference's samples (per dimension); 1 is a perfect
@@ -86,7 +94,7 @@ def r_squared(reference, estimate):
     return _value(value)
 
 
-def rmse(reference, estimate):
+def rmse(reference: ArrayLike, estimate: ArrayLike) -> float | FloatArray:
     """``sqrt(1/M sum_i ||r(i) - e(i)||^2)``: point-wise RMSE of equal-length sequences.
 
     Eq. (4.3) for positions, (4.4) for velocities, Sec. 5.4.2 for reproductions;
@@ -105,7 +113,7 @@ def rmse(reference, estimate):
     return _value(np.sqrt(np.mean(np.sum((a - b) ** 2, axis=-1), axis=-1)))
 
 
-def path_rmse(path, reference, n_points: int) -> float:
+def path_rmse(path: ArrayLike, reference: ArrayLike, n_points: int) -> float:
     """RMSE of two paths compared at ``n_points`` equal arc-length fractions.
 
     Both are resampled (:func:`mplearn.trajectory.arc_length_path`), then
@@ -121,7 +129,7 @@ def path_rmse(path, reference, n_points: int) -> float:
     return float(rmse(arc_length_path(reference, n_points), arc_length_path(path, n_points)))
 
 
-def decomposition_error(decompositions, squared: bool = False) -> float:
+def decomposition_error(decompositions: Decomposition | Sequence[Decomposition], squared: bool = False) -> float:
     """Reproduction error of decompositions: mean RMSE, or mean PMSE (Eq. 7.2).
 
     The RMSE of one decomposition is ``sqrt(PMSE)`` of its reproduction against the
@@ -162,7 +170,8 @@ def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndar
     return np.column_stack([np.interp(at, chord, column) for column in reproduction.T])
 
 
-def trajectory_error(reproductions, demos, *, reverse: bool = False, reference: str = "own",
+def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Trajectory], *, reverse: bool = False,
+                     reference: str = "own",
                      resample: bool = True) -> float:
     """Trajectory error E_traj (Eq. 3.22), reproduction -> demonstration or the reverse.
 

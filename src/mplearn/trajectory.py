@@ -16,6 +16,8 @@ Files are :mod:`mplearn.io`'s business (``save_trajectories``, ``load_trajectori
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from scipy.interpolate import CubicSpline
 
@@ -56,7 +58,7 @@ def derivative(values: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.gradient(values, t, axis=0, edge_order=2 if len(t) > 2 else 1)
 
 
-def cumulative_arc_length(x) -> np.ndarray:
+def cumulative_arc_length(x: ArrayLike) -> np.ndarray:
     """Cumulative polygonal arc length of a path.
 
     Parameters
@@ -73,12 +75,12 @@ def cumulative_arc_length(x) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def path_length(x) -> float:
+def path_length(x: ArrayLike) -> float:
     """Length of the polygon through the points ``x`` of shape ``(n_steps, n_dims)``."""
     return float(cumulative_arc_length(x)[-1])
 
 
-def arc_length_path(x, n_points: int, oversampling: int = 20) -> np.ndarray:
+def arc_length_path(x: ArrayLike, n_points: int, oversampling: int = 20) -> np.ndarray:
     """Resample a path at equal Euclidean arc-length steps with a cubic spline.
 
     This is the *path* of Sec. 4.5: the shape of a trajectory without its timing, a
@@ -357,7 +359,7 @@ class Trajectory:
         return Trajectory(self._t - self._t[0] + t0, self._x, self._v, self._a)
 
 
-def as_trajectories(demos, name: str = "demos") -> list[Trajectory]:
+def as_trajectories(demos: Trajectory | Sequence[Trajectory], name: str = "demos") -> list[Trajectory]:
     """One trajectory or a sequence of them as a list, checked to be non-empty and of one dimension.
 
     Raises

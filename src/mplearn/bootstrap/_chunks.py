@@ -20,12 +20,18 @@ it.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 from mplearn.data._synthetic import minimum_jerk
 from mplearn.decompose import normalize_path
 from mplearn.trajectory import Trajectory, arc_length_path, cumulative_arc_length
+
+if TYPE_CHECKING:
+    from mplearn.decompose import Decomposition
 
 __all__ = ["CHUNK_SOURCES", "generate_chunks", "chunk_trajectory", "demonstrated_pieces",
            "reproduced_pieces"]
@@ -34,13 +40,13 @@ __all__ = ["CHUNK_SOURCES", "generate_chunks", "chunk_trajectory", "demonstrated
 CHUNK_SOURCES = ("reproduction", "demonstration")
 
 
-def reproduced_pieces(decomposition, n_points: int = 50) -> list[np.ndarray]:
+def reproduced_pieces(decomposition: Decomposition, n_points: int = 50) -> list[np.ndarray]:
     """The placed primitive of every segment, shape (n_points, 2) each (units of the demo)."""
     library = decomposition.library
     return [_place(library[s.primitive].path, s.start, s.end, n_points) for s in decomposition.segments]
 
 
-def demonstrated_pieces(decomposition, n_points: int = 50) -> list[np.ndarray]:
+def demonstrated_pieces(decomposition: Decomposition, n_points: int = 50) -> list[np.ndarray]:
     """The demonstration between consecutive segmentation points, shape (n_points, 2) each."""
     path = decomposition.path
     return [arc_length_path(path[s.start_index:s.end_index + 1], n_points) for s in decomposition.segments]
@@ -53,8 +59,8 @@ def _place(path: np.ndarray, start, end, n_points: int) -> np.ndarray:
     return start + path @ np.array([[d[0], d[1]], [-d[1], d[0]]])
 
 
-def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9,
-                    source: str = "reproduction"):
+def generate_chunks(decomposition: Decomposition, n_points: int = 50, min_chord: float = 1e-9,
+                    source: str = "reproduction") -> tuple[list[np.ndarray], int]:
     """Training chunks of Fig. 8.2: every used primitive and every consecutive pair.
 
     Parameters
@@ -91,7 +97,7 @@ def generate_chunks(decomposition, n_points: int = 50, min_chord: float = 1e-9,
     return chunks, skipped
 
 
-def chunk_trajectory(path, n_steps: int = 200, duration: float = 1.0) -> Trajectory:
+def chunk_trajectory(path: ArrayLike, n_steps: int = 200, duration: float = 1.0) -> Trajectory:
     """A normalised chunk path timed like a movement: ``tau`` = ``n_steps`` time steps.
 
     The path is followed at the minimum-jerk speed profile along its arc length (from

@@ -3,10 +3,19 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mplearn._typing import ArrayLike
 from mplearn.decompose import compare_libraries, load_library
+
+if TYPE_CHECKING:
+    from mplearn.bootstrap._cycle import Bootstrapper
+    from mplearn.bootstrap._state import BootstrapLibrary
+    from mplearn.decompose import PrimitiveLibrary
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["STATIC_LIBRARIES", "compare_with_static", "compare_words"]
 
@@ -15,7 +24,8 @@ STATIC_LIBRARIES = ("mjm7", "mjm51")
 _KEYS = ("pmse", "rmse", "n_via_points")
 
 
-def compare_with_static(model, libraries, demos, equal_via_points: bool = True) -> dict:
+def compare_with_static(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str],
+                        demos: Sequence[Trajectory | ArrayLike], equal_via_points: bool = True) -> dict:
     """Decompose ``demos`` with each learned library and with the static sets, identically.
 
     Two comparisons, each under settings shared by all libraries:
@@ -67,7 +77,8 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
     return row
 
 
-def compare_words(model, libraries, words: dict, n_jobs: int | None = None,
+def compare_words(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str], words: dict,
+                  n_jobs: int | None = None,
                   equal_via_points: bool = True) -> dict:
     """:func:`compare_with_static` for each entry of ``words``, in parallel processes.
 

@@ -22,6 +22,9 @@ decomposition settings, with the via points unchanged (see
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn.bootstrap._chunks import demonstrated_pieces
@@ -30,10 +33,15 @@ from mplearn.bootstrap._state import STRAIGHT
 from mplearn.decompose import normalize_path
 from mplearn.metrics import decomposition_error
 
+if TYPE_CHECKING:
+    from mplearn.bootstrap._cycle import Bootstrapper
+    from mplearn.bootstrap._state import BootstrapLibrary
+
 __all__ = ["polish"]
 
 
-def polish(model, paths, library, params: dict, rounds: int, rng) -> list:
+def polish(model: Bootstrapper, paths: Sequence[np.ndarray], library: BootstrapLibrary, params: dict, rounds: int,
+           rng: np.random.Generator) -> list:
     """Refit the used primitives to the demonstration pieces they explain (see the module notes).
 
     Parameters

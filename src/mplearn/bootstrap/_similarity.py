@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 from mplearn.metrics import r_squared
 from mplearn.trajectory import arc_length_path
 
@@ -18,7 +21,7 @@ def _check_paths(name, paths) -> np.ndarray:
     return paths
 
 
-def r2_scores(library_paths, chunk) -> np.ndarray:
+def r2_scores(library_paths: ArrayLike, chunk: ArrayLike) -> np.ndarray:
     """R^2 of Eq. (8.1) of one chunk path against many primitive paths, all at once.
 
     ``R^2 = 1 - sum_i |x_MP(i) - x_chunk(i)|^2 / sum_i |x_MP(i) - mean(x_MP)|^2``
@@ -44,7 +47,7 @@ def r2_scores(library_paths, chunk) -> np.ndarray:
     return np.atleast_1d(r_squared(library_paths, chunk))
 
 
-def path_r2(path_mp, path_chunk, n_points: int = 100) -> float:
+def path_r2(path_mp: ArrayLike, path_chunk: ArrayLike, n_points: int = 100) -> float:
     """R^2 of Eq. (8.1) between two paths after cubic-spline resampling at ``n_points``.
 
     Parameters
@@ -59,7 +62,8 @@ def path_r2(path_mp, path_chunk, n_points: int = 100) -> float:
     return r_squared(a, b)
 
 
-def assign_chunks(chunks, library_paths, theta: float = 0.98, n_points: int = 100):
+def assign_chunks(chunks: Sequence[ArrayLike], library_paths: ArrayLike, theta: float = 0.98,
+                  n_points: int = 100) -> tuple[list[int], list[float]]:
     """Organise chunks into training sets (Sec. 8.2.2, cases A and B).
 
     Each chunk is compared with every representative (the library's primitives and the

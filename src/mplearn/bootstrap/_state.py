@@ -10,12 +10,14 @@ Sec. 8.2.3) and ``n_chunks`` (training chunks it has learned).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._persist import Persistent, pack, unpack
+from mplearn._typing import ArrayLike
 from mplearn.decompose import Primitive, PrimitiveLibrary
 from mplearn.dmp import DMP
 
@@ -87,7 +89,7 @@ class BootstrapLibrary(Persistent):
         self.n_created += 1
         return f"mp{self.n_created}"
 
-    def set(self, id: str, path, dmp, iteration: int = 0, n_chunks: int = 0) -> None:
+    def set(self, id: str, path: ArrayLike, dmp: DMP, iteration: int = 0, n_chunks: int = 0) -> None:
         """Add primitive ``id`` (or replace its path after a refinement)."""
         if id == STRAIGHT:
             raise MplearnValueError("the straight primitive cannot be replaced")
@@ -104,7 +106,7 @@ class BootstrapLibrary(Persistent):
         self.primitives.remove(id)
         del self.dmps[id], self.state[id]
 
-    def consolidate(self, ids, used: dict) -> list[str]:
+    def consolidate(self, ids: Sequence[str], used: dict) -> list[str]:
         """Step (5) of Fig. 8.1 (Sec. 8.2.3): age, usage and the life counter gamma.
 
         Each primitive of ``ids`` (those the decomposition saw) ages by one iteration;

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn.trajectory import Trajectory
@@ -13,7 +15,8 @@ __all__ = ["three_parabolas"]
 PARABOLAS = ((1.0, 20.0, 0.4), (0.6, -60.0, 0.5), (1.4, 10.0, -0.3))
 
 
-def three_parabolas(n_steps: int = 300, duration: float = 3.0, parabolas=PARABOLAS) -> Trajectory:
+def three_parabolas(n_steps: int = 300, duration: float = 3.0,
+                    parabolas: Sequence[tuple[float, float, float]]=PARABOLAS) -> Trajectory:
     """Three parabolic arches of different scale and orientation, joined end to end.
 
     Each arch is ``v = 4 h u (1 - u)`` over its chord ``u in [0, 1]``, scaled by the

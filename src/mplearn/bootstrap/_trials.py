@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
+
+if TYPE_CHECKING:
+    from mplearn.bootstrap._cycle import BootstrapResult
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["run_trials"]
 
@@ -14,8 +21,9 @@ def _one(X, seed, iterations, params):
     return bootstrap(X, iterations=iterations, random_state=seed, **params)
 
 
-def run_trials(X, seeds, iterations: int = 100, *, n_jobs: int | None = None, scheduler: str | None = None,
-               on_done=None, **params) -> list:
+def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], seeds: Sequence[int],
+               iterations: int = 100, *, n_jobs: int | None = None, scheduler: str | None = None,
+               on_done: Callable[[BootstrapResult], object] | None = None, **params: Any) -> list:
     """Run one :func:`bootstrap` per seed; results in the order of ``seeds``.
 
     Parameters
