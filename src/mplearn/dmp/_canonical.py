@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["CANONICAL_SYSTEMS", "DEFAULT_ALPHA_S", "phase"]
 
@@ -32,7 +33,7 @@ def check_canonical(kind: str) -> str:
     return kind
 
 
-def phase(t, duration: float, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:
+def phase(t: ArrayLike, duration: float, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:
     """The phase ``s`` at times ``t`` since the start, Eq. (2.4) or Eq. (5.2).
 
     Parameters

@@ -28,6 +28,8 @@ against 0.95 mm.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
@@ -35,6 +37,7 @@ from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._limits import check_limit, limit
 from mplearn._persist import Persistent, array_entry, check_params, meta_number
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.dmp._canonical import DEFAULT_ALPHA_S, check_canonical, phase
 from mplearn.dmp._checks import _positive, _vector
 from mplearn.dmp._forcing import ELMFeatures, GaussianBasis, _per_start, gaussian_basis
@@ -53,13 +56,14 @@ SPATIAL = ("similarity", "translation")
 FIT_TARGETS = ("forcing", "trajectory")
 
 
-def shape_extent(demos) -> float:
+def shape_extent(demos: Trajectory | Sequence[Trajectory]) -> float:
     """The largest side of the bounding box of all demonstrations (units of ``x``)."""
     points = np.concatenate([demo.x for demo in as_trajectories(demos)])
     return float(np.ptp(points, axis=0).max())
 
 
-def reproduction_rmse(demos, reproductions) -> float:
+def reproduction_rmse(demos: Sequence[Trajectory | ArrayLike],
+                      reproductions: Sequence[Trajectory | ArrayLike]) -> float:
     """Point-wise RMSE of Sec. 5.4.2: mean over demos of ``sqrt(mean_i ||u(i) - u^(i)||^2)``.
 
     Parameters
@@ -77,7 +81,7 @@ def reproduction_rmse(demos, reproductions) -> float:
     return float(np.mean(values))
 
 
-def demo_derivatives(demo: Trajectory, recorded: bool = True):
+def demo_derivatives(demo: Trajectory, recorded: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Velocity and acceleration of a demo, (n_steps, n_dims) each, for the targets of Eq. (5.3).
 
     With ``recorded`` (the default) a demo's recorded derivatives are used where it has
@@ -260,10 +264,10 @@ class DMP(Persistent, BaseEstimator):
                  canonical: str | None = None, stiffness: float | None = None,
                  alpha_s: float = DEFAULT_ALPHA_S, epsilon: float | None = None,
                  regression: str = "ridge", overlap: float = 0.8, input_scaling: float = 20.0,
-                 bias_range=(-20.0, 20.0), spatial_transform: str = "similarity",
+                 bias_range: tuple[float, float] = (-20.0, 20.0), spatial_transform: str = "similarity",
                  condition_on_start: bool = True, start_scale: float | None = None,
                  recorded_derivatives: bool = True, fit_target: str = "forcing",
-                 fit_settle: float = 0.0, random_state=None):
+                 fit_settle: float = 0.0, random_state: Seed = None):
         self.system = system
         self.forcing = forcing
         self.n_basis = n_basis
@@ -326,7 +330,7 @@ class DMP(Persistent, BaseEstimator):
 
     # --------------------------------------------------------------- learning
     @single_threaded
-    def fit(self, demos) -> DMP:
+    def fit(self, demos: Trajectory | Sequence[Trajectory]) -> DMP:
         """Learn the forcing term from demonstrations (all of them in one batch).
 
         Parameters
@@ -384,7 +388,7 @@ class DMP(Persistent, BaseEstimator):
         check_fitted(self, "features_", "fit (imitate)")
 
     @single_threaded
-    def partial_fit(self, demos) -> DMP:
+    def partial_fit(self, demos: Trajectory | Sequence[Trajectory]) -> DMP:
         """Refine the forcing term with more demonstrations (OS-ELM, Eq. 5.10-5.13).
 
         A DMP not yet fitted is fitted. The result equals a batch fit on all
@@ -490,7 +494,7 @@ class DMP(Persistent, BaseEstimator):
         nearest = nearest[np.isfinite(nearest) & (nearest > 0)]
         return 0.3 * float(nearest.min()) if len(nearest) else 1.0
 
-    def blend_weights(self, starts) -> np.ndarray:
+    def blend_weights(self, starts: ArrayLike) -> np.ndarray:
         """Weights ``k_i(u_l)`` of the demonstrations' read-outs, shape (n_starts, n_demos).
 
         Normalised Gaussians of ``|u_l - u_l,i| / start_bandwidth_``, computed in the log
@@ -504,7 +508,7 @@ class DMP(Persistent, BaseEstimator):
         return weights / weights.sum(axis=1, keepdims=True)
 
     # ------------------------------------------------------------- execution
-    def forcing_term(self, s, starts=None) -> np.ndarray:
+    def forcing_term(self, s: ArrayLike, starts: ArrayLike | None = None) -> np.ndarray:
         """The forcing term in the normalised space (goal at the origin).
 
         Parameters
@@ -535,8 +539,9 @@ class DMP(Persistent, BaseEstimator):
         blended = self.blend_weights(starts) @ self.demo_coef_.reshape(n_demos, n_basis * d)
         return blended.reshape(len(blended), n_basis, d)
 
-    def configure(self, start=None, goal=None, duration: float | None = None, dt: float | None = None,
-                  start_velocity=None) -> DMPRollout:
+    def configure(self, start: ArrayLike | None = None, goal: ArrayLike | None = None, duration: float | None = None,
+                  dt: float | None = None,
+                  start_velocity: ArrayLike | None = None) -> DMPRollout:
         """Set start, goal and duration of an execution; returns its rollout state.
 
         Parameters
@@ -559,8 +564,9 @@ class DMP(Persistent, BaseEstimator):
         self._check_fitted()
         return DMPRollout(self, start, goal, duration, dt, start_velocity)
 
-    def open_loop(self, start=None, goal=None, duration: float | None = None, dt: float | None = None,
-                  run_time: float | None = None, start_velocity=None):
+    def open_loop(self, start: ArrayLike | None = None, goal: ArrayLike | None = None, duration: float | None = None,
+                  dt: float | None = None, run_time: float | None = None,
+                  start_velocity: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Roll out without feedback.
 
         Returns
@@ -576,7 +582,7 @@ class DMP(Persistent, BaseEstimator):
         return t, (U[0] if single else U)
 
     @single_threaded
-    def reproduce(self, demos) -> list[Trajectory]:
+    def reproduce(self, demos: Trajectory | Sequence[Trajectory]) -> list[Trajectory]:
         """Roll out from each demo's start (at rest) to its goal over its duration and times."""
         self._check_fitted()
         copies = []
@@ -592,7 +598,7 @@ class DMP(Persistent, BaseEstimator):
             copies.append(Trajectory(demo.t, x))
         return copies
 
-    def rmse(self, demos) -> float:
+    def rmse(self, demos: Trajectory | Sequence[Trajectory]) -> float:
         """Reproduction RMSE of Sec. 5.4.2 over ``demos`` (units of ``x``)."""
         demos = as_trajectories(demos)
         return reproduction_rmse(demos, self.reproduce(demos))

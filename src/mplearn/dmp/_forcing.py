@@ -21,11 +21,13 @@ Gaussian weights may also be fitted by locally weighted regression (Schaal & Atk
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, Seed
 from mplearn.dmp._canonical import DEFAULT_ALPHA_S, phase
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 
@@ -49,12 +51,12 @@ class GaussianBasis:
     def n_features(self) -> int:
         return len(self.centers)
 
-    def activations(self, s) -> np.ndarray:
+    def activations(self, s: ArrayLike) -> np.ndarray:
         """Unnormalised ``Phi_j(s)``, shape (n, n_basis)."""
         s = np.asarray(s, dtype=float).reshape(-1, 1)
         return np.exp(-self.widths * (s - self.centers) ** 2)
 
-    def states(self, s) -> np.ndarray:
+    def states(self, s: ArrayLike) -> np.ndarray:
         """``h(s) = Phi(s) / sum Phi(s)``, shape (n, n_basis), for phases ``s`` (n,)."""
         phi = self.activations(s)
         return phi / np.maximum(phi.sum(axis=1, keepdims=True), 1e-300)
@@ -63,7 +65,7 @@ class GaussianBasis:
         return {"centers": self.centers, "widths": self.widths}
 
     @classmethod
-    def from_arrays(cls, arrays) -> GaussianBasis:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> GaussianBasis:
         centers, widths = (np.asarray(arrays[k], dtype=float) for k in ("centers", "widths"))
         if centers.ndim != 1 or centers.shape != widths.shape:
             raise MplearnValueError("Gaussian basis centers and widths must be vectors of one length")
@@ -110,7 +112,7 @@ class ELMFeatures:
     def n_features(self) -> int:
         return self.layer.n_hidden
 
-    def states(self, s) -> np.ndarray:
+    def states(self, s: ArrayLike) -> np.ndarray:
         """``h(s) = sigma(w s + b)``, shape (n, R), for phases ``s`` (n,)."""
         return self.layer.states(np.asarray(s, dtype=float).reshape(-1, 1))
 
@@ -118,12 +120,12 @@ class ELMFeatures:
         return self.layer.to_arrays()
 
     @classmethod
-    def from_arrays(cls, arrays) -> ELMFeatures:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> ELMFeatures:
         return cls(HiddenLayer.from_arrays(arrays))
 
     @classmethod
-    def draw(cls, n_hidden: int, *, input_scaling: float = 20.0, bias_range=(-20.0, 20.0),
-             random_state=None) -> ELMFeatures:
+    def draw(cls, n_hidden: int, *, input_scaling: float = 20.0, bias_range: tuple[float, float] = (-20.0, 20.0),
+             random_state: Seed = None) -> ELMFeatures:
         """Draw ``R`` neurons; the phase interval [0, 1] is mapped onto [-1, 1] first."""
         return cls(draw_hidden_layer(1, n_hidden, input_scaling=input_scaling,
                                      bias_range=bias_range, input_low=[0.0], input_high=[1.0],

@@ -69,12 +69,15 @@ drawn in [-10, 10] (Sec. 5.4.2) act on inputs of order one.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, NotFittedError, check_fitted
 from mplearn._persist import Persistent
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.dmp._canonical import phase
 from mplearn.dmp._checks import _positive
 from mplearn.dmp._dmp import demo_derivatives, reproduction_rmse, trajectory_rows, uniform_positions
@@ -134,9 +137,9 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
     _KIND = "PrimitiveNetwork"
 
     def __init__(self, n_hidden: int = 200, *, stiffness: float = 200.0, epsilon_mp: float = 1e-5,
-                 epsilon_seq: float = 1.0, input_scaling: float = 10.0, bias_range=(-1.0, 1.0),
+                 epsilon_seq: float = 1.0, input_scaling: float = 10.0, bias_range: tuple[float, float] = (-1.0, 1.0),
                  start_scale: float | None = None, fit_target: str = "forcing",
-                 blend_smoothing: float = 0.0, random_state=None):
+                 blend_smoothing: float = 0.0, random_state: Seed = None):
         self.n_hidden = n_hidden
         self.stiffness = stiffness
         self.epsilon_mp = epsilon_mp
@@ -202,7 +205,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         if not self.n_primitives_:
             raise NotFittedError("this PrimitiveNetwork holds no primitive yet; call add_primitive or fit")
 
-    def address(self, index) -> np.ndarray:
+    def address(self, index: int) -> np.ndarray:
         """The one-of-K address ``phi`` of primitive ``index``, shape (I,)."""
         self._check_fitted()
         if isinstance(index, bool) or int(index) != index or not 0 <= index < self.n_primitives_:
@@ -211,7 +214,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         phi[int(index)] = 1.0
         return phi
 
-    def states(self, s, starts, phi) -> np.ndarray:
+    def states(self, s: ArrayLike, starts: ArrayLike, phi: ArrayLike) -> np.ndarray:
         """Hidden states of Eq. (5.4) / (5.6), shape (n, R).
 
         Parameters
@@ -237,7 +240,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
 
     # ------------------------------------------------------------------ learning
     @single_threaded
-    def add_primitive(self, demos, name: str | None = None) -> int:
+    def add_primitive(self, demos: Trajectory | Sequence[Trajectory], name: str | None = None) -> int:
         """Learn one more primitive from its demonstrations (OS-ELM); returns its index.
 
         The address grows by one component (see the module notes). Each demo is
@@ -316,7 +319,8 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         return trajectory_rows(self.features(s, offset, phi), s, offset, x - demo.goal, demo.duration,
                                demo.duration / (len(t) - 1), *self.gains_)
 
-    def fit(self, primitives, names=None) -> PrimitiveNetwork:
+    def fit(self, primitives: Sequence[Trajectory | Sequence[Trajectory]],
+            names: Sequence[str] | None = None) -> PrimitiveNetwork:
         """Learn several primitives from scratch, one after the other.
 
         Parameters
@@ -338,7 +342,8 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         return self
 
     @single_threaded
-    def fit_sequence(self, order, starts=None, cyclic: bool = True) -> PrimitiveNetwork:
+    def fit_sequence(self, order: Sequence[int], starts: ArrayLike | None = None,
+                     cyclic: bool = True) -> PrimitiveNetwork:
         """Learn the sequencer read-out ``W_fdb`` (Eq. 5.6-5.8) by ridge regression.
 
         Parameters
@@ -373,7 +378,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         return self
 
     # ----------------------------------------------------------------- execution
-    def features(self, s, starts, phi) -> np.ndarray:
+    def features(self, s: ArrayLike, starts: ArrayLike, phi: ArrayLike) -> np.ndarray:
         """Read-out features of the primitive part, ``h(s, u_l, phi) - h(0, u_l, phi)``, (n, R).
 
         Pinning the features at the end of the movement makes ``f^(0) = 0`` exactly for
@@ -384,7 +389,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         s = np.asarray(s, dtype=float).ravel()
         return self.states(s, starts, phi) - self.states(np.zeros(len(s)), starts, phi)
 
-    def forcing_term(self, s, starts, phi) -> np.ndarray:
+    def forcing_term(self, s: ArrayLike, starts: ArrayLike, phi: ArrayLike) -> np.ndarray:
         """``f^ = (h(s, u_l, phi) - h(0, u_l, phi)) @ W_out`` (Eq. 5.5, pinned), shape (n, n_dims)."""
         self._check_fitted()
         return self.features(s, starts, phi) @ self.coef_
@@ -399,7 +404,8 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         return np.broadcast_to(phi, (n, self.n_primitives_)) if phi.ndim == 1 else phi
 
     @single_threaded
-    def open_loop(self, phi, starts, duration: float | None = None, n_steps: int | None = None):
+    def open_loop(self, phi: int | ArrayLike, starts: ArrayLike, duration: float | None = None,
+                  n_steps: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Generate movements in the normalised space (goal at the origin).
 
         Parameters
@@ -451,7 +457,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         U, _ = integrate(starts, np.zeros_like(starts), q, dt, K, D, duration)
         return np.swapaxes(U, 0, 1)
 
-    def reproduce(self, index: int, demos) -> list[Trajectory]:
+    def reproduce(self, index: int, demos: Trajectory | Sequence[Trajectory]) -> list[Trajectory]:
         """Reproduce the demos of primitive ``index`` from their starts, goals and times."""
         phi = self.address(index)
         copies = []
@@ -464,13 +470,14 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
             copies.append(Trajectory(demo.t, x))
         return copies
 
-    def rmse(self, index: int, demos) -> float:
+    def rmse(self, index: int, demos: Trajectory | Sequence[Trajectory]) -> float:
         """Reproduction RMSE of Sec. 5.4.2 for the demos of primitive ``index``."""
         demos = as_trajectories(demos)
         return reproduction_rmse(demos, self.reproduce(index, demos))
 
     @single_threaded
-    def blend(self, first: int, second: int, weights, duration=None, n_steps=None, mode: str = "address"):
+    def blend(self, first: int, second: int, weights: ArrayLike, duration: float | None = None,
+              n_steps: int | None = None, mode: str = "address") -> tuple[np.ndarray, np.ndarray]:
         """Blend two primitives (Sec. 5.4.4).
 
         The start is always ``(1 - w) u_first + w u_second`` (mean demo starts).
@@ -520,7 +527,8 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
             raise MplearnValueError("no sequence learned yet; call fit_sequence first")
 
     @single_threaded
-    def recall_sequence(self, starts, phi, n_steps: int, snap: bool = False):
+    def recall_sequence(self, starts: ArrayLike, phi: int | ArrayLike, n_steps: int,
+                        snap: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Run the sequencer loop alone (Eq. 5.6-5.8, ``s = 0``).
 
         Parameters
@@ -554,7 +562,8 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
             Phi.append(phi)
         return np.array(U_l), np.array(Phi)
 
-    def execute(self, starts, phi, n_primitives: int, origin=None, snap: bool = True):
+    def execute(self, starts: ArrayLike, phi: int | ArrayLike, n_primitives: int, origin: ArrayLike | None = None,
+                snap: bool = True) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
         """Execute a complex motion by Alg. 5.4: primitives chained by the sequencer.
 
         Parameters

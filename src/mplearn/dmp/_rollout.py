@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike
 from mplearn.dmp._checks import _positive, _vector
 from mplearn.dmp._forcing import _per_start
 from mplearn.dmp._spatial import similarity_transform
 from mplearn.dmp._transformation import coupling, discretise, integrate
 from mplearn.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mplearn.dmp import DMP
 
 __all__ = ["DMPRollout"]
 
@@ -28,7 +34,8 @@ class DMPRollout:
     duration, dt : float
     """
 
-    def __init__(self, model, start, goal, duration, dt, start_velocity):
+    def __init__(self, model: DMP, start: ArrayLike, goal: ArrayLike, duration: float, dt: float,
+                 start_velocity: ArrayLike | None):
         d = model.n_dims_
         start = _vector("start", model.start_ if start is None else start, d)
         goal = _vector("goal", model.goal_ if goal is None else goal, d)
@@ -48,7 +55,7 @@ class DMPRollout:
             self._transform = None
         self._steps = {}
 
-    def inputs(self, times) -> np.ndarray:
+    def inputs(self, times: ArrayLike) -> np.ndarray:
         """``q(t) = (K g + c(t)) / tau^2`` at ``times`` (m,), shape (m, n_starts, n_dims)."""
         model = self.model
         K, tau = model.stiffness_, self.duration
@@ -69,7 +76,8 @@ class DMPRollout:
         c = coupling(model.system, f, s, self.start, self.goal, K)
         return (K * self.goal[None] + c) / tau**2
 
-    def step(self, u=None, v=None, dt: float | None = None):
+    def step(self, u: ArrayLike | None = None, v: ArrayLike | None = None, dt: float | None = None) -> tuple[np.ndarray,
+             np.ndarray]:
         """Advance by one step (closed loop: ``u``/``v`` (n_starts, n_dims) replace the state first).
 
         Returns
@@ -94,7 +102,7 @@ class DMPRollout:
         return self.u.copy(), self.v.copy()
 
     @single_threaded
-    def open_loop(self, run_time: float | None = None, n_steps: int | None = None):
+    def open_loop(self, run_time: float | None = None, n_steps: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Roll out from the current state for ``run_time`` seconds (default: to the duration).
 
         Returns
@@ -114,6 +122,6 @@ class DMPRollout:
         self.u, self.v, self.t = U[-1].copy(), V[-1].copy(), float(times[-1])
         return times, np.swapaxes(U, 0, 1)
 
-    def trajectories(self, times, U) -> list[Trajectory]:
+    def trajectories(self, times: ArrayLike, U: ArrayLike) -> list[Trajectory]:
         """Wrap the output of :meth:`open_loop` as one :class:`Trajectory` per start."""
         return [Trajectory(times, x) for x in U]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["similarity_transform"]
 
@@ -39,7 +40,7 @@ def _rotation_onto(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             + (cos - 1.0) * (np.outer(a, a) + np.outer(w, w)))
 
 
-def similarity_transform(source, target) -> np.ndarray:
+def similarity_transform(source: ArrayLike, target: ArrayLike) -> np.ndarray:
     """Matrices ``A`` with ``A @ source = target``: rotation times uniform scaling.
 
     Parameters

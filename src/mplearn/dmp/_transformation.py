@@ -29,6 +29,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["SYSTEMS", "system_gains", "forcing_residual", "coupling", "discretise",
            "integrate"]
@@ -59,7 +60,8 @@ def system_gains(system: str, stiffness: float | None = None) -> tuple[float, fl
     return float(stiffness), 2.0 * math.sqrt(stiffness)
 
 
-def forcing_residual(u, v, a, goal, tau: float, K: float, D: float) -> np.ndarray:
+def forcing_residual(u: ArrayLike, v: ArrayLike, a: ArrayLike, goal: ArrayLike, tau: float, K: float,
+                     D: float) -> np.ndarray:
     """``F = tau^2 u'' - K (g - u) + D tau u'``: the coupling a demonstration needs.
 
     This is Eq. (5.3) before the system-specific terms: Park's forcing target is
@@ -74,7 +76,7 @@ def forcing_residual(u, v, a, goal, tau: float, K: float, D: float) -> np.ndarra
     return tau * tau * np.asarray(a) - K * (np.asarray(goal) - np.asarray(u)) + D * tau * np.asarray(v)
 
 
-def coupling(system: str, f, s, start, goal, K: float) -> np.ndarray:
+def coupling(system: str, f: np.ndarray, s: np.ndarray, start: np.ndarray, goal: np.ndarray, K: float) -> np.ndarray:
     """The coupling term ``c`` of the transformation system for forcing values ``f``.
 
     Parameters
@@ -110,7 +112,8 @@ def discretise(K: float, D: float, tau: float, dt: float) -> np.ndarray:
     return expm(generator * dt)[:2]
 
 
-def integrate(u0, v0, q, dt: float, K: float, D: float, tau: float):
+def integrate(u0: np.ndarray, v0: np.ndarray, q: np.ndarray, dt: float, K: float, D: float,
+              tau: float) -> tuple[np.ndarray, np.ndarray]:
     """Roll out the transformation system for given inputs at the sample times.
 
     Parameters

@@ -14,11 +14,13 @@ all stay fixed after the draw.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, Seed
 
 __all__ = ["HiddenLayer", "draw_hidden_layer", "logistic"]
 
@@ -88,7 +90,7 @@ class HiddenLayer:
         """``a_j W_ij g_i``: the slope and input gain folded into the weights, (R, d)."""
         return self.slopes[:, None] * self.weights * self.input_gain[None, :]
 
-    def activations(self, x) -> np.ndarray:
+    def activations(self, x: ArrayLike) -> np.ndarray:
         """Net inputs ``a * (W x~) + b``, shape (n_samples, n_hidden)."""
         return self._net(x, 1.0)
 
@@ -99,12 +101,12 @@ class HiddenLayer:
         net += factor * self.biases
         return net
 
-    def states(self, x) -> np.ndarray:
+    def states(self, x: ArrayLike) -> np.ndarray:
         """Hidden states ``h(x)`` (Eq. 3.9), shape (n_samples, n_hidden), for ``x`` (n_samples, n_inputs)."""
         # half the net input straight from halved weights: a power of 2, so the same numbers
         return _logistic_inplace(self._net(x, 0.5))
 
-    def jacobian(self, x) -> np.ndarray:
+    def jacobian(self, x: ArrayLike) -> np.ndarray:
         """Analytic Jacobian ``dh_j / dx_i`` (used by Eq. 3.9 and 3.20).
 
         ``dh_j/dx_i = h_j (1 - h_j) a_j W_ji g_i``, since ``sigma' = sigma (1 - sigma)``.
@@ -120,7 +122,7 @@ class HiddenLayer:
         h = self.states(x)
         return (h * (1.0 - h))[:, :, None] * self._effective_weights()[None, :, :]
 
-    def states_and_jacobian(self, x) -> tuple[np.ndarray, np.ndarray]:
+    def states_and_jacobian(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Both ``states(x)`` (n, R) and ``jacobian(x)`` (n, R, d), sharing one evaluation."""
         h = self.states(x)
         return h, (h * (1.0 - h))[:, :, None] * self._effective_weights()[None, :, :]
@@ -131,7 +133,7 @@ class HiddenLayer:
                 "input_center": self.input_center, "input_gain": self.input_gain}
 
     @classmethod
-    def from_arrays(cls, arrays) -> HiddenLayer:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> HiddenLayer:
         """Rebuild a layer from :meth:`to_arrays` output, checking shapes."""
         weights = np.asarray(arrays["weights"], dtype=float)
         if weights.ndim != 2:
@@ -147,8 +149,9 @@ class HiddenLayer:
 
 
 def draw_hidden_layer(n_inputs: int, n_hidden: int, *, input_scaling: float = 1.0,
-                      slope=1.0, bias_range=(-1.0, 1.0), input_low=None, input_high=None,
-                      random_state=None) -> HiddenLayer:
+                      slope: float | tuple[float, float] = 1.0, bias_range: float | tuple[float, float] = (-1.0, 1.0),
+                      input_low: ArrayLike | None = None, input_high: ArrayLike | None = None,
+                      random_state: Seed = None) -> HiddenLayer:
     """Draw a random hidden layer with the initialisation options of Tab. 3.3.
 
     Parameters

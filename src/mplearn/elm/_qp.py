@@ -34,6 +34,7 @@ from scipy import sparse
 from scipy.linalg import solve_triangular
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 from mplearn.elm._readout import _check_epsilon, _check_pair
 
 __all__ = ["DEFAULT_QP_SOLVER", "ConstrainedReadout", "QPSolverError", "constrained_readout",
@@ -49,7 +50,7 @@ class QPSolverError(MplearnValueError):
     """The QP solver returned no solution: the constraints are infeasible or it failed."""
 
 
-def output_constraint_rows(states, coefficients) -> np.ndarray:
+def output_constraint_rows(states: ArrayLike, coefficients: ArrayLike) -> np.ndarray:
     """Rows of ``G`` for constraints ``c(u)^T v(u)`` on the network output ``v(u) = W^T h(u)``.
 
     ``c^T W^T h = sum_j sum_r c_j h_r W[r, j] = g^T vec(W)`` with ``g = vec(h c^T)``
@@ -125,7 +126,7 @@ class ConstrainedReadout:
         The last solution, ``None`` before the first :meth:`solve`.
     """
 
-    def __init__(self, H, T, epsilon: float, solver: str | None = None):
+    def __init__(self, H: ArrayLike, T: ArrayLike, epsilon: float, solver: str | None = None):
         H, T = _check_pair(H, T)
         self.epsilon = _check_epsilon(epsilon)
         self.solver = _check_solver(solver)
@@ -163,7 +164,7 @@ class ConstrainedReadout:
         """Inequalities plus equalities."""
         return self.n_inequalities + self.n_equalities
 
-    def add_inequalities(self, G_rows, h_rows) -> ConstrainedReadout:
+    def add_inequalities(self, G_rows: ArrayLike, h_rows: ArrayLike) -> ConstrainedReadout:
         """Append rows ``G_rows vec(W) <= h_rows``; returns self.
 
         Parameters
@@ -176,7 +177,7 @@ class ConstrainedReadout:
         self._h = np.concatenate([self._h, h_rows])
         return self
 
-    def set_equalities(self, A, b) -> ConstrainedReadout:
+    def set_equalities(self, A: ArrayLike | None, b: ArrayLike | None) -> ConstrainedReadout:
         """Replace the equalities by ``A vec(W) = b`` (``None, None`` removes them); returns self.
 
         Parameters
@@ -188,7 +189,7 @@ class ConstrainedReadout:
         self._A = None if A is None else self._whiten(A)
         return self
 
-    def objective(self, W) -> float:
+    def objective(self, W: ArrayLike) -> float:
         """Eq. (3.10), ``||H W - T||^2 + epsilon ||W||^2``, at ``W`` of shape (n_hidden, n_outputs)."""
         y = self._whitened_vec(W, "W")
         return float(np.sum((y + self._q) ** 2) + self._offset)
@@ -206,7 +207,7 @@ class ConstrainedReadout:
                                     f"got {W.shape}")
         return (self._R @ W).T.ravel()
 
-    def solve(self, initvals=None) -> np.ndarray:
+    def solve(self, initvals: ArrayLike | None = None) -> np.ndarray:
         """Solve Eq. (3.10)-(3.11) with the constraints added so far.
 
         Parameters
@@ -264,8 +265,9 @@ class ConstrainedReadout:
                                               equality])}
 
 
-def constrained_readout(H, T, epsilon: float, G=None, h=None, A=None, b=None, *,
-                        solver: str | None = None, initvals=None) -> np.ndarray:
+def constrained_readout(H: ArrayLike, T: ArrayLike, epsilon: float, G: ArrayLike | None = None,
+                        h: ArrayLike | None = None, A: ArrayLike | None = None, b: ArrayLike | None = None, *,
+                        solver: str | None = None, initvals: ArrayLike | None = None) -> np.ndarray:
     """Read-out minimising Eq. (3.10) subject to ``G vec(W) <= h``, ``A vec(W) = b`` (Eq. 3.11).
 
     ``vec(W) = W.T.ravel()`` (output-major, see :mod:`mplearn.elm._qp`); strict

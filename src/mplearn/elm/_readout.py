@@ -12,6 +12,7 @@ import numpy as np
 from scipy.linalg import qr, solve_triangular
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["OnlineReadout", "ridge_readout"]
 
@@ -37,7 +38,7 @@ def _check_epsilon(epsilon: float) -> float:
     return float(epsilon)
 
 
-def ridge_readout(H, T, epsilon: float) -> np.ndarray:
+def ridge_readout(H: ArrayLike, T: ArrayLike, epsilon: float) -> np.ndarray:
     """Regularised least squares read-out, Eq. (3.4)-(3.5).
 
     ``W = argmin ||H W - T||^2 + epsilon ||W||^2 = (H^T H + epsilon I)^-1 H^T T``,
@@ -109,7 +110,7 @@ class OnlineReadout:
         self.n_seen = 0
 
     @classmethod
-    def from_state(cls, S, Z, epsilon: float, n_seen: int) -> OnlineReadout:
+    def from_state(cls, S: ArrayLike, Z: ArrayLike, epsilon: float, n_seen: int) -> OnlineReadout:
         """Resume from a saved square root ``S`` (R, R) and ``Z`` (R, m)."""
         S, Z = np.array(S, dtype=float), np.array(Z, dtype=float)
         if S.ndim != 2 or S.shape[0] != S.shape[1] or Z.ndim != 2 or Z.shape[0] != S.shape[0]:
@@ -125,7 +126,7 @@ class OnlineReadout:
         inverse_root = solve_triangular(self.S, np.eye(len(self.S)))
         return inverse_root @ inverse_root.T
 
-    def update(self, H, T) -> OnlineReadout:
+    def update(self, H: ArrayLike, T: ArrayLike) -> OnlineReadout:
         """Learn one chunk: H (n, n_hidden), T (n, n_outputs). Returns self."""
         H, T = _check_pair(H, T)
         n_hidden, n_outputs = self.Z.shape

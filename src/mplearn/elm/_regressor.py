@@ -10,6 +10,7 @@ from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._limits import check_limit
 from mplearn._persist import Persistent, array_entry, check_params, meta_number
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.elm._hidden import HiddenLayer, draw_hidden_layer
 from mplearn.elm._readout import OnlineReadout
 
@@ -49,8 +50,9 @@ class ELMRegressor(Persistent, BaseEstimator):
     _KIND = "ELMRegressor"
 
     def __init__(self, n_hidden: int = 100, epsilon: float = 1e-8, input_scaling: float = 1.0,
-                 slope=1.0, bias_range=(-1.0, 1.0), normalize_inputs: bool = True,
-                 random_state=None):
+                 slope: float | tuple[float, float] = 1.0, bias_range: float | tuple[float, float] = (-1.0, 1.0),
+                 normalize_inputs: bool = True,
+                 random_state: Seed = None):
         self.n_hidden = n_hidden
         self.epsilon = epsilon
         self.input_scaling = input_scaling
@@ -71,7 +73,7 @@ class ELMRegressor(Persistent, BaseEstimator):
         return validate_data(self, X, reset=reset, dtype=float)
 
     @single_threaded
-    def fit(self, X, y) -> ELMRegressor:
+    def fit(self, X: ArrayLike, y: ArrayLike) -> ELMRegressor:
         """Draw the hidden layer and learn the ridge read-out.
 
         Parameters
@@ -85,7 +87,7 @@ class ELMRegressor(Persistent, BaseEstimator):
         self._online = None
         return self.partial_fit(X, y)
 
-    def partial_fit(self, X, y) -> ELMRegressor:
+    def partial_fit(self, X: ArrayLike, y: ArrayLike) -> ELMRegressor:
         """Learn one more chunk with OS-ELM; the first call draws the hidden layer.
 
         After chunks ``X_1 .. X_k`` the read-out equals the ridge solution (Eq. 3.5)
@@ -106,13 +108,13 @@ class ELMRegressor(Persistent, BaseEstimator):
     def _check_fitted(self):
         check_fitted(self, "coef_", "fit or partial_fit")
 
-    def predict(self, X) -> np.ndarray:
+    def predict(self, X: ArrayLike) -> np.ndarray:
         """Outputs ``H(X) @ coef_``, shape (n_samples, n_outputs), or (n_samples,) for 1-D targets."""
         self._check_fitted()
         out = self.layer_.states(self._inputs(X, reset=False)) @ self.coef_
         return out[:, 0] if self.n_outputs_ == 0 else out
 
-    def jacobian(self, X) -> np.ndarray:
+    def jacobian(self, X: ArrayLike) -> np.ndarray:
         """Analytic Jacobian of the outputs, shape (n_samples, n_outputs, n_inputs) (Eq. 3.20)."""
         self._check_fitted()
         return np.einsum("rm,nrd->nmd", self.coef_, self.layer_.jacobian(self._inputs(X, reset=False)))
