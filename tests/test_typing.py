@@ -8,7 +8,7 @@ import pytest
 #: the modules whose exports are checked (everything reachable from a package's ``__all__``)
 MODULES = ["mplearn", "mplearn.io", "mplearn.plot", "mplearn.data", "mplearn._extras", "mplearn.decompose._plot",
            "mplearn.bootstrap._plot", "mplearn.robot._plot", "mplearn.trajectory", "mplearn.metrics", "mplearn.demo",
-           "mplearn.bootstrap", "mplearn.dmp", "mplearn.elm"]
+           "mplearn.bootstrap", "mplearn.dmp", "mplearn.elm", "mplearn.decompose", "mplearn.robot"]
 
 
 def _unannotated(function, name):

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ArrayLike", "FloatArray", "PathLike", "Seed", "VectorField"]
+if TYPE_CHECKING:
+    from mplearn.bootstrap import BootstrapLibrary
+    from mplearn.decompose import PrimitiveLibrary
+
+__all__ = ["ArrayLike", "FloatArray", "LibrarySpec", "PathLike", "Seed", "VectorField"]
 
 #: a file path as ``open`` takes it
 PathLike = Union[str, "os.PathLike[str]"]
@@ -20,3 +24,6 @@ VectorField = Callable[[np.ndarray], ArrayLike]
 #: what seeds the random draws of an estimator (``random_state``): an integer, a numpy
 #: Generator (drawn from), or None (fresh entropy)
 Seed = int | np.integer | np.random.Generator | None
+#: a primitive library as :func:`mplearn.decompose.load_library` takes it: a built-in
+#: name ("mjm7", "mjm51", "elm"), a saved library file, or a library object
+LibrarySpec = Union[str, "os.PathLike[str]", "PrimitiveLibrary", "BootstrapLibrary"]

@@ -82,12 +82,15 @@ thickness is that size divided by the precision ``p``; a candidate closer than
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator
+from mplearn._typing import ArrayLike, LibrarySpec
 from mplearn.decompose._criteria import (
     CRITERIA,
     criterion_cost,
@@ -244,7 +247,8 @@ class Decomposition:
                 "library": self.library.name, "converged": self.converged, **self.settings}
 
 
-def reproduce(library: PrimitiveLibrary, ids, starts, ends, n_points: int = 50) -> np.ndarray:
+def reproduce(library: PrimitiveLibrary, ids: Sequence[str], starts: ArrayLike, ends: ArrayLike,
+              n_points: int = 50) -> np.ndarray:
     """Join primitives ``ids`` placed from ``starts[i]`` to ``ends[i]`` into one path."""
     paths = library.stacked(n_points)
     index = {id: i for i, id in enumerate(library.ids)}
@@ -255,7 +259,7 @@ def reproduce(library: PrimitiveLibrary, ids, starts, ends, n_points: int = 50) 
     return np.concatenate(pieces)
 
 
-def drawing_size(x) -> float:
+def drawing_size(x: ArrayLike) -> float:
     """The size of the drawing area of a path: the shortest side of its bounding box.
 
     At least a tenth of the longest side, so that a nearly straight path keeps a
@@ -265,7 +269,7 @@ def drawing_size(x) -> float:
     return float(max(sides.min(), 0.1 * sides.max()))
 
 
-def perceive(x, thickness: float) -> np.ndarray:
+def perceive(x: ArrayLike, thickness: float) -> np.ndarray:
     """Drop samples closer than ``thickness`` to the previously kept sample.
 
     What an agent of this precision can tell apart: jitter of noisy samples within
@@ -335,7 +339,7 @@ def _denoise(x, sigma: float, thickness: float) -> tuple[np.ndarray, float]:
     return x, max(thickness, _NOISE_BAND * sigma / np.sqrt(n) / _RESIDUAL_BAND)
 
 
-def validate_path(x, name: str = "the demonstration") -> np.ndarray:
+def validate_path(x: Trajectory | ArrayLike, name: str = "the demonstration") -> np.ndarray:
     """A 2-D demonstration (Trajectory or array) as a checked array of shape (n_steps, 2).
 
     Raises
@@ -466,10 +470,10 @@ class Decomposer(BaseEstimator):
     result_ : Decomposition
     """
 
-    def __init__(self, library="mjm51", criterion: str = "pmse", precision=None, reach: int = 2,
-                 max_error=None, n_points: int = 100, resolution=None, drawing_area=None,
-                 min_steps: int = 3, max_iterations: int = 1000, record_history: bool = False,
-                 deviation=2.0, min_chord: float = 2.0, via_points=None):
+    def __init__(self, library: LibrarySpec = "mjm51", criterion: str = "pmse", precision: float | None = None,
+                 reach: int = 2, max_error: float | None = None, n_points: int = 100, resolution: int | None = None,
+                 drawing_area: float | None = None, min_steps: int = 3, max_iterations: int = 1000, record_history: bool = False,
+                 deviation: float | None = 2.0, min_chord: float = 2.0, via_points: int | None = None):
         self.deviation = deviation
         self.via_points = via_points
         self.min_chord = min_chord
@@ -507,7 +511,7 @@ class Decomposer(BaseEstimator):
             if value is not None and (not np.isscalar(value) or not np.isfinite(value) or value <= 0):
                 raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
 
-    def settings(self, library=None) -> dict:
+    def settings(self, library: LibrarySpec | None = None) -> dict:
         """The settings a decomposition with ``library`` runs under (JSON-able).
 
         ``precision`` is this decomposer's, or else the library's own (Sec. 7.2.3);
@@ -523,7 +527,7 @@ class Decomposer(BaseEstimator):
                 "deviation": None if self.deviation is None else float(self.deviation),
                 "reach": int(self.reach), "criterion": self.criterion, "n_points": int(self.n_points)}
 
-    def fit(self, X) -> Decomposer:
+    def fit(self, X: Trajectory | ArrayLike) -> Decomposer:
         """Decompose ``X``.
 
         Parameters
@@ -626,12 +630,13 @@ def _segment(seg: dict, path: np.ndarray, library: PrimitiveLibrary) -> Segment:
                    pmse=seg["pmse"], reason=seg["reason"])
 
 
-def decompose(X, library="mjm51", **params) -> Decomposition:
+def decompose(X: Trajectory | ArrayLike, library: LibrarySpec = "mjm51", **params: Any) -> Decomposition:
     """Decompose a 2-D trajectory; shorthand for ``Decomposer(library, **params).fit(X).result_``."""
     return Decomposer(library, **params).fit(X).result_
 
 
-def compose_primitives(library, ids, scales, angles, start=(0.0, 0.0), n_points: int = 100):
+def compose_primitives(library: LibrarySpec, ids: Sequence[str], scales: ArrayLike, angles: ArrayLike,
+                       start: ArrayLike = (0.0, 0.0), n_points: int = 100) -> tuple[np.ndarray, np.ndarray]:
     """A machine-made trajectory: primitives ``ids`` chained with given scales and angles.
 
     Segment ``i`` runs from the end of segment ``i - 1`` (the first from ``start``) to

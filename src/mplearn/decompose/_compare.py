@@ -8,18 +8,24 @@ bootstrapping reports hold them fixed and vary the library alone.
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, LibrarySpec
 from mplearn.decompose._algorithm import Decomposer
 from mplearn.decompose._library import load_library
 from mplearn.metrics import decomposition_error
 
+if TYPE_CHECKING:
+    from mplearn.trajectory import Trajectory
+
 __all__ = ["compare_libraries", "library_name"]
 
 
-def library_name(spec) -> str:
+def library_name(spec: LibrarySpec) -> str:
     """A short name for a library spec: a built-in's name, a file's name, or the library's."""
     if isinstance(spec, str):
         return spec
@@ -27,7 +33,8 @@ def library_name(spec) -> str:
     return str(name) if name is not None else load_library(spec).name
 
 
-def compare_libraries(demos, libraries, decomposer: Decomposer | None = None) -> list[dict]:
+def compare_libraries(demos: Sequence[Trajectory | ArrayLike], libraries: Sequence[LibrarySpec],
+                      decomposer: Decomposer | None = None) -> list[dict]:
     """Decompose every demonstration with each library under one set of settings.
 
     Parameters

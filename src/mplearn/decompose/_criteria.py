@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["CRITERIA", "mpe", "pmse", "area", "parallelism", "criterion_values",
            "criterion_cost", "place", "placed_pmse", "normal_offsets", "intersects", "exits_reach"]
@@ -19,7 +20,7 @@ __all__ = ["CRITERIA", "mpe", "pmse", "area", "parallelism", "criterion_values",
 CRITERIA = ("mpe", "pmse", "area", "parallel")
 
 
-def mpe(x, x_hat) -> np.ndarray:
+def mpe(x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """Maximum point-wise error, Eq. (7.1): ``max_i ||x(i) - x_hat(i)||``.
 
     Parameters
@@ -34,7 +35,7 @@ def mpe(x, x_hat) -> np.ndarray:
     return np.sqrt(np.max(np.sum((np.asarray(x) - np.asarray(x_hat)) ** 2, axis=-1), axis=-1))
 
 
-def pmse(x, x_hat) -> np.ndarray:
+def pmse(x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """Point-wise mean square error, Eq. (7.2): ``1/(M N) sum_i sum_j (x_j(i) - x_hat_j(i))^2``.
 
     Returns
@@ -45,7 +46,7 @@ def pmse(x, x_hat) -> np.ndarray:
     return np.mean((np.asarray(x) - np.asarray(x_hat)) ** 2, axis=(-2, -1))
 
 
-def area(x, x_hat) -> np.ndarray:
+def area(x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """Area between the curves, Eq. (7.3): the sum of the tetragons ``x(i), x(i+1), x_hat(i+1), x_hat(i)``.
 
     The area ``F`` of a tetragon ``ABCD`` is half the norm of the wedge product of its
@@ -71,7 +72,7 @@ def _unit_steps(x) -> np.ndarray:
     return np.divide(steps, norms, out=np.zeros_like(steps), where=norms > 0)
 
 
-def parallelism(x, x_hat) -> np.ndarray:
+def parallelism(x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """Parallelism, Eq. (7.4): ``1/N sum_{i<N} <unit step of x, unit step of x_hat>``.
 
     Equal to ``(N - 1) / N`` for parallel paths (the thesis's normalisation by ``N``);
@@ -96,18 +97,18 @@ def _check(criterion: str):
     return _FUNCTIONS[criterion]
 
 
-def criterion_values(criterion: str, x, x_hat) -> np.ndarray:
+def criterion_values(criterion: str, x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """The value of Eq. (7.1)-(7.4) named by ``criterion``, shape (...)."""
     return _check(criterion)(x, x_hat)
 
 
-def criterion_cost(criterion: str, x, x_hat) -> np.ndarray:
+def criterion_cost(criterion: str, x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """A cost to minimise: the criterion itself, or minus the parallelism."""
     values = _check(criterion)(x, x_hat)
     return -values if criterion == "parallel" else values
 
 
-def placed_pmse(x, primitives) -> np.ndarray:
+def placed_pmse(x: ArrayLike, primitives: ArrayLike) -> np.ndarray:
     """Eq. (7.2) between each segment and every primitive placed on its chord, by one product.
 
     With 2-D points as complex numbers, a segment ``z`` from ``a`` to ``b`` and a
@@ -141,7 +142,7 @@ def placed_pmse(x, primitives) -> np.ndarray:
     return np.maximum(mean_square, 0.0) / 2.0
 
 
-def place(paths, start, end) -> np.ndarray:
+def place(paths: ArrayLike, start: ArrayLike, end: ArrayLike) -> np.ndarray:
     """Rotate and scale normalised paths so that (0, 0) -> ``start`` and (1, 0) -> ``end``.
 
     Parameters
@@ -164,7 +165,7 @@ def place(paths, start, end) -> np.ndarray:
     return np.stack([u * dx - v * dy, u * dy + v * dx], axis=-1) + start[..., None, None, :]
 
 
-def normal_offsets(x, x_hat) -> np.ndarray:
+def normal_offsets(x: ArrayLike, x_hat: ArrayLike) -> np.ndarray:
     """Signed offsets of the demonstration across the reproduction.
 
     ``t(i) x e(i) / ||t(i)||``: the cross product of the reproduction's unit direction
@@ -189,7 +190,7 @@ def normal_offsets(x, x_hat) -> np.ndarray:
     return np.divide(cross, norm, out=np.zeros_like(cross), where=norm > 0)
 
 
-def intersects(x, x_hat, thickness) -> np.ndarray:
+def intersects(x: ArrayLike, x_hat: ArrayLike, thickness: float) -> np.ndarray:
     """Whether a demonstration crosses a reproduction beyond its thickness (Sec. 7.2.3).
 
     The sign of the cross product of the primitive's direction and the error vector
@@ -211,7 +212,8 @@ def intersects(x, x_hat, thickness) -> np.ndarray:
     return np.any(offsets > limit, axis=-1) & np.any(offsets < -limit, axis=-1)
 
 
-def exits_reach(x, start, end, envelope, thickness) -> np.ndarray:
+def exits_reach(x: ArrayLike, start: ArrayLike, end: ArrayLike, envelope: tuple[np.ndarray, np.ndarray, np.ndarray],
+                thickness: float) -> np.ndarray:
     """Whether a demonstrated segment leaves the reachable area of a library (block 6).
 
     The segment is mapped into the primitive frame (``start -> (0, 0)``,

@@ -34,12 +34,14 @@ from __future__ import annotations
 
 import functools
 import json
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._persist import Persistent
+from mplearn._typing import ArrayLike, LibrarySpec
 from mplearn.trajectory import arc_length_path, path_length
 
 __all__ = ["Primitive", "PrimitiveLibrary", "normalize_path", "minimum_jerk_curve",
@@ -66,7 +68,7 @@ def _as_path(name: str, path, unit: str = "points") -> np.ndarray:
     return path
 
 
-def normalize_path(path) -> np.ndarray:
+def normalize_path(path: ArrayLike) -> np.ndarray:
     """Map a path onto the primitive frame: start at ``(0, 0)``, end at ``(1, 0)``.
 
     The similarity transform (translation, rotation, uniform scaling) that sends the
@@ -116,7 +118,7 @@ class Primitive:
 
     __slots__ = ("_id", "_path", "_metadata", "_resampled")
 
-    def __init__(self, id: str, path, metadata: dict | None = None):
+    def __init__(self, id: str, path: ArrayLike, metadata: dict | None = None):
         if not isinstance(id, str) or not id:
             raise MplearnValueError(f"id must be a non-empty string, got {id!r}")
         path = _as_path("path", path)
@@ -135,7 +137,7 @@ class Primitive:
         self._resampled: dict[int, np.ndarray] = {}
 
     @classmethod
-    def from_path(cls, id: str, path, metadata: dict | None = None) -> Primitive:
+    def from_path(cls, id: str, path: ArrayLike, metadata: dict | None = None) -> Primitive:
         """A primitive from a path anywhere in the plane (see :func:`normalize_path`)."""
         return cls(id, normalize_path(path), metadata)
 
@@ -171,7 +173,7 @@ class Primitive:
             self._resampled[n_points] = path
         return self._resampled[n_points]
 
-    def place(self, start, end) -> np.ndarray:
+    def place(self, start: ArrayLike, end: ArrayLike) -> np.ndarray:
         """The path rotated and scaled so that it joins ``start`` to ``end``, shape (n_points, 2)."""
         start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
         d = end - start
@@ -201,7 +203,7 @@ class PrimitiveLibrary(Persistent):
 
     _KIND = _KIND
 
-    def __init__(self, primitives=(), *, precision: float = 20.0, name: str = "custom"):
+    def __init__(self, primitives: Iterable[Primitive] = (), *, precision: float = 20.0, name: str = "custom"):
         self.precision = precision
         self.name = str(name)
         self._primitives: dict[str, Primitive] = {}
@@ -220,7 +222,7 @@ class PrimitiveLibrary(Persistent):
             raise MplearnValueError(f"precision must be a positive number, got {value!r}")
         self._precision = float(value)
 
-    def add(self, primitive, id: str | None = None, metadata: dict | None = None, *,
+    def add(self, primitive: Primitive | ArrayLike, id: str | None = None, metadata: dict | None = None, *,
             replace: bool = False) -> Primitive:
         """Add a :class:`Primitive`, or a normalised path (array) with ``id`` and ``metadata``.
 
@@ -324,7 +326,7 @@ class PrimitiveLibrary(Persistent):
                 a.setflags(write=False)
         return self._cache[key]
 
-    def match(self, segment, criterion: str = "pmse", n_points: int = 100):
+    def match(self, segment: ArrayLike, criterion: str = "pmse", n_points: int = 100) -> tuple[str, np.ndarray]:
         """Score every primitive on one demonstrated segment (Eq. 7.1-7.4), all at once.
 
         Parameters
@@ -436,7 +438,7 @@ def _elm_paths(shapes: tuple, n_hidden: int, random_state: int) -> tuple:
     return tuple(paths)
 
 
-def elm_library(shapes=ELM_SHAPES, *, n_hidden: int = 30, random_state: int = 0) -> PrimitiveLibrary:
+def elm_library(shapes: Sequence[str] = ELM_SHAPES, *, n_hidden: int = 30, random_state: int = 0) -> PrimitiveLibrary:
     """The ELM set (Fig. 7.1C): primitives learned from LASA human strokes; ``p = 20``.
 
     Parameters
@@ -463,7 +465,7 @@ def builtin_library(name: str) -> PrimitiveLibrary:
     return makers[name]()
 
 
-def load_library(spec) -> PrimitiveLibrary:
+def load_library(spec: LibrarySpec) -> PrimitiveLibrary:
     """A built-in set by name, a library file, or a :class:`PrimitiveLibrary` as it is.
 
     A learned library (:class:`mplearn.bootstrap.BootstrapLibrary`, or a file it saved)

@@ -31,6 +31,8 @@ the coarse grid and locally optimal on the path. A segment's chord must be at le
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
@@ -48,7 +50,8 @@ COARSE_POINTS = 50
 _CHUNK = 4096
 
 
-def segment_costs(path, s, i0, i1, primitives, min_chord: float = 0.0):
+def segment_costs(path: np.ndarray, s: np.ndarray, i0: np.ndarray, i1: np.ndarray, primitives: np.ndarray,
+                  min_chord: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """The least arc-length weighted PMSE of any primitive on the segments ``i0 -> i1``.
 
     Parameters
@@ -148,7 +151,8 @@ def _refine(path, s, points, primitives, step: int, min_chord):
     return np.array(chosen[::-1]), float(best_total[0])
 
 
-def optimal_segmentation(path, primitives, max_via_points: int, min_chord: float = 0.0, seeds=()):
+def optimal_segmentation(path: np.ndarray, primitives: np.ndarray, max_via_points: int, min_chord: float = 0.0,
+                         seeds: Sequence[int] = ()) -> tuple[np.ndarray, float]:
     """The segmentation with the least PMSE and at most ``max_via_points`` via points.
 
     Parameters

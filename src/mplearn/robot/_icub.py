@@ -8,7 +8,12 @@ Sec. 3.6. :data:`TASK_ROTATION` maps one to the other (it is its own inverse).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from mplearn.robot._model import Robot
 
 __all__ = ["ICUB_REST", "ICUB_ROD", "OBSTACLE_TARGET", "REACHABLE_OMEGA", "TASK_ROTATION",
            "THESIS_WORKSPACE", "fishing_plane", "is_icub_arm", "rest_posture"]
@@ -46,7 +51,7 @@ def is_icub_arm(robot) -> bool:
     return robot.joint_names == _ICUB_ARM and robot.base == "root_link"
 
 
-def rest_posture(robot) -> np.ndarray:
+def rest_posture(robot: Robot) -> np.ndarray:
     """:data:`ICUB_REST` for the iCub's torso and right arm, else the middle of the joint ranges."""
     return np.clip(ICUB_REST, robot.lower, robot.upper) if is_icub_arm(robot) else robot.middle
 

@@ -16,9 +16,15 @@ its execution slows down); :func:`follow_path` reports how much.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
+
+if TYPE_CHECKING:
+    from mplearn.robot._model import Robot
 
 __all__ = ["follow_path", "rotation_error"]
 
@@ -29,7 +35,8 @@ def rotation_error(target: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     return pin.log3(target @ rotation.T)
 
 
-def follow_path(robot, positions, q0, *, dt: float, rotations=None, rest=None,
+def follow_path(robot: Robot, positions: ArrayLike, q0: ArrayLike, *, dt: float, rotations: ArrayLike | None = None,
+                rest: ArrayLike | None = None,
                 orientation_weight: float = 0.3, damping: float = 1e-3, null_gain: float = 0.1,
                 tolerance: float = 1e-5, iterations: int = 100) -> dict:
     """Joint angles that put the robot's tool on every point of a path (see the notes).

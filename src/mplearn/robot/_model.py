@@ -16,11 +16,13 @@ to the robot's right, ``z`` up; metres and radians).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._typing import ArrayLike, PathLike
 
 __all__ = ["DEFAULT_VELOCITY_LIMIT", "ICUB", "ICUB_CHAIN", "Robot", "robot_names"]
 
@@ -105,7 +107,8 @@ class Robot:
         Position limits (rad or m) and speed limits (per second).
     """
 
-    def __init__(self, urdf=None, chain=None, *, tool=None, velocity_limit=None):
+    def __init__(self, urdf: PathLike | None = None, chain: str | tuple[str, str] | None = None, *,
+                 tool: ArrayLike | None = None, velocity_limit: float | ArrayLike | None = None):
         pin = _pinocchio()
         self.urdf, self.name = _resolve(urdf)
         base, tip = _parse_chain(chain)
@@ -177,7 +180,7 @@ class Robot:
         """The middle of every joint's range, shape (n_joints,)."""
         return 0.5 * (self.lower + self.upper)
 
-    def check_joints(self, q, name: str = "q") -> np.ndarray:
+    def check_joints(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         """``q`` as a finite float array of shape (..., n_joints); else ValueError."""
         q = np.asarray(q, dtype=float)
         if q.ndim == 0 or q.shape[-1] != self.n_joints:
@@ -187,7 +190,7 @@ class Robot:
             raise MplearnValueError(f"{name} contains NaN or infinite values")
         return q
 
-    def limit_margin(self, q) -> np.ndarray:
+    def limit_margin(self, q: ArrayLike) -> np.ndarray:
         """Distance of each joint to its nearer limit (negative outside), shape of ``q``."""
         q = self.check_joints(q)
         return np.minimum(q - self.lower, self.upper - q)
@@ -198,7 +201,7 @@ class Robot:
         pin.forwardKinematics(self.model_, self.data_, q)
         return self._base_inv * pin.updateFramePlacement(self.model_, self.data_, frame)
 
-    def pose(self, q):
+    def pose(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Position and orientation of the tool for joint angles ``q``.
 
         Parameters
@@ -220,11 +223,11 @@ class Robot:
             position[i], rotation[i] = placement.translation, placement.rotation
         return position.reshape(q.shape[:-1] + (3,)), rotation.reshape(q.shape[:-1] + (3, 3))
 
-    def forward(self, q) -> np.ndarray:
+    def forward(self, q: ArrayLike) -> np.ndarray:
         """Tool position in the base frame (m), shape (..., 3)."""
         return self.pose(q)[0]
 
-    def kinematics(self, q):
+    def kinematics(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose and Jacobian of the tool at one configuration.
 
         Parameters
@@ -246,14 +249,14 @@ class Robot:
         R = self._base_inv.rotation
         return placement.translation, placement.rotation, np.vstack([R @ J[:3], R @ J[3:]])
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
         """The tool's Jacobian (see :meth:`kinematics`), shape (..., 6, n_joints)."""
         q = self.check_joints(q)
         flat = q.reshape(-1, self.n_joints)
         out = np.stack([self.kinematics(qi)[2] for qi in flat])
         return out.reshape(q.shape[:-1] + (6, self.n_joints))
 
-    def link_points(self, q) -> np.ndarray:
+    def link_points(self, q: ArrayLike) -> np.ndarray:
         """Origins of the chain's joints, then the tip and the tool (for drawing the links).
 
         Parameters
@@ -274,7 +277,7 @@ class Robot:
             points.append((self._base_inv * self.data_.oMf[frame]).translation)
         return np.array(points)
 
-    def visual_meshes(self, cell: float = 0.006):
+    def visual_meshes(self, cell: float = 0.006) -> Callable[[ArrayLike], np.ndarray] | None:
         """The robot's visual meshes, coarsened, as a function of ``q`` (for drawing).
 
         Parameters

@@ -13,11 +13,14 @@ hand at its start.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.robot._icub import (
     OBSTACLE_TARGET,
     REACHABLE_OMEGA,
@@ -29,6 +32,9 @@ from mplearn.robot._icub import (
 from mplearn.robot._ik import follow_path
 from mplearn.robot._teach import KinestheticDemo, _default_robot
 from mplearn.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from mplearn.robot._model import Robot
 
 __all__ = ["ReachingSkill"]
 
@@ -71,10 +77,11 @@ class ReachingSkill:
     fit_seconds_ : float
     """
 
-    def __init__(self, lyapunov: str = "elm", *, workspace=THESIS_WORKSPACE, starts=REACHABLE_OMEGA,
+    def __init__(self, lyapunov: str = "elm", *, workspace: tuple[ArrayLike, ArrayLike] = THESIS_WORKSPACE,
+                 starts: tuple[ArrayLike, ArrayLike] = REACHABLE_OMEGA,
                  source: str = "joints",
                  n_starts: int = 75, radius: float = 0.001, n_hidden: int = 100, epsilon: float = 1e-5,
-                 lyapunov_epsilon: float = 1e-5, robot=None, random_state=0):
+                 lyapunov_epsilon: float = 1e-5, robot: Robot | None = None, random_state: Seed = 0):
         self.lyapunov = lyapunov
         self.workspace = workspace
         self.starts = starts
@@ -95,7 +102,7 @@ class ReachingSkill:
         return (relative + self.origin_) @ self.frame_.T
 
     @single_threaded
-    def fit(self, demos) -> ReachingSkill:
+    def fit(self, demos: Sequence[KinestheticDemo]) -> ReachingSkill:
         """Learn the field from kinesthetic demonstrations (list of :class:`KinestheticDemo`)."""
         import warnings
 
@@ -129,7 +136,7 @@ class ReachingSkill:
         self.fit_seconds_ = time.perf_counter() - started
         return self
 
-    def reproduce(self):
+    def reproduce(self) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
         """The field's runs from the demonstrations' starts and from random starts.
 
         Returns

@@ -18,17 +18,23 @@ Three representational levels, each learned from the one demonstration:
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn import metrics
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, margin_decomposer
 from mplearn.elm import ELMRegressor
 from mplearn.robot._ik import follow_path
 from mplearn.robot._teach import KinestheticDemo, _default_robot
 from mplearn.trajectory import arc_length_path, cumulative_arc_length
+
+if TYPE_CHECKING:
+    from mplearn.decompose import Decomposition
+    from mplearn.robot._model import Robot
 
 __all__ = ["FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FishingSkill"]
 
@@ -86,7 +92,7 @@ class FishingSkill:
     """
 
     def __init__(self, iterations: int = 4, *, error_margin: float = 0.075, n_hidden: int = 60,
-                 robot=None, random_state=None):
+                 robot: Robot | None = None, random_state: Seed = None):
         self.iterations = iterations
         self.error_margin = error_margin
         self.n_hidden = n_hidden
@@ -132,7 +138,7 @@ class FishingSkill:
         grid = np.linspace(0.0, 1.0, len(fine))
         return np.column_stack([np.interp(fraction, grid, fine[:, k]) for k in range(fine.shape[1])])
 
-    def expand(self, targets):
+    def expand(self, targets: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Task expansion: hook targets (n, 3) -> hand pose and the hook it implies.
 
         Returns
@@ -148,7 +154,7 @@ class FishingSkill:
         return predicted[:, :3] + rotation @ self.robot_.tool, rotation
 
     @single_threaded
-    def execute(self, decomposition=None) -> dict:
+    def execute(self, decomposition: Decomposition | None = None) -> dict:
         """Run the skill on the robot: primitive sequence -> task expansion -> IK.
 
         Parameters

@@ -27,12 +27,14 @@ kinematics; a marker alone gives the joint angles by inverse kinematics.
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._typing import ArrayLike, PathLike, Seed
 from mplearn.data._synthetic import minimum_jerk_via_points
 from mplearn.robot._icub import ICUB_ROD, OBSTACLE_TARGET, TASK_ROTATION, fishing_plane, is_icub_arm, rest_posture
 from mplearn.robot._ik import follow_path
@@ -126,7 +128,8 @@ def _record(robot, rng, t, intended, shake, rotation, rest, tracker_noise) -> Ki
     return KinestheticDemo(t=t, q=q, marker=marker, intended=intended)
 
 
-def fishing_demonstration(random_state=None, *, robot=None, duration: float = 6.0, rate: float = 30.0,
+def fishing_demonstration(random_state: Seed = None, *, robot: Robot | None = None, duration: float = 6.0,
+                          rate: float = 30.0,
                           tremor: float = 0.002, wobble: float = 0.006,
                           tracker_noise: float = 0.001) -> KinestheticDemo:
     """Simulate the kinesthetic teaching of the fishing motion (Sec. 8.4.2; module notes).
@@ -173,7 +176,8 @@ def fishing_demonstration(random_state=None, *, robot=None, duration: float = 6.
     return _record(robot, rng, t, intended, envelope * shake, rotation0, rest, tracker_noise)
 
 
-def obstacle_demonstrations(random_state=0, *, robot=None, rate: float = 100.0, tremor: float = 0.0005,
+def obstacle_demonstrations(random_state: Seed = 0, *, robot: Robot | None = None, rate: float = 100.0,
+                            tremor: float = 0.0005,
                             tracker_noise: float = 0.001) -> list[KinestheticDemo]:
     """Simulate the three teach-ins around the tower of Sec. 3.6 (Fig. 3.11; module notes).
 
@@ -226,7 +230,7 @@ def _default_robot(robot, *, rod: bool):
     return robot
 
 
-def save_recording(path, demos, robot) -> Path:
+def save_recording(path: PathLike, demos: Sequence[KinestheticDemo], robot: Robot) -> Path:
     """Write demonstrations as the CSV that :func:`load_recording` reads (see the notes).
 
     Parameters
@@ -267,7 +271,7 @@ def _recorded_columns(header, joints, marker, name: str) -> tuple[bool, bool]:
     return has_joints, has_marker
 
 
-def load_recording(path, robot, *, rest=None) -> list[KinestheticDemo]:
+def load_recording(path: PathLike, robot: Robot, *, rest: ArrayLike | None = None) -> list[KinestheticDemo]:
     """Read a kinesthetic recording from CSV (see the module notes for the columns).
 
     Parameters
