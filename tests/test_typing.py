@@ -5,10 +5,13 @@ import inspect
 
 import pytest
 
-#: the modules whose exports are checked (everything reachable from a package's ``__all__``)
-MODULES = ["mplearn", "mplearn.io", "mplearn.plot", "mplearn.data", "mplearn._extras", "mplearn.decompose._plot",
-           "mplearn.bootstrap._plot", "mplearn.robot._plot", "mplearn.trajectory", "mplearn.metrics", "mplearn.demo",
-           "mplearn.bootstrap", "mplearn.dmp", "mplearn.elm", "mplearn.decompose", "mplearn.robot"]
+#: the modules whose exports are checked (everything reachable from a package's ``__all__``): every
+#: package of mplearn except those in NOT_YET
+MODULES = ["mplearn", "mplearn.io", "mplearn.plot", "mplearn.data", "mplearn._extras", "mplearn.trajectory",
+           "mplearn.metrics", "mplearn.demo", "mplearn.baselines", "mplearn.benchmark", "mplearn.bootstrap",
+           "mplearn.decompose", "mplearn.dmp", "mplearn.elm", "mplearn.robot"]
+#: temporary: packages whose annotations are still to be completed; each joins MODULES when done
+NOT_YET = ["mplearn.stable", "mplearn.coarticulation", "mplearn.serve"]
 
 
 def _unannotated(function, name):
@@ -40,6 +43,16 @@ def test_every_exported_function_and_method_is_annotated(module):
     module = importlib.import_module(module)
     missing = [entry for name, function in _exported(module) for entry in _unannotated(function, name)]
     assert missing == []
+
+
+def test_every_package_is_checked_or_listed_as_not_yet():
+    import pkgutil
+
+    import mplearn
+    packages = {f"mplearn.{info.name}" for info in pkgutil.iter_modules(mplearn.__path__)
+                if info.ispkg and info.name != "cli"}       # the CLI's commands are typer functions
+    assert packages <= set(MODULES) | set(NOT_YET)
+    assert not set(MODULES) & set(NOT_YET)
 
 
 def test_the_package_says_it_is_typed():

@@ -46,14 +46,21 @@ Section and equation numbers of the paper are deliberately not cited (not checke
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.optimize import minimize
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_thread
+from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.baselines._gmr import gmr_field, precision_cholesky
 from mplearn.trajectory import as_trajectories
+
+if TYPE_CHECKING:
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["CLFDM"]
 
@@ -121,7 +128,7 @@ class CLFDM(BaseEstimator):
     def __init__(self, n_asymmetric: int = 3, n_components: int = 6, w: float = 1e-4,
                  rho0: float = 1.0, kappa0: float = 0.1, subsample: int = 4,
                  max_iter: int = 200, epsilon: float = 1e-4, bound: float = 1.5,
-                 random_state=None):
+                 random_state: Seed = None):
         self.n_asymmetric = n_asymmetric
         self.n_components = n_components
         self.w = w
@@ -148,7 +155,7 @@ class CLFDM(BaseEstimator):
             raise MplearnValueError(f"w must be in (0, 1), got {self.w!r}")
 
     # --------------------------------------------------------------------- fit
-    def fit(self, demos, dynamics=None) -> CLFDM:
+    def fit(self, demos: Trajectory | Sequence[Trajectory], dynamics: VectorField | None = None) -> CLFDM:
         """Learn the energy (and, without ``dynamics``, the GMR estimate) from demonstrations.
 
         Parameters
@@ -250,20 +257,20 @@ class CLFDM(BaseEstimator):
     def _check_fitted(self):
         check_fitted(self, "P0_", "fit(demos)")
 
-    def energy(self, x, gradient: bool = False):
+    def energy(self, x: ArrayLike, gradient: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """``V(x)`` (n,) at positions ``x`` (n, d) relative to the target; with
         ``gradient=True`` also ``grad V(x)`` (n, d)."""
         self._check_fitted()
         V, G = _wsaqf(_check_points(x, self.n_dims_), self.P0_, self.P_, self.mu_)
         return (V, G) if gradient else V
 
-    def rho(self, x) -> np.ndarray:
+    def rho(self, x: ArrayLike) -> np.ndarray:
         """``rho(|x|) = rho0 (1 - exp(-kappa0 |x|))`` (n,) for ``x`` (n, d) relative to the target."""
         self._check_fitted()
         r = np.linalg.norm(_check_points(x, self.n_dims_), axis=1)
         return self.rho0 * (1.0 - np.exp(-self.kappa0 * r))
 
-    def predict(self, x) -> np.ndarray:
+    def predict(self, x: ArrayLike) -> np.ndarray:
         """The corrected velocity ``f_hat(x) + u(x)`` (n, d) at positions ``x`` (n, d),
         relative to the target (``x - target_``)."""
         self._check_fitted()
@@ -280,7 +287,7 @@ class CLFDM(BaseEstimator):
         f[at_target] = 0.0
         return f
 
-    def violation_fraction(self, demos, energy: str = "wsaqf") -> float:
+    def violation_fraction(self, demos: Trajectory | Sequence[Trajectory], energy: str = "wsaqf") -> float:
         """Fraction of demonstration samples with ``grad V^T v > 0`` (thesis Eq. 3.17's
         count), for the learned ``V`` (``"wsaqf"``) or ``V = x^T x`` (``"quadratic"``)."""
         self._check_fitted()

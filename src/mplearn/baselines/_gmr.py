@@ -23,7 +23,7 @@ __all__ = ["log_gaussian", "gmr_weights", "gmr_field", "precision_cholesky"]
 _LOG_2PI = np.log(2.0 * np.pi)
 
 
-def precision_cholesky(covariances) -> np.ndarray:
+def precision_cholesky(covariances: np.ndarray) -> np.ndarray:
     """Lower Cholesky factors ``P_k`` with ``Sigma_k^-1 = P_k P_k^T``.
 
     Parameters
@@ -41,7 +41,7 @@ def precision_cholesky(covariances) -> np.ndarray:
     return np.linalg.cholesky(precisions)
 
 
-def log_gaussian(X, means, prec_chol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def log_gaussian(X: np.ndarray, means: np.ndarray, prec_chol: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Log densities ``log N(x_n | mu_k, Sigma_k)`` with ``Sigma_k^-1 = P_k P_k^T``.
 
     Parameters
@@ -73,7 +73,7 @@ def _logsumexp(a, axis: int) -> np.ndarray:
     return np.squeeze(top, axis=axis) + np.log(np.sum(np.exp(a - top), axis=axis))
 
 
-def gmr_weights(X, log_priors, means, prec_chol) -> np.ndarray:
+def gmr_weights(X: np.ndarray, log_priors: np.ndarray, means: np.ndarray, prec_chol: np.ndarray) -> np.ndarray:
     """Activations ``h_k(x)`` of GMR (normalised in log space, safe far from the data).
 
     Parameters
@@ -94,7 +94,8 @@ def gmr_weights(X, log_priors, means, prec_chol) -> np.ndarray:
     return np.exp(log_a - _logsumexp(log_a, 0)[None, :])
 
 
-def gmr_field(X, log_priors, means, prec_chol, A, b=None) -> np.ndarray:
+def gmr_field(X: np.ndarray, log_priors: np.ndarray, means: np.ndarray, prec_chol: np.ndarray, A: np.ndarray,
+              b: np.ndarray | None = None) -> np.ndarray:
     """The GMR vector field ``f(x) = sum_k h_k(x) (A_k x + b_k)`` (thesis Eq. 2.7-2.8).
 
     Parameters

@@ -82,6 +82,8 @@ Gaussian Mixture Models", IEEE Transactions on Robotics 27(5), 943-957, 2011.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import minimize
@@ -90,6 +92,7 @@ from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._persist import Persistent
 from mplearn._threads import single_thread
+from mplearn._typing import ArrayLike, Seed
 from mplearn.baselines._gmr import (
     _LOG_2PI,
     _logsumexp,
@@ -98,6 +101,9 @@ from mplearn.baselines._gmr import (
     precision_cholesky,
 )
 from mplearn.trajectory import as_trajectories
+
+if TYPE_CHECKING:
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["SEDS", "SEDSParameters", "seds_objective"]
 
@@ -144,7 +150,7 @@ class SEDSParameters:
         out[:, self.tril[0], self.tril[1]] = values
         return out
 
-    def unpack(self, theta) -> dict:
+    def unpack(self, theta: np.ndarray) -> dict:
         """Model quantities from ``theta``: logits, mu, P, M, W (skew), A and Q."""
         parts = np.split(np.asarray(theta, dtype=float), self.splits)
         K, d = self.K, self.d
@@ -159,7 +165,8 @@ class SEDSParameters:
             out["Q"] = self._triangular(parts[5], True)
         return out
 
-    def pack(self, logits, mu, P, M, S_upper, Q=None) -> np.ndarray:
+    def pack(self, logits: np.ndarray, mu: np.ndarray, P: np.ndarray, M: np.ndarray, S_upper: np.ndarray,
+             Q: np.ndarray | None = None) -> np.ndarray:
         """``theta`` from logits (K,), mu (K, d), P (K, d, d), M (K, d, d), the strictly
         upper entries of the skew part (K, U) and, for the likelihood, Q (K, d, d)."""
         def tri(matrix, log_diagonal):
@@ -172,7 +179,8 @@ class SEDSParameters:
             parts.append(tri(Q, True))
         return np.concatenate(parts)
 
-    def pack_gradient(self, g_logits, g_mu, g_P, g_A, g_Q, unpacked) -> np.ndarray:
+    def pack_gradient(self, g_logits: np.ndarray, g_mu: np.ndarray, g_P: np.ndarray, g_A: np.ndarray,
+                      g_Q: np.ndarray | None, unpacked: dict) -> np.ndarray:
         """Chain rule from gradients w.r.t. the model quantities to ``theta``."""
         g_M = -np.einsum("kij,kjl->kil", g_A + np.swapaxes(g_A, 1, 2), unpacked["M"])
         parts = [g_logits, g_mu.ravel(),
@@ -190,7 +198,8 @@ class SEDSParameters:
         return values.ravel()
 
 
-def seds_objective(theta, X, V, layout: SEDSParameters, objective: str = "mse"):
+def seds_objective(theta: np.ndarray, X: np.ndarray, V: np.ndarray, layout: SEDSParameters,
+                   objective: str = "mse") -> tuple[float, np.ndarray]:
     """SEDS objective and its analytic gradient, vectorised over samples and components.
 
     Parameters
@@ -371,7 +380,7 @@ class SEDS(Persistent, BaseEstimator):
 
     def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 500,
                  subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-9, n_init: int = 1,
-                 random_state=None):
+                 random_state: Seed = None):
         self.n_components = n_components
         self.objective = objective
         self.max_iter = max_iter
@@ -396,7 +405,7 @@ class SEDS(Persistent, BaseEstimator):
             if not isinstance(value, (int, float, np.floating)) or not np.isfinite(value) or value <= 0:
                 raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
 
-    def fit(self, X, V=None) -> SEDS:
+    def fit(self, X: Sequence[Trajectory] | ArrayLike, V: ArrayLike | None = None) -> SEDS:
         """Learn the mixture from demonstrations.
 
         Parameters
@@ -501,7 +510,7 @@ class SEDS(Persistent, BaseEstimator):
         self._check_fitted()
         return self.A_.shape[1]
 
-    def predict(self, x) -> np.ndarray:
+    def predict(self, x: ArrayLike) -> np.ndarray:
         """Velocities ``f(x)`` of the learned field (data units, LASA: mm/s).
 
         Parameters
@@ -541,7 +550,7 @@ class SEDS(Persistent, BaseEstimator):
         self._check_fitted()
         return float(np.linalg.eigvalsh(self.A_ + np.swapaxes(self.A_, 1, 2)).max())
 
-    def lyapunov_gradient(self, x) -> np.ndarray:
+    def lyapunov_gradient(self, x: ArrayLike) -> np.ndarray:
         """Gradient ``2 (x - x*)`` of SEDS's Lyapunov function ``L(x) = |x - x*|^2``."""
         self._check_fitted()
         return 2.0 * (np.atleast_2d(np.asarray(x, dtype=float)) - self.target_)

@@ -26,13 +26,20 @@ Shapes: ``n`` samples or draws, ``K`` components, ``P`` frames, ``D = 1 + d``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.baselines._gmr import _logsumexp, log_gaussian, precision_cholesky
 from mplearn.trajectory import as_trajectories
+
+if TYPE_CHECKING:
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["TPGMM"]
 
@@ -72,7 +79,7 @@ class TPGMM(BaseEstimator):
     """
 
     def __init__(self, n_components: int = 5, *, n_iter: int = 100, tol: float = 1e-6, reg: float = 1e-4,
-                 stiffness=(20.0, 400.0), n_phases: int = 100, random_state=None):
+                 stiffness: tuple[float, float] = (20.0, 400.0), n_phases: int = 100, random_state: Seed = None):
         self.n_components = n_components
         self.n_iter = n_iter
         self.tol = tol
@@ -93,7 +100,7 @@ class TPGMM(BaseEstimator):
         return np.array([np.vstack(f) for f in frames])
 
     @single_threaded
-    def fit(self, demos) -> TPGMM:
+    def fit(self, demos: Trajectory | Sequence[Trajectory]) -> TPGMM:
         """EM on the demonstrations seen from their start and goal frames."""
         K = self.n_components
         if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
@@ -145,7 +152,7 @@ class TPGMM(BaseEstimator):
         weighted = np.einsum("pkij,pnkj->nki", precisions, moved)
         return np.einsum("kij,nkj->nki", covariance, weighted), covariance
 
-    def reference(self, starts, goals, s):
+    def reference(self, starts: ArrayLike, goals: ArrayLike, s: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """GMR of the product mixture on the phase: the reference and its stiffness.
 
         Parameters

@@ -15,12 +15,19 @@ used here (with ``|.|`` the Euclidean norm for vectors).
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 from mplearn.metrics import r_squared, rmse
 from mplearn.trajectory import arc_length_path, cumulative_arc_length
+
+if TYPE_CHECKING:
+    from mplearn.benchmark._simulation import Rollouts
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["MEASURES", "Measure", "standardized", "velocity_rmse",
            "speed_r2", "trajectory_r2", "duration_error", "jerk_rmsd", "power_law_windows",
@@ -34,13 +41,14 @@ POWER_LAW_DURATIONS = tuple(np.round(np.arange(0.2, 2.0001, 0.1), 10))
 class Measure:
     """Metadata of one measure: label, unit, category, threshold (Tab. 4.1), direction."""
 
-    def __init__(self, name, label, unit, category, scope, higher_is_better, threshold=None,
-                 strict=False, table41=True, description=""):
+    def __init__(self, name: str, label: str, unit: str, category: str, scope: str, higher_is_better: bool,
+                 threshold: float | None = None,
+                 strict: bool = False, table41: bool = True, description: str = ""):
         self.name, self.label, self.unit, self.category, self.scope = name, label, unit, category, scope
         self.higher_is_better, self.threshold, self.strict = higher_is_better, threshold, strict
         self.table41, self.description = table41, description
 
-    def meets(self, value):
+    def meets(self, value: ArrayLike) -> np.ndarray:
         """Whether ``value`` (array) attains the optimality threshold (False where none)."""
         value = np.asarray(value, dtype=float)
         if self.threshold is None:
@@ -89,13 +97,13 @@ MEASURES = {m.name: m for m in [
 ]}
 
 
-def meets_threshold(name: str, value):
+def meets_threshold(name: str, value: ArrayLike) -> np.ndarray:
     """Whether values of measure ``name`` attain its Tab. 4.1 threshold."""
     return MEASURES[name].meets(value)
 
 
 # ----------------------------------------------------------------- primitives
-def standardized(x, t=None, n_points: int = 200) -> tuple[np.ndarray, np.ndarray]:
+def standardized(x: ArrayLike, t: ArrayLike | None = None, n_points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """Positions and velocities ``dx/ds`` at ``n_points`` instants of ``s = (t - t0)/T``.
 
     Parameters
@@ -112,17 +120,17 @@ def standardized(x, t=None, n_points: int = 200) -> tuple[np.ndarray, np.ndarray
     return positions, np.gradient(positions, grid, axis=0, edge_order=2)
 
 
-def velocity_rmse(v_demo, v_repro) -> float:
+def velocity_rmse(v_demo: ArrayLike, v_repro: ArrayLike) -> float:
     """Eq. (4.4): ``sqrt(1/M sum_i ||v_demo(i) - v_repro(i)||^2)``."""
     return rmse(v_demo, v_repro)
 
 
-def speed_r2(v_demo, v_repro) -> float:
+def speed_r2(v_demo: ArrayLike, v_repro: ArrayLike) -> float:
     """Eq. (4.5) with the squared denominator: R^2 of the speed profiles."""
     return r_squared(np.linalg.norm(v_demo, axis=1), np.linalg.norm(v_repro, axis=1))
 
 
-def trajectory_r2(x_demo, x_repro) -> float:
+def trajectory_r2(x_demo: ArrayLike, x_repro: ArrayLike) -> float:
     """Eq. (4.7) with the squared denominator: R^2 of the (standardised) trajectories."""
     return r_squared(x_demo, x_repro)
 
@@ -134,7 +142,7 @@ def duration_error(t_demo: float, t_repro: float) -> float:
     return float(abs(1.0 - t_repro / t_demo))
 
 
-def jerk_rmsd(x, dt: float, exclude=()) -> float:
+def jerk_rmsd(x: ArrayLike, dt: float, exclude: Sequence[tuple[float, float]] = ()) -> float:
     """Eq. (4.8): ``sqrt(1/T int |d^3 r/dt^3|^2 dt)`` by third differences.
 
     Parameters
@@ -180,7 +188,8 @@ def _kinematics(x, dt, cutoff_hz):
     return speed, curvature
 
 
-def power_law_windows(x, dt: float, durations=POWER_LAW_DURATIONS, *, cutoff_hz: float = 10.0,
+def power_law_windows(x: ArrayLike, dt: float, durations: Sequence[float] = POWER_LAW_DURATIONS, *,
+                      cutoff_hz: float = 10.0,
                       percentile: float = 30.0, hop: float = 0.1, min_points: int = 10) -> np.ndarray:
     """Mean power-law fitness ``S(W_n) = E[R^2]`` per window duration (Sec. 4.5.3).
 
@@ -232,7 +241,7 @@ def power_law_windows(x, dt: float, durations=POWER_LAW_DURATIONS, *, cutoff_hz:
     return out
 
 
-def power_law_ground_truth(demo_windows, threshold: float = 0.35) -> tuple[np.ndarray, np.ndarray]:
+def power_law_ground_truth(demo_windows: ArrayLike, threshold: float = 0.35) -> tuple[np.ndarray, np.ndarray]:
     """Ground-truth compliance ``S(W_n)`` of a shape's demonstrations (Sec. 4.5.3).
 
     Parameters
@@ -254,7 +263,7 @@ def power_law_ground_truth(demo_windows, threshold: float = 0.35) -> tuple[np.nd
     return kept, S
 
 
-def power_law_score(repro_windows, kept, S) -> float:
+def power_law_score(repro_windows: ArrayLike, kept: np.ndarray, S: np.ndarray) -> float:
     """``F = E_n[(S_repro(W_n) - S(W_n)) / S(W_n)]`` over the kept durations (Sec. 4.5.3).
 
     Durations for which the reproduction has no window are left out; NaN when none is
@@ -287,7 +296,7 @@ class ShapeReference:
         Points of the paths given to DTW and Fréchet (quadratic cost).
     """
 
-    def __init__(self, demos, n_points: int = 200, n_similarity: int = 50):
+    def __init__(self, demos: Sequence[Trajectory], n_points: int = 200, n_similarity: int = 50):
         self.demos = list(demos)
         self.n_points, self.n_similarity = int(n_points), int(n_similarity)
         self.paths = [arc_length_path(demo.x, self.n_points, oversampling=4) for demo in self.demos]
@@ -329,7 +338,8 @@ def _draw_measures(x, dt, v_end, target_end, n_steps, step_ms, exclude, referenc
     return result
 
 
-def measure_rollouts(rollouts, reference: ShapeReference, demo_indices, scenario: str) -> list[dict]:
+def measure_rollouts(rollouts: Rollouts, reference: ShapeReference, demo_indices: Sequence[int],
+                     scenario: str) -> list[dict]:
     """All measures of every draw of a :class:`~mplearn.benchmark.Rollouts` batch.
 
     Returns

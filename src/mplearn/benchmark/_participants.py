@@ -29,12 +29,15 @@ path ``package.module:factory``, or a name registered in the entry-point group
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
+from typing import Any
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._typing import ArrayLike, VectorField
 
 __all__ = ["Module", "VectorFieldModule", "SteppingModule", "ParticipantUnavailable",
            "BUILTIN_PARTICIPANTS", "register", "resolve", "available_participants",
@@ -46,10 +49,10 @@ class Module:
 
     kind = "module"
 
-    def start(self, x0, target, dt: float):
+    def start(self, x0: np.ndarray, target: np.ndarray, dt: float) -> Any:
         raise NotImplementedError
 
-    def step(self, state, x, target, t: float, dt: float):
+    def step(self, state: Any, x: np.ndarray, target: np.ndarray, t: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
 
 
@@ -71,16 +74,18 @@ class VectorFieldModule(Module):
 
     kind = "first-order"
 
-    def __init__(self, field, tolerance: float = 1.0, min_steps: int = 40, workspace=None):
+    def __init__(self, field: VectorField, tolerance: float = 1.0, min_steps: int = 40,
+                 workspace: tuple[ArrayLike, ArrayLike] | None = None):
         self.field = field
         self.tolerance = float(tolerance)
         self.min_steps = int(min_steps)
         self.workspace = None if workspace is None else tuple(np.asarray(b, dtype=float) for b in workspace)
 
-    def start(self, x0, target, dt):
+    def start(self, x0: np.ndarray, target: np.ndarray, dt: float) -> dict[str, int]:
         return {"step": 0}
 
-    def step(self, state, x, target, t, dt):
+    def step(self, state: dict[str, int], x: np.ndarray, target: np.ndarray, t: float, dt: float) -> tuple[np.ndarray,
+             np.ndarray]:
         relative = np.asarray(x, dtype=float) - target
         if self.workspace is not None:
             relative = np.clip(relative, self.workspace[0], self.workspace[1])
@@ -190,7 +195,7 @@ def available_participants() -> dict[str, str]:
     return found
 
 
-def resolve(name: str):
+def resolve(name: str) -> Callable[..., Any]:
     """The factory of a participant name or ``package.module:factory`` import path.
 
     Raises

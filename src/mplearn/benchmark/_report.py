@@ -11,14 +11,19 @@ import html
 import io
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn._atomic import atomic_write
 from mplearn._errors import MplearnValueError
+from mplearn._typing import PathLike
 from mplearn.benchmark._measures import MEASURES
 from mplearn.benchmark._scenarios import SCENARIOS
 from mplearn.benchmark._statistics import anova, kruskal_wallis, overview_grid
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["write_report", "plot_overview", "plot_measure", "plot_examples"]
 
@@ -137,7 +142,7 @@ def _table(frame, floatfmt="{:.4g}") -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
-def write_report(out, table=None) -> dict:
+def write_report(out: PathLike, table: pd.DataFrame | None = None) -> dict:
     """Write ``out/report.html`` for the results in the run folder ``out``.
 
     Returns

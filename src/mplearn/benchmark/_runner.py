@@ -41,17 +41,23 @@ import sys
 import threading
 import time
 import zlib
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mplearn._atomic import atomic_write, remove_stale_temporaries
 from mplearn._errors import MplearnValueError
 from mplearn._threads import single_thread
+from mplearn._typing import PathLike
 from mplearn.benchmark._measures import MEASURES, ShapeReference, measure_rollouts
 from mplearn.benchmark._participants import resolve
 from mplearn.benchmark._scenarios import SCENARIOS, make_plan
 from mplearn.benchmark._simulation import simulate
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["run_benchmark", "load_results", "load_examples", "RESULT_COLUMNS", "run_unit"]
 
@@ -235,7 +241,7 @@ def _read_parquet(path: Path):
     return pd.read_parquet(path)
 
 
-def load_results(out) -> pd.DataFrame:  # noqa: F821
+def load_results(out: PathLike) -> pd.DataFrame:
     """The results table of a run folder (``results.parquet``, or its parts if it was interrupted)."""
     import pandas as pd
     out = Path(out)
@@ -249,7 +255,7 @@ def load_results(out) -> pd.DataFrame:  # noqa: F821
     return pd.concat([_read_parquet(p) for p in parts], ignore_index=True)
 
 
-def load_examples(out):
+def load_examples(out: PathLike) -> pd.DataFrame | None:
     """Example reproduced paths (first draws) of a run folder, or None when there are none."""
     import pandas as pd
     parts = [p for p in sorted((Path(out) / "examples" / "parts").glob("*/*/*.parquet")) if _readable(p)]
@@ -357,8 +363,9 @@ def _executor(scheduler, jobs, n_units):
     return pool.submit, as_completed, close
 
 
-def run_benchmark(out, models=None, shapes=None, scenarios=None, draws: int = 100, seed: int = 0,
-                  scheduler=None, jobs: int | None = None, on_part=None) -> dict:
+def run_benchmark(out: PathLike, models: str | Sequence[str] | None = None, shapes: Sequence[str] | None = None,
+                  scenarios: Sequence[str] | None = None, draws: int = 100, seed: int = 0,
+                  scheduler: Any = None, jobs: int | None = None, on_part: Callable[..., object] | None = None) -> dict:
     """Run (or resume) the benchmark into the folder ``out``.
 
     Parameters

@@ -33,6 +33,7 @@ import hashlib
 import json
 import zlib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -176,7 +177,7 @@ def _cached_plan(draws: int, seed: int, frozen_parameters: tuple) -> Perturbatio
     return PerturbationPlan(draws, seed, PLAN_VERSION, parameters, table, digest)
 
 
-def make_plan(draws: int = 100, seed: int = 0, **parameters) -> PerturbationPlan:
+def make_plan(draws: int = 100, seed: int = 0, **parameters: Any) -> PerturbationPlan:
     """Draw the perturbation plan for all 30 LASA shapes and the four scenarios.
 
     Parameters

@@ -20,10 +20,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
+
+if TYPE_CHECKING:
+    from mplearn.benchmark._participants import Module
 
 __all__ = ["Rollouts", "simulate"]
 
@@ -141,7 +146,8 @@ def _run(module, starts, goals, offset, onset, length, scenario, dt, max_steps):
     return X, V, G, n_steps, finished, failed, spent / np.maximum(calls, 1) * 1e3
 
 
-def simulate(module, starts, goals, *, scenario: str, offset, onset, length, dt: float,
+def simulate(module: Module, starts: ArrayLike, goals: ArrayLike, *, scenario: str, offset: ArrayLike, onset: ArrayLike,
+             length: ArrayLike, dt: float,
              max_duration: float) -> Rollouts:
     """Run a batch of draws of one scenario through a trained module.
 

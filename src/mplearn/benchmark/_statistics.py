@@ -19,9 +19,14 @@ Failed draws count as missing values; the failure rate is reported beside.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn.benchmark._measures import MEASURES
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["standardized_scores", "kruskal_wallis", "anova", "overview_grid", "summary_table"]
 
@@ -30,7 +35,7 @@ def _ok(table):
     return table[table["status"] == "ok"]
 
 
-def standardized_scores(table):
+def standardized_scores(table: pd.DataFrame) -> pd.DataFrame:
     """The table with a column ``score``: robust z-scores, higher is better, in [-3, 3]."""
     table = table.copy()
     values = table["value"].astype(float)
@@ -66,7 +71,7 @@ def _test(kind, table, measure, scenario):
             "n_models": len(samples)}
 
 
-def kruskal_wallis(table, measure: str, scenario: str | None = None) -> dict:
+def kruskal_wallis(table: pd.DataFrame, measure: str, scenario: str | None = None) -> dict:
     """Kruskal-Wallis H test: do the models' values of ``measure`` share one distribution?
 
     Returns ``{"statistic", "p_value", "n_models"}`` (NaN with fewer than two models).
@@ -74,12 +79,12 @@ def kruskal_wallis(table, measure: str, scenario: str | None = None) -> dict:
     return _test("kruskal", table, measure, scenario)
 
 
-def anova(table, measure: str, scenario: str | None = None) -> dict:
+def anova(table: pd.DataFrame, measure: str, scenario: str | None = None) -> dict:
     """One-way ANOVA F test of the models' means of ``measure`` (the parametric counterpart)."""
     return _test("anova", table, measure, scenario)
 
 
-def summary_table(table):
+def summary_table(table: pd.DataFrame) -> pd.DataFrame:
     """Per (scenario, measure, model): mean, median, share meeting the threshold, failures."""
     import pandas as pd
     scored = standardized_scores(table)
@@ -100,7 +105,7 @@ def summary_table(table):
     return pd.DataFrame(rows)
 
 
-def overview_grid(table):
+def overview_grid(table: pd.DataFrame) -> pd.DataFrame:
     """The Fig. 4.4 classification: a DataFrame (scenario, measure, model, mean, score, category)."""
     summary = summary_table(table)
     categories = []
