@@ -142,6 +142,41 @@ def _table(frame, floatfmt="{:.4g}") -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
+def _tests(table: pd.DataFrame, scenarios: list, measures: list) -> pd.DataFrame:
+    """Kruskal-Wallis and one-way ANOVA across models for every scenario and measure (Sec. 4.6.1)."""
+    import pandas as pd
+    tests = []
+    for scenario in scenarios:
+        for measure in measures:
+            kw, f = kruskal_wallis(table, measure, scenario), anova(table, measure, scenario)
+            tests.append({"scenario": scenario, "measure": measure, "kruskal_H": kw["statistic"],
+                          "kruskal_p": kw["p_value"], "anova_F": f["statistic"], "anova_p": f["p_value"]})
+    return pd.DataFrame(tests)
+
+
+def _figures(out: Path, table: pd.DataFrame, shapes: list, models: list, scenarios: list,
+             measures: list) -> list[str]:
+    """The report's sections of pictures: example reproductions (Fig. 4.3), then one per measure."""
+    from mplearn.benchmark._runner import load_examples
+    sections = []
+    examples = load_examples(out)
+    if examples is not None and len(examples):
+        sections.append("<h2>Example reproductions (as Fig. 4.3)</h2><p>Blue: demonstrations; red: "
+                        "the first three draws of each scenario (axes: demonstrations' box + 40 %).</p>")
+        for shape in [s for s in shapes if s in set(examples["shape"])][:3]:
+            figure = plot_examples(examples, shape, models, scenarios)
+            sections.append(f"<h3>{html.escape(shape)}</h3>"
+                            f'<img alt="examples {shape}" src="data:image/png;base64,{_png(figure)}">')
+    sections.append("<h2>Per measure (as Fig. 4.5-4.9)</h2>")
+    for measure in measures:
+        info = MEASURES[measure]
+        sections.append(f"<h3 id='{measure}'>{html.escape(info.label)} ({html.escape(measure)}, "
+                        f"{html.escape(info.unit)}; threshold {html.escape(info.threshold_text())})</h3>")
+        sections.append(f'<img alt="{measure}" src="data:image/png;base64,'
+                        f'{_png(plot_measure(table, measure, models, scenarios))}">')
+    return sections
+
+
 def write_report(out: PathLike, table: pd.DataFrame | None = None) -> dict:
     """Write ``out/report.html`` for the results in the run folder ``out``.
 
@@ -168,13 +203,7 @@ def write_report(out: PathLike, table: pd.DataFrame | None = None) -> dict:
     hashes = sorted(table["plan_hash"].unique())
     grid = overview_grid(table)
 
-    tests = []
-    for scenario in scenarios:
-        for measure in measures:
-            kw, f = kruskal_wallis(table, measure, scenario), anova(table, measure, scenario)
-            tests.append({"scenario": scenario, "measure": measure, "kruskal_H": kw["statistic"],
-                          "kruskal_p": kw["p_value"], "anova_F": f["statistic"], "anova_p": f["p_value"]})
-    tests = pd.DataFrame(tests)
+    tests = _tests(table, scenarios, measures)
     draws = table.drop_duplicates(["model", "shape", "scenario", "draw"])
     failures = draws[draws["status"] != "ok"]
     failure_table = (failures.groupby(["model", "shape", "scenario"])
@@ -202,23 +231,8 @@ def write_report(out: PathLike, table: pd.DataFrame | None = None) -> dict:
         "with the other models': more than 0.5 below their mean is low, more than 0.5 above is "
         "high (measures without threshold only), else common.</p>",
         f'<img alt="overview grid" src="data:image/png;base64,{_png(plot_overview(grid, models, scenarios))}">',
+        *_figures(out, table, shapes, models, scenarios, measures),
     ]
-    from mplearn.benchmark._runner import load_examples
-    examples = load_examples(out)
-    if examples is not None and len(examples):
-        sections.append("<h2>Example reproductions (as Fig. 4.3)</h2><p>Blue: demonstrations; red: "
-                        "the first three draws of each scenario (axes: demonstrations' box + 40 %).</p>")
-        for shape in [s for s in shapes if s in set(examples["shape"])][:3]:
-            figure = plot_examples(examples, shape, models, scenarios)
-            sections.append(f"<h3>{html.escape(shape)}</h3>"
-                            f'<img alt="examples {shape}" src="data:image/png;base64,{_png(figure)}">')
-    sections.append("<h2>Per measure (as Fig. 4.5-4.9)</h2>")
-    for measure in measures:
-        info = MEASURES[measure]
-        sections.append(f"<h3 id='{measure}'>{html.escape(info.label)} ({html.escape(measure)}, "
-                        f"{html.escape(info.unit)}; threshold {html.escape(info.threshold_text())})</h3>")
-        sections.append(f'<img alt="{measure}" src="data:image/png;base64,'
-                        f'{_png(plot_measure(table, measure, models, scenarios))}">')
     summary = grid[["scenario", "measure", "model", "mean", "median", "score", "meets", "failed", "category"]]
     sections += [
         "<h2>Summary per scenario, measure and model</h2>",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import typer
 
@@ -79,6 +80,19 @@ def coarticulate(
         model = ExpectedCostRefinement(encoding, n_epochs=epochs, n_rollouts=rollouts, n_samples=samples,
                                        noise=noise, random_state=seed)
     model._validate()  # bad options fail before any work
+    _run(model, points, epochs, quiet)
+    last = model.history_[-1]
+    document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
+                "via_timing": last["via_timing"], "seconds": model.seconds_,
+                "loop": loop, "samples": samples if loop == "expected" else None,
+                "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
+                "seed": seed, "points": points.tolist(),
+                "history": model.history_}
+    emit(document, as_json, _lines(document))
+
+
+def _run(model: Any, points: Any, epochs: int, quiet: bool) -> None:
+    """Fit ``model`` on ``points`` for one epoch, then refine it epoch by epoch under a progress bar."""
     with progress(quiet) as bar:
         task = bar.add_task("co-articulation", total=epochs)
         model.n_epochs = 1
@@ -88,18 +102,17 @@ def coarticulate(
             model.refine(1)
             bar.advance(task)
     model.n_epochs = epochs
-    last = model.history_[-1]
-    document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
-                "via_timing": last["via_timing"], "seconds": model.seconds_,
-                "loop": loop, "samples": samples if loop == "expected" else None,
-                "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
-                "seed": seed, "points": points.tolist(),
-                "history": model.history_}
+
+
+def _lines(document: dict[str, Any]) -> list[str]:
+    """The human-readable report of the command's ``document``."""
+    last, first = document["history"][-1], document["history"][0]
+    rollouts, samples = document["rollouts"], document["samples"]
     timing = ", ".join(f"{v:.2f}" for v in last["via_timing"])
+    loop = document["loop"]
     per_epoch = f"{rollouts} roll-outs" if loop == "text" else f"{rollouts} candidates x {samples} roll-outs"
-    lines = [f"{encoding.upper()} DMP, {loop} loop, {epochs} epochs x {per_epoch}, sigma = {noise:g} "
-             f"({model.seconds_:.2f} s)",
-             f"  R^2 to minimum jerk {model.history_[0]['r2_min_jerk']:.4f} -> {last['r2_min_jerk']:.4f}",
-             f"  distance to the goal {last['target_distance']:.4f}; via point(s) passed at {timing} "
-             f"of the duration"]
-    emit(document, as_json, lines)
+    return [f"{document['encoding'].upper()} DMP, {loop} loop, {document['epochs']} epochs x {per_epoch}, "
+            f"sigma = {document['noise']:g} ({document['seconds']:.2f} s)",
+            f"  R^2 to minimum jerk {first['r2_min_jerk']:.4f} -> {last['r2_min_jerk']:.4f}",
+            f"  distance to the goal {last['target_distance']:.4f}; via point(s) passed at {timing} "
+            f"of the duration"]
