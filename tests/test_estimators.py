@@ -29,6 +29,7 @@ from mplearn.data import load
 from mplearn.decompose import Decomposer, PrimitiveLibrary, mjm7
 from mplearn.dmp import DMP, PrimitiveNetwork
 from mplearn.elm import ELMRegressor
+from mplearn.robot import FishingSkill, ReachingSkill
 from mplearn.stable import ELMCandidate, NiVF, PQuadraticCandidate, QuadraticCandidate
 
 TASK = [[0.0, 0.0], [0.5, 0.4], [1.0, 0.0]]
@@ -67,7 +68,7 @@ def _fits(angle):
 ESTIMATORS = [NiVF(), SEDS(), CLFDM(), TPGMM(), DMP(), PrimitiveNetwork(), Coarticulation(),
               ExpectedCostRefinement(), Decomposer(), Bootstrapper(), ELMRegressor(),
               QuadraticCandidate(), PQuadraticCandidate(), ELMCandidate(), NiVF(ELMCandidate()),
-              Bootstrapper(decomposer=Decomposer(precision=40.0))]
+              Bootstrapper(decomposer=Decomposer(precision=40.0)), FishingSkill(), ReachingSkill()]
 
 #: scikit-learn's checks that need no data: all of them run on every estimator
 API_CHECKS = ["check_no_attributes_set_in_init", "check_parameters_default_constructible",

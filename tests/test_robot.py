@@ -217,11 +217,12 @@ def test_bootstrapping_makes_the_skill_compact_and_the_icub_follows_it(fishing):
 
 
 def test_skills_must_be_fitted_and_given_recordings():
-    with pytest.raises(ValueError, match="not fitted"):
+    from sklearn.exceptions import NotFittedError
+    with pytest.raises(NotFittedError, match="FishingSkill is not fitted"):
         FishingSkill().execute()
     with pytest.raises(TypeError, match="KinestheticDemo"):
         FishingSkill().fit(np.zeros((10, 3)))
-    with pytest.raises(ValueError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="ReachingSkill is not fitted"):
         ReachingSkill().reproduce()
     with pytest.raises(TypeError, match="KinestheticDemo"):
         ReachingSkill().fit([np.zeros((10, 3))])

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.robot._icub import (
@@ -42,7 +43,7 @@ _MM = 1000.0
 _SOURCES = ("joints", "marker")
 
 
-class ReachingSkill:
+class ReachingSkill(BaseEstimator):
     """A stable reaching motion of Sec. 3.6 learned from teach-ins and run on the robot.
 
     Parameters
@@ -150,8 +151,7 @@ class ReachingSkill:
             Whether each random run ends within ``radius`` of the target.
         """
         from mplearn.stable import Box, integrate, reproduce
-        if not hasattr(self, "model_"):
-            raise MplearnValueError("this ReachingSkill is not fitted yet; call fit(demos) first")
+        check_fitted(self, "model_", "fit(demos)")
         model = self.model_
         with np.errstate(all="ignore"):
             demo_runs = reproduce(model.control, self.demos_, tolerance=self.radius)

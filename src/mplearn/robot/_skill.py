@@ -18,12 +18,13 @@ Three representational levels, each learned from the one demonstration:
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mplearn import metrics
-from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._errors import MplearnTypeError
+from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, margin_decomposer
@@ -42,10 +43,10 @@ __all__ = ["FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FishingSkill"]
 #: slightly increased to cope with the noise in the data" (0.075, the skill's ``error_margin``,
 #: decomposed by :func:`~mplearn.bootstrap.margin_decomposer` with ``FISHING_DECOMPOSITION``);
 #: given explicitly so that the skill does not change with the library's defaults.
-FISHING_BOOTSTRAP = {"theta": 0.98, "life": 1, "n_hidden": 15, "regularization": 1e-10,
+FISHING_BOOTSTRAP: dict[str, Any] = {"theta": 0.98, "life": 1, "n_hidden": 15, "regularization": 1e-10,
                      "input_scaling": 1.0, "bias_scaling": 1.0, "stiffness": 20.0, "n_steps": 200,
                      "n_points": 100, "fit_target": "forcing", "chunks": "reproduction"}
-FISHING_DECOMPOSITION = {"reach": 2, "criterion": "pmse", "n_points": 100}
+FISHING_DECOMPOSITION: dict[str, Any] = {"reach": 2, "criterion": "pmse", "n_points": 100}
 
 _MM = 1000.0
 
@@ -58,7 +59,7 @@ def path_rmse(x, reference) -> float:
     return metrics.path_rmse(x, reference, n_points=_PATH_POINTS)
 
 
-class FishingSkill:
+class FishingSkill(BaseEstimator):
     """Learn a tool skill from one kinesthetic demonstration (Sec. 8.4, Fig. 8.7-8.9).
 
     Parameters
@@ -107,8 +108,7 @@ class FishingSkill:
 
         if not isinstance(demo, KinestheticDemo):
             raise MplearnTypeError(f"demo must be a KinestheticDemo, got {type(demo).__name__}")
-        if not np.isscalar(self.error_margin) or not np.isfinite(self.error_margin) or self.error_margin <= 0:
-            raise MplearnValueError(f"error_margin must be a positive number, got {self.error_margin!r}")
+        decomposer = margin_decomposer(self.error_margin, **FISHING_DECOMPOSITION)   # checks error_margin
         self.robot_ = _default_robot(self.robot, rod=True)
         self.robot_.check_joints(demo.q, "demo.q")
         rng = np.random.default_rng(self.random_state)
@@ -121,7 +121,6 @@ class FishingSkill:
         turn = np.array([pin.log3(self.mean_rotation_.T @ R) for R in rotation])
         self.expansion_ = ELMRegressor(self.n_hidden, epsilon=1e-8, random_state=int(rng.integers(2**31 - 1)))
         self.expansion_.fit(demo.marker, np.hstack([hand, turn]))
-        decomposer = margin_decomposer(self.error_margin, **FISHING_DECOMPOSITION)
         self.bootstrapper_ = Bootstrapper(self.iterations, decomposer=decomposer,
                                           random_state=int(rng.integers(2**31 - 1)), **FISHING_BOOTSTRAP)
         self.initial_ = self.bootstrapper_.decompose(self.plane_path_, BootstrapLibrary())[0]
@@ -171,8 +170,7 @@ class FishingSkill:
             joint angles give; ``ik``: the result of :func:`follow_path` (``q``,
             margins, timing).
         """
-        if not hasattr(self, "decomposition_"):
-            raise MplearnValueError("this FishingSkill is not fitted yet; call fit(demo) first")
+        check_fitted(self, "decomposition_", "fit(demo)")
         decomposition = self.decomposition_ if decomposition is None else decomposition
         plane = self._timed(decomposition.reproduce())
         targets = self.pca_.inverse_transform(plane)
