@@ -17,11 +17,14 @@ roll-outs, calls that :meth:`~mplearn.coarticulation.Coarticulation.refine`.
 
 from __future__ import annotations
 
+import numbers
+
+import numpy as np
 from sklearn.base import BaseEstimator, clone
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted
 
-__all__ = ["BaseEstimator", "NotFittedError", "check_fitted", "clone"]
+__all__ = ["BaseEstimator", "NotFittedError", "check_fitted", "clone", "is_real"]
 
 
 def check_fitted(estimator, attributes, call: str = "fit") -> None:
@@ -37,3 +40,12 @@ def check_fitted(estimator, attributes, call: str = "fit") -> None:
     """
     check_is_fitted(estimator, attributes,
                     msg=f"this %(name)s is not fitted yet; call {call} first")
+
+
+def is_real(value: object) -> bool:
+    """Whether ``value`` is one real number (int, float or numpy scalar; not a bool, string or array).
+
+    What a numeric parameter must be before it is compared; unlike ``np.isscalar`` it
+    does not narrow the value's static type to numpy's scalar union.
+    """
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))

@@ -67,15 +67,15 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     words, test_words = (TRAIN_WORDS[:2], TEST_WORDS[:2]) if quick else (TRAIN_WORDS, TEST_WORDS)
-    iterations, seeds = QUICK if quick else FULL
-    seeds = list(seeds)
+    iterations, trial_seeds = QUICK if quick else FULL
+    seeds = list(trial_seeds)
     train = [load(f"words:{word}")[0] for word in words]
     tests = {word: load(f"words:{word}")[0] for word in test_words}
     model = Bootstrapper(iterations)
     task = (progress.add_task(f"{len(seeds)} bootstrapping trial(s), then the report", total=len(seeds) + 1)
             if progress is not None else None)
     results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
-                         on_done=(lambda r: progress.advance(task)) if task is not None else None)
+                         on_done=(lambda r: progress.advance(task)) if progress is not None else None)
     from mplearn.bootstrap import compare_words
     compared = compare_words(model, [r.library for r in results],
                              {word: [demo] for word, demo in [*zip(words, train), *tests.items()]}, n_jobs=n_jobs)
@@ -92,7 +92,7 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
                          "n_via_points": int(sum(d.n_via_points for d in before))}
     results[0].library.save(out / "library.npz")
     summary["pictures"] = _figures(out, model, results, summary, train[0], tests)
-    if task is not None:
+    if progress is not None:
         progress.advance(task)
     summary["seconds"] = time.perf_counter() - started
     _write_report(out / "report.html", summary)
@@ -150,11 +150,11 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
     axes[0].legend(fontsize=7)
     pictures["payoff"] = save_figure(figure, out / "payoff.png").name
     unseen = [(name, demo) for name, demo in tests.items()][:2]
-    panels = [(summary["train"][0], first, None)] + [
+    words = [(summary["train"][0], first, None)] + [
         (name, demo, int(next(r for r in rows if r["word"] == name)["equal_via_points"]["via_points"]))
         for name, demo in unseen]
-    figure, axes = plt.subplots(len(panels), 2, figsize=(11, 2.9 * len(panels)), constrained_layout=True)
-    for (name, demo, budget), pair in zip(panels, axes):
+    figure, axes = plt.subplots(len(words), 2, figsize=(11, 2.9 * len(words)), constrained_layout=True)
+    for (name, demo, budget), pair in zip(words, axes):
         for ax, library, label in ((pair[0], results[0].library, "learned library (trial seed 0)"),
                                    (pair[1], "mjm51", "static mjm51")):
             decomposer = model.decomposer_for(library)

@@ -29,7 +29,7 @@ The name is ``r_squared``, not ``r2_score``, so that it never shadows
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -142,9 +142,8 @@ def decomposition_error(decompositions: Decomposition | Sequence[Decomposition],
     squared : bool, default False
         Return the mean PMSE (squared units) instead of the mean RMSE.
     """
-    if hasattr(decompositions, "pmse"):
-        decompositions = [decompositions]
-    values = np.array([d.pmse for d in decompositions], dtype=float)
+    many = cast("Sequence[Decomposition]", [decompositions] if hasattr(decompositions, "pmse") else decompositions)
+    values = np.array([d.pmse for d in many], dtype=float)
     if values.size == 0:
         raise MplearnValueError("decompositions must hold at least one decomposition")
     return float(np.mean(values if squared else np.sqrt(values)))
@@ -219,7 +218,7 @@ def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Traject
             queries, tree = demo.x, cKDTree(points)
         else:
             queries, tree = points, shared if shared is not None else cKDTree(demo.x)
-        total += float(tree.query(queries)[0].sum())
+        total += float(np.sum(tree.query(queries)[0]))
         count += len(queries)
     mean_length = np.mean([demo.path_length() for demo in demos])
     return float(total / (mean_length * count))

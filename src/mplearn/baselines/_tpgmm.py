@@ -91,7 +91,7 @@ class TPGMM(BaseEstimator):
     def _frame_data(self, demos) -> np.ndarray:
         """``xi^(j)`` of every sample, shape (P, n, D)."""
         s = np.linspace(0.0, 1.0, self.n_phases)
-        frames = [[], []]
+        frames: list[list[np.ndarray]] = [[], []]
         for demo in demos:
             x = np.column_stack([np.interp(demo.t[0] + s * demo.duration, demo.t, demo.x[:, j])
                                  for j in range(demo.n_dims)])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -123,7 +123,7 @@ def _mean_rows(rows: list[dict]) -> dict:
 
 def _summary(learned: list[dict], static: list[dict]) -> dict:
     """Means and deviations over the trials' rows beside the static rows, and the verdict."""
-    row = {}
+    row: dict[str, Any] = {}
     for key in _KEYS:
         values = [entry[key] for entry in learned]
         row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
-from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._estimator import BaseEstimator, check_fitted, is_real
 from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
@@ -102,8 +102,7 @@ def margin_decomposer(error_margin: float = TAB_8_1["error_margin"], stop_rule: 
     Decomposer
         ``Decomposer(precision=1 / epsilon, max_error=epsilon or None, **params)``.
     """
-    if isinstance(error_margin, bool) or not np.isscalar(error_margin) or not np.isfinite(error_margin) \
-            or error_margin <= 0:
+    if not is_real(error_margin) or not np.isfinite(error_margin) or error_margin <= 0:
         raise MplearnValueError(f"error_margin must be a positive number, got {error_margin!r}")
     if stop_rule not in STOP_RULES:
         raise MplearnValueError(f"stop_rule must be one of {STOP_RULES}, got {stop_rule!r}")
@@ -111,7 +110,7 @@ def margin_decomposer(error_margin: float = TAB_8_1["error_margin"], stop_rule: 
     return Decomposer(precision=1.0 / float(error_margin), max_error=max_error, **params)
 
 
-def as_paths(X: object) -> list[np.ndarray]:
+def as_paths(X: Any) -> list[np.ndarray]:
     """One or several 2-D demonstrations (Trajectory or array (n, 2)) as a list of arrays."""
     if isinstance(X, Trajectory) or (isinstance(X, np.ndarray) and X.ndim == 2):
         X = [X]
@@ -261,7 +260,7 @@ class Bootstrapper(BaseEstimator):
 
         def positive(name):
             value = getattr(self, name)
-            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value <= 0:
+            if not is_real(value) or not np.isfinite(value) or value <= 0:
                 raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
 
         integer("iterations", 0)
@@ -272,7 +271,7 @@ class Bootstrapper(BaseEstimator):
         integer("polish_rounds", 0)
         for name in ("regularization", "input_scaling", "bias_scaling", "stiffness", "polish_scaling"):
             positive(name)
-        if isinstance(self.theta, bool) or not np.isscalar(self.theta) or not 0.0 < self.theta < 1.0:
+        if not is_real(self.theta) or not 0.0 < self.theta < 1.0:
             raise MplearnValueError(f"theta must lie in (0, 1), got {self.theta!r}")
         if self.fit_target not in FIT_TARGETS:
             raise MplearnValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")

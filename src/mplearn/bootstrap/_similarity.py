@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._estimator import is_real
 from mplearn._typing import ArrayLike
 from mplearn.metrics import r_squared
 from mplearn.trajectory import arc_length_path
@@ -59,7 +60,7 @@ def path_r2(path_mp: ArrayLike, path_chunk: ArrayLike, n_points: int = 100) -> f
     """
     a = arc_length_path(path_mp, n_points)
     b = arc_length_path(path_chunk, n_points)
-    return r_squared(a, b)
+    return float(r_squared(a, b))
 
 
 def assign_chunks(chunks: Sequence[ArrayLike], library_paths: ArrayLike, theta: float = 0.98,
@@ -89,7 +90,7 @@ def assign_chunks(chunks: Sequence[ArrayLike], library_paths: ArrayLike, theta: 
     scores : list of float
         The best R^2 of each chunk (before it became a candidate).
     """
-    if not np.isscalar(theta) or not 0.0 < theta < 1.0:
+    if not is_real(theta) or not 0.0 < theta < 1.0:
         raise MplearnValueError(f"theta must lie in (0, 1), got {theta!r}")
     reps = list(_check_paths("library_paths", library_paths))
     if reps and reps[0].shape[0] != n_points:

@@ -28,7 +28,8 @@ def three_parabolas(n_steps: int = 300, duration: float = 3.0,
     Trajectory
         ``n_steps`` samples over ``duration`` seconds (arbitrary units, chord 1 = 1 unit).
     """
-    pieces, start = [], np.zeros(2)
+    pieces: list[np.ndarray] = []
+    start = np.zeros(2)
     m = max(3, int(n_steps) // len(parabolas) + 1)
     u = np.linspace(0.0, 1.0, m)
     for length, angle, height in parabolas:

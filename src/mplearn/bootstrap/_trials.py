@@ -76,9 +76,10 @@ def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], see
             done(results[-1])
         return results
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import as_completed as completed
     with ProcessPoolExecutor(n_jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(_one, X, seed, iterations, params) for seed in seeds]
-        for future in as_completed(futures):
-            done(future.result())
-        return [future.result() for future in futures]
+        jobs = [pool.submit(_one, X, seed, iterations, params) for seed in seeds]
+        for job in completed(jobs):
+            done(job.result())
+        return [job.result() for job in jobs]

@@ -35,9 +35,9 @@ def rotation_error(target: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     return pin.log3(target @ rotation.T)
 
 
-def follow_path(robot: Robot, positions: ArrayLike, q0: ArrayLike, *, dt: float, rotations: ArrayLike | None = None,
-                rest: ArrayLike | None = None,
-                orientation_weight: float = 0.3, damping: float = 1e-3, null_gain: float = 0.1,
+def follow_path(robot: Robot, positions: ArrayLike, q0: ArrayLike, *, dt: float,
+                rotations: ArrayLike | None = None, rest: ArrayLike | None = None, orientation_weight: float = 0.3,
+                damping: float = 1e-3, null_gain: float = 0.1,
                 tolerance: float = 1e-5, iterations: int = 100) -> dict:
     """Joint angles that put the robot's tool on every point of a path (see the notes).
 
@@ -78,15 +78,7 @@ def follow_path(robot: Robot, positions: ArrayLike, q0: ArrayLike, *, dt: float,
         used from its middle (at most 1); ``speed_used``: largest joint speed over its
         limit (at most 1).
     """
-    targets = np.asarray(positions, dtype=float)
-    if targets.ndim != 2 or targets.shape[1] != 3 or len(targets) == 0 or not np.all(np.isfinite(targets)):
-        raise MplearnValueError(f"positions must be finite with shape (n_steps, 3), got {targets.shape}")
-    if not np.isfinite(dt) or dt <= 0:
-        raise MplearnValueError(f"dt must be a positive number of seconds, got {dt}")
-    if rotations is not None:
-        rotations = np.asarray(rotations, dtype=float)
-        if rotations.shape != (len(targets), 3, 3) or not np.all(np.isfinite(rotations)):
-            raise MplearnValueError(f"rotations must be finite with shape ({len(targets)}, 3, 3), got {rotations.shape}")
+    targets, rotations = _checked_targets(positions, rotations, dt)
     q = np.clip(robot.check_joints(q0, "q0").astype(float), robot.lower, robot.upper)
     rest = q.copy() if rest is None else np.clip(robot.check_joints(rest, "rest"), robot.lower, robot.upper)
     n_task = 3 if rotations is None else 6
@@ -110,15 +102,36 @@ def follow_path(robot: Robot, positions: ArrayLike, q0: ArrayLike, *, dt: float,
         position_error[n] = np.linalg.norm(target - p)
         if rotations is not None:
             angle_error[n] = np.linalg.norm(error[3:]) / orientation_weight
-    needed = np.abs(np.diff(out, axis=0)) / robot.velocity
-    steps = np.maximum(dt, needed.max(axis=1)) if len(out) > 1 else np.zeros(0)
-    t = np.r_[0.0, np.cumsum(steps)]
-    planned = dt * (len(out) - 1)
-    half = 0.5 * (robot.upper - robot.lower)
     return {"q": out, "reached": reached, "position_error": position_error, "rotation_error": angle_error,
-            "t": t, "time_scaling": float(t[-1] / planned) if planned > 0 else 1.0,
-            "limit_margin": float(robot.limit_margin(out).min()),
-            "range_used": float(np.max(np.abs(out - robot.middle) / half)),
+            **_execution(robot, out, dt)}
+
+
+def _checked_targets(positions: ArrayLike, rotations: ArrayLike | None,
+                     dt: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """The targets of :func:`follow_path` as arrays, refused unless finite and of the right shapes."""
+    targets = np.asarray(positions, dtype=float)
+    if targets.ndim != 2 or targets.shape[1] != 3 or len(targets) == 0 or not np.all(np.isfinite(targets)):
+        raise MplearnValueError(f"positions must be finite with shape (n_steps, 3), got {targets.shape}")
+    if not np.isfinite(dt) or dt <= 0:
+        raise MplearnValueError(f"dt must be a positive number of seconds, got {dt}")
+    if rotations is None:
+        return targets, None
+    rotations = np.asarray(rotations, dtype=float)
+    if rotations.shape != (len(targets), 3, 3) or not np.all(np.isfinite(rotations)):
+        raise MplearnValueError(f"rotations must be finite with shape ({len(targets)}, 3, 3), got {rotations.shape}")
+    return targets, rotations
+
+
+def _execution(robot: Robot, q: np.ndarray, dt: float) -> dict:
+    """Times within the joint speed limits and the margins of the joint path ``q`` (see :func:`follow_path`)."""
+    needed = np.abs(np.diff(q, axis=0)) / robot.velocity
+    steps = np.maximum(dt, needed.max(axis=1)) if len(q) > 1 else np.zeros(0)
+    t = np.r_[0.0, np.cumsum(steps)]
+    planned = dt * (len(q) - 1)
+    half = 0.5 * (robot.upper - robot.lower)
+    return {"t": t, "time_scaling": float(t[-1] / planned) if planned > 0 else 1.0,
+            "limit_margin": float(robot.limit_margin(q).min()),
+            "range_used": float(np.max(np.abs(q - robot.middle) / half)),
             "speed_used": float((needed / steps[:, None]).max()) if len(steps) else 0.0}
 
 

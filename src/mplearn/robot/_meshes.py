@@ -78,7 +78,7 @@ def visual_meshes(urdf, cell: float) -> list[tuple[str, np.ndarray, np.ndarray]]
             mesh = visual.find("geometry/mesh")
             if mesh is None or not mesh.get("filename", "").lower().endswith(".stl"):
                 continue
-            path = _resolve(mesh.get("filename"), urdf)
+            path = _resolve(mesh.get("filename", ""), urdf)
             if path is None:
                 continue
             origin = visual.find("origin")

@@ -154,7 +154,7 @@ class Robot:
                 raise MplearnValueError(f"velocity_limit must be positive, got {velocity_limit}")
         self.tool = np.zeros(3) if tool is None else np.asarray(tool, dtype=float)
         if self.tool.shape != (3,) or not np.all(np.isfinite(self.tool)):
-            raise MplearnValueError(f"tool must be a finite offset of shape (3,) in metres, got {np.shape(tool)}")
+            raise MplearnValueError(f"tool must be a finite offset of shape (3,) in metres, got {self.tool.shape}")
         tip_frame = self.model_.frames[self.model_.getFrameId(tip)]
         placement = tip_frame.placement * pin.SE3(np.eye(3), self.tool)
         self._tool = self.model_.addFrame(pin.Frame("mplearn_tool", tip_frame.parentJoint,
@@ -314,7 +314,8 @@ class Robot:
 def _default_chain(model, name: str) -> tuple[str, str]:
     """The iCub's torso and right arm, or the root link to the deepest link."""
     if name in robot_names():
-        return tuple(ICUB_CHAIN.split(":"))
+        base, tip = ICUB_CHAIN.split(":")
+        return base, tip
     import pinocchio as pin
     bodies = [f for f in model.frames if f.type == pin.FrameType.BODY]
     # the last of the deepest links: fixed links (a hand, a tool) follow their parent
