@@ -73,7 +73,7 @@ def test_wsaqf_violates_the_demos_less_than_the_quadratic(jshape):
 
 def test_custom_dynamics_and_shapes():
     demos = load("lasa:Angle")
-    model = CLFDM(n_asymmetric=1, random_state=0).fit(demos, dynamics=lambda x: -x)
+    model = CLFDM(n_asymmetric=1, dynamics=lambda x: -x, random_state=0).fit(demos)
     x = _points(demos, 7, 6)
     assert model.predict(x).shape == (7, 2) and model.predict(np.zeros((0, 2))).shape == (0, 2)
     assert np.allclose(CLFDM(random_state=0).fit(demos).predict(x),
@@ -98,8 +98,8 @@ def test_bad_inputs_raise(jshape):
         model.predict(np.zeros((3, 3)))
     with pytest.raises(ValueError, match="NaN"):
         model.predict(np.array([[np.nan, 0.0]]))
-    with pytest.raises(ValueError, match="callable"):
-        CLFDM().fit(demos, dynamics=3)
+    with pytest.raises(TypeError, match="callable"):
+        CLFDM(dynamics=3).fit(demos)
     with pytest.raises(ValueError, match="energy"):
         model.violation_fraction(demos, energy="cubic")
     with pytest.raises((TypeError, ValueError)):

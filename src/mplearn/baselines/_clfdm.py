@@ -101,7 +101,7 @@ class CLFDM(BaseEstimator):
     n_asymmetric : int, default 3
         ``L``, the number of asymmetric components of the WSAQF (0: ``V = x^T P^0 x``).
     n_components : int, default 6
-        Gaussians of the GMR estimate fitted when :meth:`fit` gets no ``dynamics``.
+        Gaussians of the GMR estimate fitted when there is no ``dynamics``.
     w : float, default 1e-4
         Weight of the reward for compliant samples in the objective (paper's ``w``).
     rho0, kappa0 : float, default 1.0, 0.1
@@ -112,6 +112,10 @@ class CLFDM(BaseEstimator):
         L-BFGS-B iterations (per stage).
     epsilon : float, default 1e-4
         ``P^l = L_l L_l^T + epsilon I`` (scale-normalised coordinates).
+    dynamics : callable, (n, d) -> (n, d), optional
+        The estimate ``f_hat`` (of positions relative to the target) that the energy
+        corrects; default a GMR with ``n_components`` Gaussians fitted to the
+        demonstrations (EM, scikit-learn).
     random_state : int, Generator or None
         Seeds the initial centres ``mu^l`` and the GMM.
 
@@ -128,7 +132,7 @@ class CLFDM(BaseEstimator):
     def __init__(self, n_asymmetric: int = 3, n_components: int = 6, w: float = 1e-4,
                  rho0: float = 1.0, kappa0: float = 0.1, subsample: int = 4,
                  max_iter: int = 200, epsilon: float = 1e-4, bound: float = 1.5,
-                 random_state: Seed = None):
+                 dynamics: VectorField | None = None, random_state: Seed = None):
         self.n_asymmetric = n_asymmetric
         self.n_components = n_components
         self.w = w
@@ -138,6 +142,7 @@ class CLFDM(BaseEstimator):
         self.max_iter = max_iter
         self.epsilon = epsilon
         self.bound = bound
+        self.dynamics = dynamics
         self.random_state = random_state
 
     # ------------------------------------------------------------------ checks
@@ -153,26 +158,23 @@ class CLFDM(BaseEstimator):
                 raise MplearnValueError(f"{name} must be a positive finite number, got {value!r}")
         if self.w >= 1:
             raise MplearnValueError(f"w must be in (0, 1), got {self.w!r}")
+        if self.dynamics is not None and not callable(self.dynamics):
+            raise MplearnTypeError("dynamics must be a callable (n, d) -> (n, d) or None")
 
     # --------------------------------------------------------------------- fit
-    def fit(self, demos: Trajectory | Sequence[Trajectory], dynamics: VectorField | None = None) -> CLFDM:
+    def fit(self, demos: Trajectory | Sequence[Trajectory]) -> CLFDM:
         """Learn the energy (and, without ``dynamics``, the GMR estimate) from demonstrations.
 
         Parameters
         ----------
         demos : Trajectory or sequence of Trajectory
             Demonstrations converging to one target (LASA: mm, mm/s).
-        dynamics : callable, (n, d) -> (n, d), optional
-            The estimate ``f_hat`` of positions relative to the target; default a GMR
-            with ``n_components`` Gaussians (EM, scikit-learn).
 
         Returns
         -------
         self
         """
         self._check_params()
-        if dynamics is not None and not callable(dynamics):
-            raise MplearnValueError("dynamics must be a callable (n, d) -> (n, d) or None")
         demos = as_trajectories(demos, name="demos")
         k = int(self.subsample)
         X = np.vstack([demo.x[::k] - demo.goal for demo in demos])
@@ -191,7 +193,7 @@ class CLFDM(BaseEstimator):
         rng = np.random.default_rng(self.random_state)
         with single_thread():
             self._learn_energy(X[keep], Vd[keep] / speed[keep, None], rng)
-            self.dynamics_ = dynamics if dynamics is not None else self._fit_gmr(X, Vd, rng)
+            self.dynamics_ = self.dynamics if self.dynamics is not None else self._fit_gmr(X, Vd, rng)
         return self
 
     def _fit_gmr(self, X, V, rng):

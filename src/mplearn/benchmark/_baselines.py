@@ -111,7 +111,7 @@ def clfdm(demos, *, dt, random_state=None):
     function (L = 3 asymmetric components), see :class:`mplearn.baselines.CLFDM`."""
     from mplearn.baselines import CLFDM
     regression, _ = _fit_gmm(demos, random_state)
-    model = CLFDM(n_asymmetric=3, subsample=4, random_state=random_state).fit(demos, dynamics=regression)
+    model = CLFDM(n_asymmetric=3, subsample=4, dynamics=regression, random_state=random_state).fit(demos)
     return VectorFieldModule(model.predict)
 
 
