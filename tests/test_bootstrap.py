@@ -294,3 +294,20 @@ def test_margin_decomposer_refuses_impossible_settings(args, message):
     from mplearn.bootstrap import margin_decomposer
     with pytest.raises(ValueError, match=message):
         margin_decomposer(*args)
+
+
+def test_trial_summary_is_one_trials_values_or_the_mean_and_deviation_of_several(toy_run):
+    from mplearn.bootstrap import trial_history, trial_summary
+    one = trial_summary([toy_run])
+    assert one["pmse"] == toy_run.pmse and one["n_library"] == len(toy_run.library) and one["pmse_std"] == 0
+    assert one["history"][2]["n_used"] == toy_run.history[2]["n_used"] and "n_used_std" not in one["history"][2]
+    other = bootstrap(TOY, iterations=6, random_state=1, polish_rounds=0)
+    two = trial_summary([toy_run, other])
+    assert two["pmse"] == pytest.approx((toy_run.pmse + other.pmse) / 2)
+    assert two["pmse_std"] == pytest.approx(abs(toy_run.pmse - other.pmse) / 2)
+    third = two["history"][2]
+    assert third["n_used"] == pytest.approx((toy_run.history[2]["n_used"] + other.history[2]["n_used"]) / 2)
+    assert [e["iteration"] for e in two["history"]] == list(range(1, 7))
+    assert trial_history([toy_run, toy_run])[1]["rmse_std"] == 0.0
+    with pytest.raises(ValueError, match="at least one"):
+        trial_summary([])

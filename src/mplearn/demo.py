@@ -60,7 +60,7 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
     dict
         The summary written to ``summary.json``.
     """
-    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials
+    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials, trial_history
     from mplearn.data import load
 
     started = time.perf_counter()
@@ -86,7 +86,7 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
                "training": _totals([r for r in rows if r["trained"]]),
                "unseen": _totals([r for r in rows if not r["trained"]]),
                "n_library": float(np.mean([len(r.library) for r in results])),
-               "history": _history(results), "library_file": "library.npz", "report": "report.html"}
+               "history": trial_history(results), "library_file": "library.npz", "report": "report.html"}
     before = model.decompose(train, BootstrapLibrary(precision=model.precision))   # the straight primitive alone
     summary["before"] = {"pmse": float(np.mean([d.pmse for d in before])),
                          "n_via_points": int(sum(d.n_via_points for d in before))}
@@ -113,13 +113,6 @@ def _totals(rows: list[dict]) -> dict:
             "equal_via_points": {"pmse_ratio_mjm51": float(np.mean([e["pmse_ratio_mjm51"] for e in equal])),
                                  "via_points": float(np.mean([e["via_points"] for e in equal])),
                                  "n_wins": int(sum(e["wins"] for e in equal))}}
-
-
-def _history(results) -> list[dict]:
-    keys = ("n_library", "n_used", "rmse", "pmse", "n_via_points")
-    return [{"iteration": g + 1, **{key: float(np.mean([r.history[g][key] for r in results])) for key in keys},
-             **{f"{key}_std": float(np.std([r.history[g][key] for r in results])) for key in keys}}
-            for g in range(len(results[0].history))]
 
 
 def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> dict:

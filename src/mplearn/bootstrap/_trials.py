@@ -1,10 +1,12 @@
-"""Independent trials (different seeds) in parallel processes or on a Dask cluster."""
+"""Independent trials (different seeds) in parallel processes or on a Dask cluster, and their summary."""
 
 from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike
@@ -13,7 +15,10 @@ if TYPE_CHECKING:
     from mplearn.bootstrap._cycle import BootstrapResult
     from mplearn.trajectory import Trajectory
 
-__all__ = ["run_trials"]
+__all__ = ["HISTORY_KEYS", "run_trials", "trial_history", "trial_summary"]
+
+#: the per-iteration values of :attr:`Bootstrapper.history_` that :func:`trial_history` summarises
+HISTORY_KEYS = ("n_library", "n_used", "rmse", "pmse", "n_via_points", "n_distinct")
 
 
 def _one(X, seed, iterations, params):
@@ -83,3 +88,64 @@ def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], see
         for job in completed(jobs):
             done(job.result())
         return [job.result() for job in jobs]
+
+
+def _mean_std(values: Sequence[float]) -> tuple[float, float]:
+    return float(np.mean(values)), float(np.std(values))
+
+
+def trial_history(results: Sequence[BootstrapResult], keys: Sequence[str] = HISTORY_KEYS) -> list[dict[str, Any]]:
+    """The learning history over trials: per iteration, one trial's values, or their mean and ``<key>_std``.
+
+    Parameters
+    ----------
+    results : sequence of BootstrapResult
+        Trials of equal ``iterations`` (e.g. from :func:`run_trials`).
+    keys : sequence of str, default HISTORY_KEYS
+        Which values of each history entry.
+
+    Returns
+    -------
+    list of dict
+        ``{"iteration": g, key: value, ...}`` for ``g = 1 .. G``; with several trials each
+        value is their mean and ``<key>_std`` their standard deviation.
+    """
+    if not results:
+        raise MplearnValueError("results must hold at least one trial")
+    history = []
+    for g in range(len(results[0].history)):
+        entry: dict[str, Any] = {"iteration": g + 1}
+        for key in keys:
+            values = [r.history[g][key] for r in results]
+            if len(results) == 1:
+                entry[key] = values[0]
+            else:
+                entry[key], entry[f"{key}_std"] = _mean_std(values)
+        history.append(entry)
+    return history
+
+
+def trial_summary(results: Sequence[BootstrapResult]) -> dict[str, Any]:
+    """What several trials learned: means and deviations of the final measures (JSON-able).
+
+    Returns
+    -------
+    dict
+        ``pmse``, ``rmse``, ``n_via_points``, ``decomposition_iterations`` and ``n_library``
+        (one trial's values, or the means over trials) with ``pmse_std``,
+        ``n_via_points_std`` and ``n_library_std``; ``history`` (:func:`trial_history`);
+        ``trial_results``: per trial ``seed, pmse, n_via_points, n_library, seconds``.
+    """
+    if not results:
+        raise MplearnValueError("results must hold at least one trial")
+    one = len(results) == 1
+    pmse, pmse_std = _mean_std([r.pmse for r in results])
+    via, via_std = _mean_std([r.n_via_points for r in results])
+    size, size_std = _mean_std([len(r.library) for r in results])
+    return {"history": trial_history(results), "pmse": pmse, "pmse_std": pmse_std,
+            "rmse": _mean_std([r.rmse for r in results])[0],
+            "n_via_points": results[0].n_via_points if one else via, "n_via_points_std": via_std,
+            "decomposition_iterations": _mean_std([r.iterations for r in results])[0],
+            "n_library": len(results[0].library) if one else size, "n_library_std": size_std,
+            "trial_results": [{"seed": r.seed, "pmse": r.pmse, "n_via_points": r.n_via_points,
+                               "n_library": len(r.library), "seconds": r.seconds} for r in results]}

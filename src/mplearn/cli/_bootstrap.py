@@ -114,52 +114,19 @@ def _document(model, results, X, tests: dict, data: list[str], seeds: list[int],
     """
     import time
 
-    import numpy as np
-
-    from mplearn.bootstrap import compare_with_static
+    from mplearn.bootstrap import compare_with_static, trial_summary
     libraries = [r.library for r in results]
     training = compare_with_static(model, libraries, X)
     test_rows = [{"uri": uri, **compare_with_static(model, libraries, demos)} for uri, demos in tests.items()]
-    trials = len(results)
-
-    def stat(name):
-        values = [float(getattr(r, name)) for r in results]
-        return float(np.mean(values)), float(np.std(values))
-
     settings = results[0].decompositions[0].settings
-    return {"uri": data[0] if len(data) == 1 else data, "iterations": model.iterations, "trials": trials,
-            "seeds": seeds, "history": _history(results, model.iterations), "pmse": stat("pmse")[0],
-            "pmse_std": stat("pmse")[1], "rmse": stat("rmse")[0],
-            "n_via_points": results[0].n_via_points if trials == 1 else stat("n_via_points")[0],
-            "n_via_points_std": stat("n_via_points")[1],
-            "decomposition_iterations": stat("iterations")[0],
-            "n_library": float(np.mean([len(lib) for lib in libraries])) if trials > 1 else len(libraries[0]),
-            "n_library_std": float(np.std([len(lib) for lib in libraries])),
+    return {"uri": data[0] if len(data) == 1 else data, "iterations": model.iterations, "trials": len(results),
+            "seeds": seeds, **trial_summary(results),
             "precision": settings["precision"], "stop_rule": settings["stop_rule"],
             "settings": settings, "static": training["static"],
             "pmse_ratio_mjm51": training["pmse_ratio_mjm51"],
             "equal_via_points": training["equal_via_points"],
             "seconds": time.perf_counter() - started, "test": test_rows,
-            "params": {**results[0].params, "random_state": None},
-            "trial_results": [{"seed": r.seed, "pmse": r.pmse, "n_via_points": r.n_via_points,
-                               "n_library": len(r.library), "seconds": r.seconds} for r in results]}
-
-
-def _history(results, iterations: int) -> list[dict[str, Any]]:
-    """Per iteration the trials' values, or with several trials their mean and ``<key>_std``."""
-    import numpy as np
-    keys = ("n_library", "n_used", "rmse", "pmse", "n_via_points", "n_distinct")
-    history = []
-    for g in range(iterations):
-        rows = [r.history[g] for r in results]
-        entry: dict[str, Any] = {"iteration": g + 1}
-        for key in keys:
-            values = [row[key] for row in rows]
-            entry[key] = values[0] if len(results) == 1 else float(np.mean(values))
-            if len(results) > 1:
-                entry[f"{key}_std"] = float(np.std(values))
-        history.append(entry)
-    return history
+            "params": {**results[0].params, "random_state": None}}
 
 
 def _lines(document: dict[str, Any], data: list[str], out: Path | None) -> list[str]:
