@@ -54,10 +54,10 @@ def phase(t: ArrayLike, duration: float, kind: str = "linear", alpha_s: float = 
     check_canonical(kind)
     if not np.isfinite(duration) or duration <= 0:
         raise MplearnValueError(f"duration must be a positive number of seconds, got {duration}")
-    t = np.maximum(np.asarray(t, dtype=float), 0.0) / duration
+    fraction = np.maximum(np.asarray(t, dtype=float), 0.0) / duration
     if kind == "linear":
-        return np.clip(1.0 - t, 0.0, 1.0)
-    return np.exp(-alpha_s * t)
+        return np.clip(1.0 - fraction, 0.0, 1.0)
+    return np.exp(-alpha_s * fraction)
 
 
 def phase_to_time(s, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:

@@ -29,11 +29,12 @@ against 0.95 mm.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
 from mplearn._errors import MplearnValueError
-from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._estimator import BaseEstimator, check_fitted, is_real
 from mplearn._limits import check_limit, limit
 from mplearn._persist import Persistent, array_entry, check_params, meta_number
 from mplearn._threads import single_threaded
@@ -77,7 +78,7 @@ def reproduction_rmse(demos: Sequence[Trajectory | ArrayLike],
         y = copy.x if isinstance(copy, Trajectory) else np.asarray(copy)
         if x.shape != y.shape:
             raise MplearnValueError(f"a demo of shape {x.shape} cannot be compared with {y.shape}")
-        values.append(rmse(x, y))
+        values.append(float(rmse(x, y)))
     return float(np.mean(values))
 
 
@@ -300,8 +301,7 @@ class DMP(Persistent, BaseEstimator):
             raise MplearnValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
         if self.fit_target == "trajectory" and self.regression != "ridge":
             raise MplearnValueError("fit_target='trajectory' needs regression='ridge' (LWR fits the forcing term)")
-        if isinstance(self.fit_settle, bool) or not np.isscalar(self.fit_settle) or not (
-                np.isfinite(self.fit_settle) and self.fit_settle >= 0):
+        if not is_real(self.fit_settle) or not (np.isfinite(self.fit_settle) and self.fit_settle >= 0):
             raise MplearnValueError(f"fit_settle must be a finite number >= 0, got {self.fit_settle!r}")
         if self.spatial_transform not in SPATIAL:
             raise MplearnValueError(f"spatial_transform must be one of {SPATIAL}, got {self.spatial_transform!r}")
@@ -358,6 +358,7 @@ class DMP(Persistent, BaseEstimator):
         self.stiffness_, self.damping_ = system_gains(self.system, self.stiffness)
         n = int(self._n_basis())
         offsets = np.array([demo.start - demo.goal for demo in demos])
+        self.features_: GaussianBasis | ELMFeatures
         if self.forcing == "gbf":
             self.features_ = gaussian_basis(n, self.canonical_, self.alpha_s, self.overlap)
         else:
@@ -372,7 +373,7 @@ class DMP(Persistent, BaseEstimator):
         n_outputs = self.n_dims_
         if self.regression == "lwr":
             self._lwr = [np.zeros((n, n_outputs)), np.zeros((n, n_outputs))]
-            self._readouts = None
+            self._readouts: list[OnlineReadout] = []          # LWR keeps sums instead
         elif self.system == "park":
             self._readouts = [OnlineReadout(n, n_outputs, self._epsilon())]
         else:
@@ -422,7 +423,7 @@ class DMP(Persistent, BaseEstimator):
             else:
                 target, regressor = residual, scale
             if self.regression == "lwr":
-                H = self.features_.activations(s)
+                H = cast(GaussianBasis, self.features_).activations(s)    # LWR: forcing="gbf" only
                 sums = (H.T @ (regressor * target), H.T @ (regressor * regressor))
                 self._lwr[0] += sums[0]
                 self._lwr[1] += sums[1]
@@ -663,7 +664,7 @@ class DMP(Persistent, BaseEstimator):
                                     f"give {model.start_bandwidth_}")
         if model.regression == "lwr":
             model._lwr = [array_entry(arrays, name, (n, d)) for name in ("lwr_numerator", "lwr_denominator")]
-            model._readouts = None
+            model._readouts = []
         else:
             n_readouts, width = (1, d) if model.system == "park" else (d, 1)
             if meta_number(fitted, "n_readouts", 1, integer=True) != n_readouts:

@@ -69,7 +69,9 @@ drawn in [-10, 10] (Sec. 5.4.2) act on inputs of order one.
 
 from __future__ import annotations
 
+import secrets
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -77,7 +79,7 @@ from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, NotFittedError, check_fitted
 from mplearn._persist import Persistent
 from mplearn._threads import single_threaded
-from mplearn._typing import ArrayLike, Seed
+from mplearn._typing import ArrayLike
 from mplearn.dmp._canonical import phase
 from mplearn.dmp._checks import _positive
 from mplearn.dmp._dmp import demo_derivatives, reproduction_rmse, trajectory_rows, uniform_positions
@@ -139,7 +141,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
     def __init__(self, n_hidden: int = 200, *, stiffness: float = 200.0, epsilon_mp: float = 1e-5,
                  epsilon_seq: float = 1.0, input_scaling: float = 10.0, bias_range: tuple[float, float] = (-1.0, 1.0),
                  start_scale: float | None = None, fit_target: str = "forcing",
-                 blend_smoothing: float = 0.0, random_state: Seed = None):
+                 blend_smoothing: float = 0.0, random_state: int | None = None):
         self.n_hidden = n_hidden
         self.stiffness = stiffness
         self.epsilon_mp = epsilon_mp
@@ -175,7 +177,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
     def _initialise(self, n_dims: int, starts: np.ndarray) -> None:
         self._validate()
         if self.random_state is None:
-            self.seed_ = int(np.random.SeedSequence().entropy % (2**63))
+            self.seed_ = secrets.randbits(63)
         elif isinstance(self.random_state, (int, np.integer)):
             self.seed_ = int(self.random_state)
         else:
@@ -193,11 +195,11 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         if self.start_scale_ <= 0:
             raise MplearnValueError("start_scale cannot be derived: the first primitive ends where it starts")
         self.n_primitives_ = 0
-        self.primitives_ = []
+        self.primitives_: list[dict[str, Any]] = []
         self._mp = OnlineReadout(R, n_dims, self.epsilon_mp)
         self.coef_ = self._mp.W
-        self._seq = None
-        self.sequencer_coef_ = None
+        self._seq: OnlineReadout | None = None
+        self.sequencer_coef_: np.ndarray | None = None
         self.gains_ = system_gains("park", self.stiffness)
 
     def _check_fitted(self) -> None:
@@ -332,12 +334,12 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         primitives = list(primitives)
         if not primitives:
             raise MplearnValueError("primitives is empty")
-        names = [None] * len(primitives) if names is None else list(names)
-        if len(names) != len(primitives):
-            raise MplearnValueError(f"names has {len(names)} entries for {len(primitives)} primitives")
+        labels: list[str | None] = [None] * len(primitives) if names is None else list(names)
+        if len(labels) != len(primitives):
+            raise MplearnValueError(f"names has {len(labels)} entries for {len(primitives)} primitives")
         for attribute in ("input_weights_", "n_primitives_"):
             self.__dict__.pop(attribute, None)
-        for demos, name in zip(primitives, names):
+        for demos, name in zip(primitives, labels):
             self.add_primitive(demos, name)
         return self
 
@@ -551,15 +553,15 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         """
         self._check_sequencer()
         u = np.atleast_2d(np.asarray(starts, dtype=float))
-        phi = np.array(self._phi_batch(phi, len(u)), dtype=float)
-        U_l, Phi = [u], [phi]
+        address = np.array(self._phi_batch(phi, len(u)), dtype=float)
+        U_l, Phi = [u], [address]
         for _ in range(int(n_steps)):
-            out = self.states(np.zeros(len(u)), u, phi) @ self.sequencer_coef_
-            u, phi = out[:, :self.n_dims_], out[:, self.n_dims_:]
+            out = self.states(np.zeros(len(u)), u, address) @ self.sequencer_coef_
+            u, address = out[:, :self.n_dims_], out[:, self.n_dims_:]
             if snap:
-                phi = np.eye(self.n_primitives_)[phi.argmax(axis=1)]
+                address = np.eye(self.n_primitives_)[address.argmax(axis=1)]
             U_l.append(u)
-            Phi.append(phi)
+            Phi.append(address)
         return np.array(U_l), np.array(Phi)
 
     def execute(self, starts: ArrayLike, phi: int | ArrayLike, n_primitives: int, origin: ArrayLike | None = None,
@@ -597,20 +599,20 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         """
         self._check_sequencer()
         u_l = np.atleast_2d(np.asarray(starts, dtype=float))
-        phi = np.array(self._phi_batch(phi, len(u_l)), dtype=float)
+        address = np.array(self._phi_batch(phi, len(u_l)), dtype=float)
         position = u_l.copy() if origin is None else np.broadcast_to(
             np.asarray(origin, dtype=float), u_l.shape).copy()
         segments, addresses, used = [], [], []
         for k in range(int(n_primitives)):
-            _, U = self.open_loop(phi, u_l)  # lines 4-12: s from 1 to 0, inputs fixed
+            _, U = self.open_loop(address, u_l)  # lines 4-12: s from 1 to 0, inputs fixed
             goal = position - u_l
             world = U + goal[:, None, :]
             segments.append(world)
-            addresses.append(phi.copy())
+            addresses.append(address.copy())
             used.append(u_l.copy())
             position = world[:, -1]
             if k + 1 < n_primitives:  # lines 13-15: s = 0, one sequencer update
-                (_, u_l), (_, phi) = self.recall_sequence(u_l, phi, 1, snap=snap)
+                (_, u_l), (_, address) = self.recall_sequence(u_l, address, 1, snap=snap)
         return segments, np.array(addresses), np.array(used)
 
     # -------------------------------------------------------------- persistence
@@ -634,7 +636,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         model = cls(**meta["params"])
         model._validate()
         fitted = meta["fitted"]
-        model.seed_ = int(model.random_state)
+        model.seed_ = int(meta["params"]["random_state"])
         model.n_dims_ = int(fitted["n_dims"])
         model.start_scale_ = float(fitted["start_scale"])
         model.primitives_ = list(fitted["primitives"])

@@ -34,8 +34,8 @@ class DMPRollout:
     duration, dt : float
     """
 
-    def __init__(self, model: DMP, start: ArrayLike, goal: ArrayLike, duration: float, dt: float,
-                 start_velocity: ArrayLike | None):
+    def __init__(self, model: DMP, start: ArrayLike | None, goal: ArrayLike | None, duration: float | None,
+                 dt: float | None, start_velocity: ArrayLike | None):
         d = model.n_dims_
         start = _vector("start", model.start_ if start is None else start, d)
         goal = _vector("goal", model.goal_ if goal is None else goal, d)
@@ -50,10 +50,10 @@ class DMPRollout:
         velocity = np.zeros((n, d)) if start_velocity is None else _vector("start_velocity", start_velocity, d)
         self.u, self.v, self.t = self.start.copy(), np.broadcast_to(velocity, (n, d)).copy(), 0.0
         if model.system == "park" and model.spatial_transform == "similarity":
-            self._transform = similarity_transform(model.reference_start_, self.start - self.goal)
+            self._transform: np.ndarray | None = similarity_transform(model.reference_start_, self.start - self.goal)
         else:
             self._transform = None
-        self._steps = {}
+        self._steps: dict[float, np.ndarray] = {}
 
     def inputs(self, times: ArrayLike) -> np.ndarray:
         """``q(t) = (K g + c(t)) / tau^2`` at ``times`` (m,), shape (m, n_starts, n_dims)."""
@@ -124,4 +124,4 @@ class DMPRollout:
 
     def trajectories(self, times: ArrayLike, U: ArrayLike) -> list[Trajectory]:
         """Wrap the output of :meth:`open_loop` as one :class:`Trajectory` per start."""
-        return [Trajectory(times, x) for x in U]
+        return [Trajectory(times, x) for x in np.asarray(U)]
