@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mplearn.benchmark._participants import SteppingModule, VectorFieldModule
+from mplearn.benchmark._participants import SteppingModule, VectorFieldModule, _available_if
 
 __all__ = ["nivf_p", "nivf_elm", "seds", "dmp", "dmp2", "DMPModule"]
 
@@ -30,28 +30,25 @@ def _nivf(demos, lyapunov, random_state):
     return VectorFieldModule(lambda u: model.predict_relative(box.project(u)))
 
 
+@_available_if(lambda: __import__("mplearn.stable").stable.NiVF)
 def nivf_p(demos, *, dt, random_state=None):
     """NiVF with the P-quadratic Lyapunov candidate L_P (Sec. 3.4.1)."""
     return _nivf(demos, "pquadratic", random_state)
 
 
+@_available_if(lambda: __import__("mplearn.stable").stable.NiVF)
 def nivf_elm(demos, *, dt, random_state=None):
     """NiVF with the learned Lyapunov candidate L_ELM (Sec. 3.4.2)."""
     return _nivf(demos, "elm", random_state)
 
 
-nivf_p.check_available = nivf_elm.check_available = lambda: __import__("mplearn.stable").stable.NiVF
-
-
+@_available_if(lambda: __import__("mplearn.baselines").baselines.SEDS)
 def seds(demos, *, dt, random_state=None):
     """SEDS (Khansari-Zadeh & Billard 2011), v = f(x) relative to its target."""
     from mplearn.baselines import SEDS
     model = SEDS(random_state=random_state).fit(demos)
     target = model.target_
     return VectorFieldModule(lambda u: model.predict(u + target))
-
-
-seds.check_available = lambda: __import__("mplearn.baselines").baselines.SEDS
 
 
 class DMPModule(SteppingModule):
@@ -76,16 +73,17 @@ class DMPModule(SteppingModule):
         return v, done
 
 
+@_available_if(lambda: __import__("mplearn.dmp").dmp.DMP)
 def dmp(demos, *, dt, random_state=None):
     """DMP with Ijspeert et al.'s transformation system (Eq. 2.3)."""
     from mplearn.dmp import DMP
     return DMPModule(DMP(system="ijspeert", random_state=random_state).fit(demos))
 
 
+@_available_if(lambda: __import__("mplearn.dmp").dmp.DMP)
 def dmp2(demos, *, dt, random_state=None):
     """DMP2 with Park et al.'s transformation system (Eq. 2.5)."""
     from mplearn.dmp import DMP
     return DMPModule(DMP(system="park", random_state=random_state).fit(demos))
 
 
-dmp.check_available = dmp2.check_available = lambda: __import__("mplearn.dmp").dmp.DMP

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mplearn.benchmark._participants import SteppingModule, VectorFieldModule
+from mplearn.benchmark._participants import SteppingModule, VectorFieldModule, _available_if
 
 __all__ = ["linear", "elm", "gmr", "clfdm", "tpgmm", "promp"]
 
@@ -95,16 +95,15 @@ class GaussianMixtureRegression:
         return np.einsum("nk,nki->ni", h, local)
 
 
+@_available_if(lambda: __import__("gmr"))
 def gmr(demos, *, dt, random_state=None):
     """GMR dynamical system ``v = E[v | x]`` (6 components), no stability guarantee."""
     field, _ = _fit_gmm(demos, random_state)
     return VectorFieldModule(field)
 
 
-gmr.check_available = lambda: __import__("gmr")
-
-
 # ---------------------------------------------------------------------- clfdm
+@_available_if(lambda: __import__("gmr"))
 def clfdm(demos, *, dt, random_state=None):
     """CLF-DM (Khansari-Zadeh & Billard 2014): ``v = f(x) + u(x)`` with ``f`` the GMR field
     of :func:`gmr` and ``u`` the online correction of a learned WSAQF control Lyapunov
@@ -113,9 +112,6 @@ def clfdm(demos, *, dt, random_state=None):
     regression, _ = _fit_gmm(demos, random_state)
     model = CLFDM(n_asymmetric=3, subsample=4, dynamics=regression, random_state=random_state).fit(demos)
     return VectorFieldModule(model.predict)
-
-
-clfdm.check_available = lambda: __import__("gmr")
 
 
 # ---------------------------------------------------------------------- tpgmm
@@ -198,6 +194,7 @@ class ProMPModule(SteppingModule):
         return v, done
 
 
+@_available_if(lambda: __import__("movement_primitives.promp"))
 def promp(demos, *, dt, random_state=None):
     """ProMP with 20 Gaussian weights per dimension, learned by EM (``imitate``)."""
     from movement_primitives.promp import ProMP
@@ -213,4 +210,3 @@ def promp(demos, *, dt, random_state=None):
     return ProMPModule(model, float(np.mean([demo.duration for demo in demos])))
 
 
-promp.check_available = lambda: __import__("movement_primitives.promp")

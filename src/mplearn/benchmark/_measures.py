@@ -122,17 +122,17 @@ def standardized(x: ArrayLike, t: ArrayLike | None = None, n_points: int = 200) 
 
 def velocity_rmse(v_demo: ArrayLike, v_repro: ArrayLike) -> float:
     """Eq. (4.4): ``sqrt(1/M sum_i ||v_demo(i) - v_repro(i)||^2)``."""
-    return rmse(v_demo, v_repro)
+    return float(rmse(v_demo, v_repro))
 
 
 def speed_r2(v_demo: ArrayLike, v_repro: ArrayLike) -> float:
     """Eq. (4.5) with the squared denominator: R^2 of the speed profiles."""
-    return r_squared(np.linalg.norm(v_demo, axis=1), np.linalg.norm(v_repro, axis=1))
+    return float(r_squared(np.linalg.norm(v_demo, axis=1), np.linalg.norm(v_repro, axis=1)))
 
 
 def trajectory_r2(x_demo: ArrayLike, x_repro: ArrayLike) -> float:
     """Eq. (4.7) with the squared denominator: R^2 of the (standardised) trajectories."""
-    return r_squared(x_demo, x_repro)
+    return float(r_squared(x_demo, x_repro))
 
 
 def duration_error(t_demo: float, t_repro: float) -> float:

@@ -32,7 +32,7 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -42,6 +42,18 @@ from mplearn._typing import ArrayLike, VectorField
 __all__ = ["Module", "VectorFieldModule", "SteppingModule", "ParticipantUnavailable",
            "BUILTIN_PARTICIPANTS", "register", "resolve", "available_participants",
            "participant_names"]
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _available_if(check: Callable[[], object]) -> Callable[[F], F]:
+    """Mark a participant factory with ``check``, which raises ImportError when its implementation
+    (an optional package) cannot be imported; :func:`resolve` calls it before listing the factory."""
+    def mark(factory: F) -> F:
+        factory.check_available = check  # type: ignore[attr-defined]
+        return factory
+    return mark
 
 
 class Module:

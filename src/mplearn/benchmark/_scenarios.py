@@ -166,7 +166,9 @@ def _cached_plan(draws: int, seed: int, frozen_parameters: tuple) -> Perturbatio
             for index in range(draws):
                 offset, onset, length = _draw(_stream(seed, shape, scenario, index), scenario,
                                               stats, parameters, n_dims)
-                offsets.append(offset), onsets.append(onset), lengths.append(length)
+                offsets.append(offset)
+                onsets.append(onset)
+                lengths.append(length)
             entry = {"demo": np.arange(draws) % stats["n_demos"],
                      "offset": np.array(offsets).reshape(draws, n_dims),
                      "onset": np.array(onsets), "length": np.array(lengths)}

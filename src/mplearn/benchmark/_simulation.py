@@ -81,7 +81,8 @@ class Rollouts:
         return self.x.shape[1]
 
 
-def _validate(scenario, starts, goals, offset, onset, length):
+def _validate(scenario, starts, goals, offset, onset,
+              length) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     from mplearn.benchmark._scenarios import SCENARIOS
     if scenario not in SCENARIOS:
         raise MplearnValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIOS)}")
