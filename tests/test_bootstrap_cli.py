@@ -31,13 +31,14 @@ def test_bootstrap_json_has_the_contract_fields(cli, tmp_path, toy_csv):
     assert json.loads((tmp_path / "bootstrap.json").read_text())["pmse"] == document["pmse"]
 
 
-def test_bootstrap_trials_report_means(cli, toy_csv):
+def test_bootstrap_trials_report_means_under_the_given_error_margin(cli, toy_csv):
     status, out, err = cli("bootstrap", "--data", toy_csv, "--iterations", "2", "--trials", "2",
-                           "--jobs", "1", "--json")
+                           "--jobs", "1", "--error-margin", "0.05", "--json")
     assert status == 0, err
     document = json.loads(out)
     assert document["trials"] == 2 and len(document["trial_results"]) == 2
     assert "rmse_std" in document["history"][0]
+    assert document["precision"] == 20 and document["params"]["decomposer"]["precision"] == 20
 
 
 @pytest.mark.parametrize("extra", [["--iterations", "0"], ["--theta", "1.5"], ["--trials", "0"],
