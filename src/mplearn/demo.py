@@ -20,10 +20,12 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from mplearn._atomic import atomic_write
+from mplearn._typing import PathLike
 
 __all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "THESIS"]
 
@@ -38,7 +40,7 @@ THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajector
           "doctoral thesis, Bielefeld University")
 
 
-def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None) -> dict:
+def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_jobs: int | None = None) -> dict:
     """Bootstrap a library from the training words and write the report into ``out``.
 
     Parameters
@@ -58,22 +60,22 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
     dict
         The summary written to ``summary.json``.
     """
-    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials
+    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials, trial_history
     from mplearn.data import load
 
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     words, test_words = (TRAIN_WORDS[:2], TEST_WORDS[:2]) if quick else (TRAIN_WORDS, TEST_WORDS)
-    iterations, seeds = QUICK if quick else FULL
-    seeds = list(seeds)
+    iterations, trial_seeds = QUICK if quick else FULL
+    seeds = list(trial_seeds)
     train = [load(f"words:{word}")[0] for word in words]
     tests = {word: load(f"words:{word}")[0] for word in test_words}
     model = Bootstrapper(iterations)
     task = (progress.add_task(f"{len(seeds)} bootstrapping trial(s), then the report", total=len(seeds) + 1)
             if progress is not None else None)
     results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
-                         on_done=(lambda r: progress.advance(task)) if task is not None else None)
+                         on_done=(lambda r: progress.advance(task)) if progress is not None else None)
     from mplearn.bootstrap import compare_words
     compared = compare_words(model, [r.library for r in results],
                              {word: [demo] for word, demo in [*zip(words, train), *tests.items()]}, n_jobs=n_jobs)
@@ -84,13 +86,13 @@ def run_demo(out, quick: bool = False, progress=None, n_jobs: int | None = None)
                "training": _totals([r for r in rows if r["trained"]]),
                "unseen": _totals([r for r in rows if not r["trained"]]),
                "n_library": float(np.mean([len(r.library) for r in results])),
-               "history": _history(results), "library_file": "library.npz", "report": "report.html"}
+               "history": trial_history(results), "library_file": "library.npz", "report": "report.html"}
     before = model.decompose(train, BootstrapLibrary(precision=model.precision))   # the straight primitive alone
     summary["before"] = {"pmse": float(np.mean([d.pmse for d in before])),
                          "n_via_points": int(sum(d.n_via_points for d in before))}
     results[0].library.save(out / "library.npz")
     summary["pictures"] = _figures(out, model, results, summary, train[0], tests)
-    if task is not None:
+    if progress is not None:
         progress.advance(task)
     summary["seconds"] = time.perf_counter() - started
     _write_report(out / "report.html", summary)
@@ -111,13 +113,6 @@ def _totals(rows: list[dict]) -> dict:
             "equal_via_points": {"pmse_ratio_mjm51": float(np.mean([e["pmse_ratio_mjm51"] for e in equal])),
                                  "via_points": float(np.mean([e["via_points"] for e in equal])),
                                  "n_wins": int(sum(e["wins"] for e in equal))}}
-
-
-def _history(results) -> list[dict]:
-    keys = ("n_library", "n_used", "rmse", "pmse", "n_via_points")
-    return [{"iteration": g + 1, **{key: float(np.mean([r.history[g][key] for r in results])) for key in keys},
-             **{f"{key}_std": float(np.std([r.history[g][key] for r in results])) for key in keys}}
-            for g in range(len(results[0].history))]
 
 
 def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> dict:
@@ -148,14 +143,14 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
     axes[0].legend(fontsize=7)
     pictures["payoff"] = save_figure(figure, out / "payoff.png").name
     unseen = [(name, demo) for name, demo in tests.items()][:2]
-    panels = [(summary["train"][0], first, None)] + [
+    words = [(summary["train"][0], first, None)] + [
         (name, demo, int(next(r for r in rows if r["word"] == name)["equal_via_points"]["via_points"]))
         for name, demo in unseen]
-    figure, axes = plt.subplots(len(panels), 2, figsize=(11, 2.9 * len(panels)), constrained_layout=True)
-    for (name, demo, budget), pair in zip(panels, axes):
+    figure, axes = plt.subplots(len(words), 2, figsize=(11, 2.9 * len(words)), constrained_layout=True)
+    for (name, demo, budget), pair in zip(words, axes):
         for ax, library, label in ((pair[0], results[0].library, "learned library (trial seed 0)"),
                                    (pair[1], "mjm51", "static mjm51")):
-            decomposer = model.decomposer(library)
+            decomposer = model.decomposer_for(library)
             decomposer.via_points = budget
             result = decomposer.fit(demo).result_
             rule = "cycle's rule" if budget is None else f"at most {budget} via points"

@@ -33,6 +33,7 @@ import hashlib
 import json
 import zlib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -165,7 +166,9 @@ def _cached_plan(draws: int, seed: int, frozen_parameters: tuple) -> Perturbatio
             for index in range(draws):
                 offset, onset, length = _draw(_stream(seed, shape, scenario, index), scenario,
                                               stats, parameters, n_dims)
-                offsets.append(offset), onsets.append(onset), lengths.append(length)
+                offsets.append(offset)
+                onsets.append(onset)
+                lengths.append(length)
             entry = {"demo": np.arange(draws) % stats["n_demos"],
                      "offset": np.array(offsets).reshape(draws, n_dims),
                      "onset": np.array(onsets), "length": np.array(lengths)}
@@ -176,7 +179,7 @@ def _cached_plan(draws: int, seed: int, frozen_parameters: tuple) -> Perturbatio
     return PerturbationPlan(draws, seed, PLAN_VERSION, parameters, table, digest)
 
 
-def make_plan(draws: int = 100, seed: int = 0, **parameters) -> PerturbationPlan:
+def make_plan(draws: int = 100, seed: int = 0, **parameters: Any) -> PerturbationPlan:
     """Draw the perturbation plan for all 30 LASA shapes and the four scenarios.
 
     Parameters

@@ -3,10 +3,19 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mplearn._typing import ArrayLike
 from mplearn.decompose import compare_libraries, load_library
+
+if TYPE_CHECKING:
+    from mplearn.bootstrap._cycle import Bootstrapper
+    from mplearn.bootstrap._state import BootstrapLibrary
+    from mplearn.decompose import PrimitiveLibrary
+    from mplearn.trajectory import Trajectory
 
 __all__ = ["STATIC_LIBRARIES", "compare_with_static", "compare_words"]
 
@@ -15,12 +24,13 @@ STATIC_LIBRARIES = ("mjm7", "mjm51")
 _KEYS = ("pmse", "rmse", "n_via_points")
 
 
-def compare_with_static(model, libraries, demos, equal_via_points: bool = True) -> dict:
+def compare_with_static(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str],
+                        demos: Sequence[Trajectory | ArrayLike], equal_via_points: bool = True) -> dict:
     """Decompose ``demos`` with each learned library and with the static sets, identically.
 
     Two comparisons, each under settings shared by all libraries:
 
-    * the cycle's stop rule (:meth:`Bootstrapper.decomposer`: p, intersection or error
+    * the cycle's stop rule (:meth:`Bootstrapper.decomposer_for`: p, intersection or error
       stop rule), as in Tab. 8.2: each library finds its own number of via points;
     * with ``equal_via_points``, *at equal compactness*: each demonstration gets the
       budget of via points that mjm51 needs under the cycle's rule, and every library
@@ -32,7 +42,7 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
     Parameters
     ----------
     model : Bootstrapper
-        Its decomposition settings (:meth:`Bootstrapper.decomposer`) are used for all.
+        Its decomposition settings (:meth:`Bootstrapper.decomposer_for`) are used for all.
     libraries : sequence of BootstrapLibrary
         One per trial.
     demos : sequence of Trajectory or array-like, shape (n_steps, 2)
@@ -49,7 +59,7 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
         plus its ``via_points`` (the mean budget).
     """
     libraries = [load_library(library) for library in libraries]    # one snapshot each, caches kept
-    decomposer = model.decomposer(libraries[0])
+    decomposer = model.decomposer_for(libraries[0])
     static_per_demo = [compare_libraries([demo], STATIC_LIBRARIES, decomposer) for demo in demos]
     row = _summary([compare_libraries(demos, [library], decomposer)[0] for library in libraries],
                    [_mean_rows([rows[s] for rows in static_per_demo]) for s in range(len(STATIC_LIBRARIES))])
@@ -67,7 +77,8 @@ def compare_with_static(model, libraries, demos, equal_via_points: bool = True) 
     return row
 
 
-def compare_words(model, libraries, words: dict, n_jobs: int | None = None,
+def compare_words(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str], words: dict,
+                  n_jobs: int | None = None,
                   equal_via_points: bool = True) -> dict:
     """:func:`compare_with_static` for each entry of ``words``, in parallel processes.
 
@@ -112,7 +123,7 @@ def _mean_rows(rows: list[dict]) -> dict:
 
 def _summary(learned: list[dict], static: list[dict]) -> dict:
     """Means and deviations over the trials' rows beside the static rows, and the verdict."""
-    row = {}
+    row: dict[str, Any] = {}
     for key in _KEYS:
         values = [entry[key] for entry in learned]
         row[key], row[f"{key}_std"] = float(np.mean(values)), float(np.std(values))

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._estimator import is_real
+from mplearn._typing import ArrayLike
 from mplearn.metrics import r_squared
 from mplearn.trajectory import arc_length_path
 
@@ -18,7 +22,7 @@ def _check_paths(name, paths) -> np.ndarray:
     return paths
 
 
-def r2_scores(library_paths, chunk) -> np.ndarray:
+def r2_scores(library_paths: ArrayLike, chunk: ArrayLike) -> np.ndarray:
     """R^2 of Eq. (8.1) of one chunk path against many primitive paths, all at once.
 
     ``R^2 = 1 - sum_i |x_MP(i) - x_chunk(i)|^2 / sum_i |x_MP(i) - mean(x_MP)|^2``
@@ -44,7 +48,7 @@ def r2_scores(library_paths, chunk) -> np.ndarray:
     return np.atleast_1d(r_squared(library_paths, chunk))
 
 
-def path_r2(path_mp, path_chunk, n_points: int = 100) -> float:
+def path_r2(path_mp: ArrayLike, path_chunk: ArrayLike, n_points: int = 100) -> float:
     """R^2 of Eq. (8.1) between two paths after cubic-spline resampling at ``n_points``.
 
     Parameters
@@ -56,10 +60,11 @@ def path_r2(path_mp, path_chunk, n_points: int = 100) -> float:
     """
     a = arc_length_path(path_mp, n_points)
     b = arc_length_path(path_chunk, n_points)
-    return r_squared(a, b)
+    return float(r_squared(a, b))
 
 
-def assign_chunks(chunks, library_paths, theta: float = 0.98, n_points: int = 100):
+def assign_chunks(chunks: Sequence[ArrayLike], library_paths: ArrayLike, theta: float = 0.98,
+                  n_points: int = 100) -> tuple[list[int], list[float]]:
     """Organise chunks into training sets (Sec. 8.2.2, cases A and B).
 
     Each chunk is compared with every representative (the library's primitives and the
@@ -85,7 +90,7 @@ def assign_chunks(chunks, library_paths, theta: float = 0.98, n_points: int = 10
     scores : list of float
         The best R^2 of each chunk (before it became a candidate).
     """
-    if not np.isscalar(theta) or not 0.0 < theta < 1.0:
+    if not is_real(theta) or not 0.0 < theta < 1.0:
         raise MplearnValueError(f"theta must lie in (0, 1), got {theta!r}")
     reps = list(_check_paths("library_paths", library_paths))
     if reps and reps[0].shape[0] != n_points:

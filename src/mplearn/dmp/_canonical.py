@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["CANONICAL_SYSTEMS", "DEFAULT_ALPHA_S", "phase"]
 
@@ -32,7 +33,7 @@ def check_canonical(kind: str) -> str:
     return kind
 
 
-def phase(t, duration: float, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:
+def phase(t: ArrayLike, duration: float, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:
     """The phase ``s`` at times ``t`` since the start, Eq. (2.4) or Eq. (5.2).
 
     Parameters
@@ -53,10 +54,10 @@ def phase(t, duration: float, kind: str = "linear", alpha_s: float = DEFAULT_ALP
     check_canonical(kind)
     if not np.isfinite(duration) or duration <= 0:
         raise MplearnValueError(f"duration must be a positive number of seconds, got {duration}")
-    t = np.maximum(np.asarray(t, dtype=float), 0.0) / duration
+    fraction = np.maximum(np.asarray(t, dtype=float), 0.0) / duration
     if kind == "linear":
-        return np.clip(1.0 - t, 0.0, 1.0)
-    return np.exp(-alpha_s * t)
+        return np.clip(1.0 - fraction, 0.0, 1.0)
+    return np.exp(-alpha_s * fraction)
 
 
 def phase_to_time(s, kind: str = "linear", alpha_s: float = DEFAULT_ALPHA_S) -> np.ndarray:

@@ -18,26 +18,35 @@ Three representational levels, each learned from the one demonstration:
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mplearn import metrics
-from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._errors import MplearnTypeError
+from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_threaded
-from mplearn.bootstrap import BootstrapLibrary, Bootstrapper
+from mplearn._typing import ArrayLike, Seed
+from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, margin_decomposer
 from mplearn.elm import ELMRegressor
 from mplearn.robot._ik import follow_path
 from mplearn.robot._teach import KinestheticDemo, _default_robot
 from mplearn.trajectory import arc_length_path, cumulative_arc_length
 
-__all__ = ["FISHING_BOOTSTRAP", "FishingSkill"]
+if TYPE_CHECKING:
+    from mplearn.decompose import Decomposition
+    from mplearn.robot._model import Robot
+
+__all__ = ["FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FishingSkill"]
 
 #: The bootstrapping parameters of Sec. 8.4: Tab. 8.1, "only the error margin epsilon is
-#: slightly increased to cope with the noise in the data" (0.075); given explicitly so
-#: that the skill does not change with the library's defaults.
-FISHING_BOOTSTRAP = {"theta": 0.98, "life": 1, "reach": 2, "n_hidden": 15, "regularization": 1e-10,
+#: slightly increased to cope with the noise in the data" (0.075, the skill's ``error_margin``,
+#: decomposed by :func:`~mplearn.bootstrap.margin_decomposer` with ``FISHING_DECOMPOSITION``);
+#: given explicitly so that the skill does not change with the library's defaults.
+FISHING_BOOTSTRAP: dict[str, Any] = {"theta": 0.98, "life": 1, "n_hidden": 15, "regularization": 1e-10,
                      "input_scaling": 1.0, "bias_scaling": 1.0, "stiffness": 20.0, "n_steps": 200,
-                     "n_points": 100, "criterion": "pmse", "fit_target": "forcing", "chunks": "reproduction"}
+                     "n_points": 100, "fit_target": "forcing", "chunks": "reproduction"}
+FISHING_DECOMPOSITION: dict[str, Any] = {"reach": 2, "criterion": "pmse", "n_points": 100}
 
 _MM = 1000.0
 
@@ -50,7 +59,7 @@ def path_rmse(x, reference) -> float:
     return metrics.path_rmse(x, reference, n_points=_PATH_POINTS)
 
 
-class FishingSkill:
+class FishingSkill(BaseEstimator):
     """Learn a tool skill from one kinesthetic demonstration (Sec. 8.4, Fig. 8.7-8.9).
 
     Parameters
@@ -84,7 +93,7 @@ class FishingSkill:
     """
 
     def __init__(self, iterations: int = 4, *, error_margin: float = 0.075, n_hidden: int = 60,
-                 robot=None, random_state=None):
+                 robot: Robot | None = None, random_state: Seed = None):
         self.iterations = iterations
         self.error_margin = error_margin
         self.n_hidden = n_hidden
@@ -99,8 +108,7 @@ class FishingSkill:
 
         if not isinstance(demo, KinestheticDemo):
             raise MplearnTypeError(f"demo must be a KinestheticDemo, got {type(demo).__name__}")
-        if not np.isscalar(self.error_margin) or not np.isfinite(self.error_margin) or self.error_margin <= 0:
-            raise MplearnValueError(f"error_margin must be a positive number, got {self.error_margin!r}")
+        decomposer = margin_decomposer(self.error_margin, **FISHING_DECOMPOSITION)   # checks error_margin
         self.robot_ = _default_robot(self.robot, rod=True)
         self.robot_.check_joints(demo.q, "demo.q")
         rng = np.random.default_rng(self.random_state)
@@ -113,7 +121,7 @@ class FishingSkill:
         turn = np.array([pin.log3(self.mean_rotation_.T @ R) for R in rotation])
         self.expansion_ = ELMRegressor(self.n_hidden, epsilon=1e-8, random_state=int(rng.integers(2**31 - 1)))
         self.expansion_.fit(demo.marker, np.hstack([hand, turn]))
-        self.bootstrapper_ = Bootstrapper(self.iterations, error_margin=self.error_margin,
+        self.bootstrapper_ = Bootstrapper(self.iterations, decomposer=decomposer,
                                           random_state=int(rng.integers(2**31 - 1)), **FISHING_BOOTSTRAP)
         self.initial_ = self.bootstrapper_.decompose(self.plane_path_, BootstrapLibrary())[0]
         self.bootstrapper_.fit(self.plane_path_)
@@ -129,7 +137,7 @@ class FishingSkill:
         grid = np.linspace(0.0, 1.0, len(fine))
         return np.column_stack([np.interp(fraction, grid, fine[:, k]) for k in range(fine.shape[1])])
 
-    def expand(self, targets):
+    def expand(self, targets: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Task expansion: hook targets (n, 3) -> hand pose and the hook it implies.
 
         Returns
@@ -145,7 +153,7 @@ class FishingSkill:
         return predicted[:, :3] + rotation @ self.robot_.tool, rotation
 
     @single_threaded
-    def execute(self, decomposition=None) -> dict:
+    def execute(self, decomposition: Decomposition | None = None) -> dict:
         """Run the skill on the robot: primitive sequence -> task expansion -> IK.
 
         Parameters
@@ -162,8 +170,7 @@ class FishingSkill:
             joint angles give; ``ik``: the result of :func:`follow_path` (``q``,
             margins, timing).
         """
-        if not hasattr(self, "decomposition_"):
-            raise MplearnValueError("this FishingSkill is not fitted yet; call fit(demo) first")
+        check_fitted(self, "decomposition_", "fit(demo)")
         decomposition = self.decomposition_ if decomposition is None else decomposition
         plane = self._timed(decomposition.reproduce())
         targets = self.pca_.inverse_transform(plane)
