@@ -10,18 +10,20 @@ Jobs (keys of the spec besides ``job``):
 
 - ``nivf``: ``lyapunov``, ``data`` (a data URI, or ``joint:<d>`` for :func:`joint_demos`),
   ``n_demos``, ``n_samples`` (per demo, by subsampling), ``n_candidates``, ``verify``,
-  ``per_round`` (``constraints_per_round``), ``epsilon``, ``bound`` (also time the QP
-  solver once on the final constraint set), ``check_radius`` (after the fit: the share
+  ``per_round`` (``constraints_per_round``), ``epsilon``, ``bound`` (also the lower
+  bounds of :func:`_nivf_floor`), ``check_radius`` (after the fit: the share
   of 100 random starts ending within this radius, and E_traj of the reproductions);
 - ``seds``: ``data``;
 - ``dmp``: ``data``, ``n_starts``, ``n_basis``, ``reference`` (also time movement_primitives);
 - ``decompose``: ``word``, ``repeat``, ``n_samples`` (0: as loaded);
+- ``etraj``: ``n_samples`` (per demo, 3 demos; E_traj both ways);
 - ``bootstrap``: ``word``, ``iterations``;
 - ``benchmark``: ``models``, ``shapes``, ``draws``, ``workers``.
 """
 
 from __future__ import annotations
 
+import inspect
 import json
 import resource
 import sys
@@ -113,25 +115,51 @@ def job_nivf(spec):
         out.update(check_share=share, check_median_end=float(np.median(distances)),
                    e_traj=float(trajectory_error(paths, demos)))
     if spec.get("bound"):
-        from mplearn._threads import single_thread
-        readout = last["readout"]
-        with single_thread():
-            times = []
-            for _ in range(5):
-                began = time.perf_counter()
-                readout._qp.solve()
-                times.append(time.perf_counter() - began)
-            out["bound_seconds"] = float(np.min(times))
-            out["final_rows"] = int(readout.n_inequalities)
-            # Alg. 3.1's own floor: every round scores N_C fresh candidates (hidden states)
-            candidates = model.box_.sample_interior(np.random.default_rng(0), model.n_candidates)
-            times = []
-            for _ in range(5):
-                began = time.perf_counter()
-                model.layer_.states(candidates) @ model.coef_
-                times.append(time.perf_counter() - began)
-            out["round_floor_seconds"] = float(np.min(times)) * (out["rounds"] + 1)
+        out.update(_nivf_floor(model, demos, last["readout"], out["rounds"]))
     return out
+
+
+def _fastest(work, repeats: int = 5) -> float:
+    """The shortest of ``repeats`` timings of ``work()`` on one thread, seconds."""
+    from mplearn._threads import single_thread
+    times = []
+    with single_thread():
+        for _ in range(repeats):
+            began = time.perf_counter()
+            work()
+            times.append(time.perf_counter() - began)
+    return float(np.min(times))
+
+
+def _nivf_floor(model, demos, readout, rounds: int) -> dict:
+    """Lower bounds of an NiVF fit: the QP solver alone, and the algorithm's own kernels.
+
+    The algorithm's floor is what Alg. 3.1 (with Alg. 3.2 for L_ELM) cannot skip, each
+    kernel timed warm on this machine: the ridge regressions' QR factorisations (Eq. 3.5
+    and, for L_ELM, Eq. 3.18), one scoring of N_C fresh candidates per round (the field's
+    hidden states and the candidate's gradient there), and one QP solve of the final
+    constraint set. Not in it: the refinement scans, the repair roll-outs and the ex-post
+    check, which are mplearn's additions for reliability.
+    """
+    from scipy.linalg import qr
+
+    from mplearn.stable import learn_elm_lyapunov
+    X = np.vstack([demo.x for demo in demos]) - model.target_
+    rows = [len(X)]  # Eq. 3.5: one row per sample; Eq. 3.18: d rows per (sub)sample
+    if model.lyapunov_.kind == "elm":
+        rows.append(min(len(X), inspect.signature(learn_elm_lyapunov).parameters["max_samples"].default)
+                    * X.shape[1])
+    rng = np.random.default_rng(0)  # a QR's cost depends on the matrix's shape alone
+    stacks = [rng.uniform(size=(n + model.n_hidden, model.n_hidden)) for n in rows]
+    factorise = _fastest(lambda: [qr(stack.copy(), mode="raw", overwrite_a=True) for stack in stacks])
+    candidates = model.box_.sample_interior(np.random.default_rng(0), model.n_candidates)
+    score = _fastest(lambda: np.sum(model.lyapunov_.gradient(candidates)
+                                    * (model.layer_.states(candidates) @ model.coef_), axis=1))
+    solve = _fastest(readout._qp.solve)
+    return {"bound_seconds": solve, "final_rows": int(readout.n_inequalities),
+            "round_floor_seconds": factorise + score * (rounds + 1) + solve,
+            "floor_parts": {"factorisations": factorise, "scoring": score, "rounds": rounds + 1,
+                            "solve": solve}}
 
 
 def job_seds(spec):
@@ -199,6 +227,26 @@ def job_decompose(spec):
         times.append(time.perf_counter() - began)
     return {"seconds": seconds, "n_steps": int(len(x)), "segments": int(result.n_segments),
             "iterations": int(result.iterations), "bound_seconds": float(np.min(times))}
+
+
+def job_etraj(spec):
+    """E_traj (Eq. 3.22) both ways on 3 LASA Angle demos upsampled to ``n_samples`` each."""
+    from mplearn import Trajectory
+    from mplearn.data import load
+    from mplearn.metrics import trajectory_error
+    n = int(spec.get("n_samples", 10**6))
+    demos, reproductions = [], []
+    for demo in load("lasa:Angle")[:3]:
+        t = np.linspace(demo.t[0], demo.t[-1], n)
+        x = np.column_stack([np.interp(t, demo.t, demo.x[:, k]) for k in range(demo.n_dims)])
+        demos.append(Trajectory(t, x))
+        # a reproduction beside the demo: shifted by up to 1 mm, smoothly along the path
+        reproductions.append(x + np.sin(np.linspace(0, 6 * np.pi, n))[:, None] * [1.0, -0.5])
+    began = start()
+    forward = trajectory_error(reproductions, demos)
+    backward = trajectory_error(reproductions, demos, reverse=True)
+    return {"seconds": time.perf_counter() - began, "n_samples": n, "e_traj": forward,
+            "e_traj_reverse": backward}
 
 
 def timed_decompositions(model) -> dict:
@@ -270,7 +318,7 @@ def run(spec: dict, python: str | None = None, pythonpath: str | None = None, ti
 IMPORTS = {"nivf": ["mplearn.stable"], "seds": ["mplearn.baselines", "sklearn.mixture", "sklearn.cluster"],
            "dmp": ["mplearn.dmp", "movement_primitives.dmp"], "decompose": ["mplearn.decompose"],
            "bootstrap": ["mplearn.bootstrap", "mplearn.decompose", "mplearn.dmp"],
-           "benchmark": ["mplearn.benchmark", "distributed"]}
+           "benchmark": ["mplearn.benchmark", "distributed"], "etraj": ["mplearn.metrics", "scipy.spatial"]}
 
 
 def main(argv=None):

@@ -105,7 +105,7 @@ def nivf_against_seds(shapes) -> tuple[list[str], dict]:
         "### NiVF against SEDS and the thesis (Tab. 3.2)",
         "",
         "Fit time (s) on all 7 demos of a shape, seed 0, N_C = 5000 (the thesis: N_C = 10^5, MATLAB);",
-        "NiVF's time is the fit without the ex-post check, SEDS is K = 5, mse, 500 iterations.",
+        "NiVF's time is `train_seconds`, the fit with its own ex-post check; SEDS is K = 5, mse, 500 iterations.",
         "",
         "| shape | L_P [s] | L_ELM [s] | SEDS [s] | L_P / SEDS | L_ELM / SEDS | thesis L_P / ours | thesis L_ELM / ours | thesis SEDS / ours |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -190,8 +190,8 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
         rows.append((f"NiVF {label} fit (median over the peer shapes)",
                      f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
         rows.append((f"NiVF {label} fit (median over the peer shapes)",
-                     f"Alg. 3.1's floor: {rounds:.0f} rounds x one scoring of N_C = 5000 candidates "
-                     "(hidden states, one product)", fit, floor))
+                     f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds x one scoring of "
+                     "N_C = 5000 candidates (field and candidate), one QP solve", fit, floor))
     dmp = dmp_outs[0]
     rows.append((f"DMP batched roll-out, 100 starts, lasa:{dmp['shape']}",
                  "one (100, 2d) x (2d, 2d) product per step", dmp["rollout_seconds"], dmp["bound_seconds"]))
@@ -206,11 +206,14 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
     return lines + [
         "",
         "The QP solver is not where NiVF's time goes: DAQP solves the final constraint set in a",
-        "fraction of a millisecond. Against the floor of the algorithm itself (Alg. 3.1 scores N_C",
-        "fresh candidates every round, one hidden-state evaluation each) the fit is a small factor",
-        "away; the rest is the candidate (L_P's L-BFGS, L_ELM's own Alg. 3.2), the refinement scans",
-        "and the repair roll-outs (see the profiles). A DMP roll-out evaluates the forcing term's",
-        "features at every step, which the bound (one product per step) leaves out.",
+        "fraction of a millisecond. The algorithm's floor is what Alg. 3.1 (and Alg. 3.2 for L_ELM)",
+        "cannot skip, each kernel timed warm here: the ridge regressions' QR factorisations, one",
+        "scoring of N_C fresh candidates per round (the field's hidden states and the candidate's",
+        "gradient) and one QP solve. The fit is timed as users get it (`train_seconds`, first fit",
+        "of a fresh process, with the refinement scans, the repair roll-outs and the ex-post check",
+        "that the floor leaves out; L_P's L-BFGS candidate is outside the floor too). A DMP",
+        "roll-out evaluates the forcing term's features at every step, which the bound (one",
+        "product per step) leaves out.",
         "",
     ]
 
@@ -260,6 +263,10 @@ def scaling(quick: bool) -> tuple[list[str], list]:
     t, m, outs = sweep([{"job": "bootstrap", "word": w, "iterations": 5} for w in words])
     curves.append(("bootstrapping, 5 iterations, words:Hi / Hello / Hello world",
                    "path length [samples]", [o["n_steps"] for o in outs], t, m))
+    etraj_sizes = (1000, 10000, 100000)
+    t, m, _ = sweep([{"job": "etraj", "n_samples": n} for n in etraj_sizes])
+    curves.append(("E_traj both ways, 3 lasa:Angle demos upsampled, reproductions 1 mm beside them",
+                   "samples per demonstration", etraj_sizes, t, m))
     draws = (2, 4, 8)
     t, m, _ = sweep([{"job": "benchmark", "draws": n, "workers": 1} for n in draws])
     curves.append(("benchmark, linear model, lasa:Angle, 4 scenarios, 1 worker (memory: client)", "draws",
@@ -275,6 +282,15 @@ def scaling(quick: bool) -> tuple[list[str], list]:
         b = np.polyfit(np.log(xs), np.log(t), 1)[0] if len(xs) > 1 else float("nan")
         lines.append(f"| {title} | {xlabel} | {', '.join(map(str, xs))} | "
                      f"{', '.join(f'{v:.2f}' for v in t)} | {', '.join(f'{v:.0f}' for v in m)} | {b:.2f} |")
+    etraj = next(curve for curve in curves if curve[0].startswith("E_traj"))
+    exponent = np.polyfit(np.log(etraj[2][1:]), np.log(etraj[3][1:]), 1)[0]
+    at_million = etraj[3][-1] * (10**6 / etraj[2][-1]) ** exponent
+    lines += ["", "E_traj's nearest points come from a KD-tree (no n x n matrix), yet on a densely sampled",
+              "curve an exact nearest-point search visits more of the tree the denser the curve is",
+              f"(time ~ n^{exponent:.1f} between 10^4 and 10^5 samples here): extrapolated from this curve, "
+              f"10^6-sample demos take about {at_million:.0f} s (target <= 10 s: "
+              f"{'met' if at_million <= 10 else 'MISSED'}; extrapolation, not measured: the run would take "
+              "minutes); memory stays linear."]
     d_last = dim_outs[-1]
     lines += ["", "NiVF's cost in the dimension: the regular grids of the refinement and the ex-post",
               "check (9^d and 11^d points; 11 GB at 7-D) are replaced beyond 100 000 points by 5000 d",
