@@ -298,9 +298,10 @@ def scaling(quick: bool) -> tuple[list[str], list]:
               f"Alg. 3.1 needs ({d_last['n_constraints']} at d = {dims[-1]} in this sweep, in "
               f"{d_last['rounds']} rounds of up to 10 points per condition, `constraints_per_round`).", ""]
     if not quick:
-        outs = {k: run({"job": "nivf", "data": "joint:7", "n_demos": 3, "n_samples": 600, "per_round": k},
-                       timeout=1800) for k in (10, 1)}
+        seven = {"job": "nivf", "data": "joint:7", "n_demos": 3, "n_samples": 600, "check_radius": 0.01}
+        outs = {k: run({**seven, "per_round": k}, timeout=1800) for k in (10, 1)}
         out, thesis = outs[10], outs[1]
+        stiff = run({**seven, "epsilon": 1e-8}, timeout=1800)
         lines += [f"**7-D, 3 demos x 600 samples, default settings (L_P, N_C = 5000, with the check):** fit "
                   f"{out['seconds']:.1f} s (cpu {out['cpu_seconds']:.1f} s), peak {out['peak_mb']:.0f} MB added, "
                   f"{out['n_constraints']} constraints, {out['rounds']} rounds, passed its check: {out['stable']} "
@@ -309,7 +310,13 @@ def scaling(quick: bool) -> tuple[list[str], list]:
                   f"(`constraints_per_round=1`) in the same run: {thesis['seconds']:.1f} s (cpu "
                   f"{thesis['cpu_seconds']:.1f} s), {thesis['rounds']} rounds, {thesis['n_constraints']} "
                   f"constraints, {thesis['peak_mb']:.0f} MB: {thesis['seconds'] / out['seconds']:.1f}x the time. "
-                  "Accuracy and stability of both: `docs/results/nivf_sampling.md`.", ""]
+                  "Accuracy and stability of both: `docs/results/nivf_sampling.md`.", "",
+                  f"Within 0.01 rad of the target (the check's own radius is 1 unit, a radian here), "
+                  f"{out['check_share']:.0%} of 100 random starts end with the default epsilon (1e-5 beyond "
+                  f"3-D; median end {out['check_median_end']:.1e} rad, E_traj {out['e_traj']:.4f}) against "
+                  f"{stiff['check_share']:.0%} with the thesis's 1e-8 (median end "
+                  f"{stiff['check_median_end']:.2f} rad, E_traj {stiff['e_traj']:.4f}, "
+                  f"{stiff['seconds']:.1f} s).", ""]
     return lines, curves
 
 

@@ -18,6 +18,7 @@ from mplearn.stable import (
     Rollout,
     UnstableModelError,
     WhitenedReadout,
+    convergence_share,
     evaluate_field,
     fit_pquadratic,
     learn_elm_lyapunov,
@@ -421,3 +422,20 @@ def test_small_border_grids_are_the_regular_face_grids():
                 [0, 0], [0.5, 0], [1, 0], [0, 2], [0.5, 2], [1, 2]]  # y = low, y = high
     assert np.array_equal(border, expected)
     assert np.array_equal(normals[[0, 3, 6, 9]], [[-1, 0], [1, 0], [0, -1], [0, 1]])
+
+
+def test_epsilon_defaults_to_the_thesis_value_up_to_3d_and_lets_a_5d_joint_field_settle():
+    # joint-space-like demos (rad): minimum-jerk strokes with a common bend, as a 7-DoF teach-in
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 3.0, 200)
+    s = 10 * (t / 3) ** 3 - 15 * (t / 3) ** 4 + 6 * (t / 3) ** 5
+    goal, bend = rng.uniform(-0.5, 0.5, 5), rng.normal(0.0, 0.3, 5)
+    starts = goal + rng.uniform(-1.0, 1.0, 5) + rng.normal(0.0, 0.05, (2, 5))
+    demos = [Trajectory(t, a + np.outer(s, goal - a) + np.outer(np.sin(np.pi * s), bend)) for a in starts]
+    model = NiVF(n_candidates=1000, n_starts=20, radius=0.01, random_state=0).fit(demos)
+    assert model.epsilon_ == 1e-5
+    share, _ = convergence_share(model.control, model.workspace_, model.target_, dt=model.sim_dt_,
+                                 n_steps=model.sim_steps_, n_starts=50, radius=0.01, random_state=5)
+    assert share == 1.0
+    assert NiVF(n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-8
+    assert NiVF(epsilon=1e-6, n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-6

@@ -73,8 +73,9 @@ def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:S
              seed: int = seed_option("Seed of every random draw."),
              out: Path | None = output_option(None, "--out", "-o", help="Save the model (.npz).",
                                              suffixes=(".npz",)),
-             epsilon: float = typer.Option(default_of(NiVF, "epsilon"), "--epsilon",
-                                           help="Ridge regularisation (Eq. 3.10)."),
+             epsilon: float | None = typer.Option(default_of(NiVF, "epsilon"), "--epsilon",
+                                                  help="Ridge regularisation (Eq. 3.10); default 1e-8 "
+                                                       "up to 3-D, 1e-5 beyond."),
              n_candidates: int = bounded_int_option(default_of(NiVF, "n_candidates"), "--n-candidates",
                                                     help="N_C of Alg. 3.1.",
                                                     limit="N_CANDIDATES"),

@@ -63,6 +63,14 @@ class UnstableModelError(MplearnValueError):
     """The learned field missed its stability target (raised with ``on_unstable="raise"``)."""
 
 
+def _default_epsilon(n_dims: int) -> float:
+    """NiVF's ridge regularisation ``epsilon`` for data of ``n_dims`` dimensions.
+
+    1e-8 (Tab. 4.2) up to three dimensions, 1e-5 beyond (see :class:`NiVF`).
+    """
+    return 1e-8 if n_dims <= 3 else 1e-5
+
+
 class NiVF(Persistent, BaseEstimator):
     """Neurally imprinted stable vector field for point-to-point motions (Ch. 3).
 
@@ -77,8 +85,13 @@ class NiVF(Persistent, BaseEstimator):
         target). Nested parameters: ``set_params(lyapunov__n_hidden=50)``.
     n_hidden : int, default 100
         ``R`` (Tab. 4.2).
-    epsilon : float, default 1e-8
-        Ridge regularisation of Eq. (3.10) (Tab. 4.2).
+    epsilon : float, optional
+        Ridge regularisation of Eq. (3.10) (Tab. 4.2: 1e-8). Default: 1e-8 up to
+        three dimensions, as the thesis on LASA
+        (2-D) and in Sec. 3.6 (3-D); 1e-5 beyond, where 1e-8 leaves a field too stiff for
+        its Euler steps to settle (joint-space demos: none of 100 random starts within
+        0.01 rad of the target at 5-D and 6-D, against all of them with 1e-5, at a fifth of
+        the fit time; ``benchmarks/performance.py``). The value used is ``epsilon_``.
     input_scaling : float, optional
         Input weights of the field's hidden layer, uniform in ``[-s, s]`` on Omega
         mapped to ``[-1, 1]^d`` (Tab. 4.2: 1). Default: 2 with ``L_ELM``, 1 otherwise.
@@ -169,6 +182,8 @@ class NiVF(Persistent, BaseEstimator):
         ``M`` of Eq. (3.17) of the candidate on the training data.
     n_constraints_ : dict
         ``{"lyapunov": #U_1, "border": #U_2}`` (and the candidate's own pools for L_ELM).
+    epsilon_ : float
+        The ridge regularisation used (``epsilon`` or its default).
     train_seconds_ : float
     sampling_ : dict
         Rounds, convergence, shares of fulfilling candidates.
@@ -179,7 +194,7 @@ class NiVF(Persistent, BaseEstimator):
 
     _KIND = _KIND
 
-    def __init__(self, lyapunov="pquadratic", *, n_hidden: int = 100, epsilon: float = 1e-8,
+    def __init__(self, lyapunov="pquadratic", *, n_hidden: int = 100, epsilon: float | None = None,
                  input_scaling=None, slope=1.0, bias_range=(-1.0, 1.0),
                  workspace_margin: float = 0.4, workspace=None, n_candidates: int = 5000,
                  p: float = 1.0, max_rounds: int = 2000, constraints_per_round: int = 10,
@@ -219,7 +234,7 @@ class NiVF(Persistent, BaseEstimator):
         learner = lyapunov_learner(self.lyapunov)
         if self.on_unstable not in ("warn", "raise", "ignore"):
             raise MplearnValueError(f"on_unstable must be 'warn', 'raise' or 'ignore', got {self.on_unstable!r}")
-        for name, value in (("epsilon", self.epsilon),
+        for name, value in (("epsilon", 1.0 if self.epsilon is None else self.epsilon),
                             ("lyapunov__epsilon", getattr(learner, "epsilon", 1.0))):
             if not np.isfinite(value) or value <= 0:
                 raise MplearnValueError(f"{name} must be > 0, got {value}")
@@ -340,7 +355,8 @@ class NiVF(Persistent, BaseEstimator):
         self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=scaling,
                                         slope=self.slope, bias_range=self.bias_range,
                                         input_low=box.low, input_high=box.high, random_state=rng)
-        readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon,
+        self.epsilon_ = _default_epsilon(d) if self.epsilon is None else float(self.epsilon)
+        readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon_,
                                   solver=self.solver)
         if self.fixed_point:
             h0 = self.layer_.states(np.zeros((1, d)))
