@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING, Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from mplearn.bootstrap import BootstrapLibrary
     from mplearn.decompose import PrimitiveLibrary
 
-__all__ = ["ArrayLike", "FloatArray", "LibrarySpec", "PathLike", "Seed", "VectorField"]
+__all__ = ["ArrayLike", "FloatArray", "LibrarySpec", "LyapunovFunction", "PathLike", "Seed", "VectorField"]
 
 #: a file path as ``open`` takes it
 PathLike = Union[str, "os.PathLike[str]"]
@@ -27,3 +27,13 @@ Seed = int | np.integer | np.random.Generator | None
 #: a primitive library as :func:`mplearn.decompose.load_library` takes it: a built-in
 #: name ("mjm7", "mjm51", "elm"), a saved library file, or a library object
 LibrarySpec = Union[str, "os.PathLike[str]", "PrimitiveLibrary", "BootstrapLibrary"]
+
+
+class LyapunovFunction(Protocol):
+    """A Lyapunov candidate ``L`` of positions relative to the target (Sec. 3.4)."""
+
+    def value(self, x: ArrayLike) -> np.ndarray:
+        """``L(x)``, shape (n,), for ``x`` (n, d)."""
+
+    def gradient(self, x: ArrayLike) -> np.ndarray:
+        """``grad L(x)``, shape (n, d)."""

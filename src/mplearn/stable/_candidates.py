@@ -17,7 +17,9 @@ from __future__ import annotations
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, clone
+from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.stable._lyapunov import QuadraticLyapunov, fit_pquadratic, learn_elm_lyapunov
+from mplearn.stable._sampling import Box
 
 __all__ = ["QuadraticCandidate", "PQuadraticCandidate", "ELMCandidate", "FixedCandidate",
            "LYAPUNOV_CANDIDATES", "lyapunov_learner"]
@@ -28,7 +30,7 @@ class QuadraticCandidate(BaseEstimator):
 
     kind = "quadratic"
 
-    def fit(self, X, V, box=None, **shared) -> QuadraticCandidate:
+    def fit(self, X: ArrayLike, V: ArrayLike, box: Box | None = None, **shared: object) -> QuadraticCandidate:
         """Set ``candidate_`` to the identity quadratic in ``X.shape[1]`` dimensions."""
         self.candidate_, self.info_ = QuadraticLyapunov.identity(X.shape[1]), {}
         return self
@@ -48,7 +50,8 @@ class PQuadraticCandidate(BaseEstimator):
     def __init__(self, alpha: float = 0.1):
         self.alpha = alpha
 
-    def fit(self, X, V, box=None, *, random_state=None, **shared) -> PQuadraticCandidate:
+    def fit(self, X: ArrayLike, V: ArrayLike, box: Box | None = None, *, random_state: Seed = None,
+            **shared: object) -> PQuadraticCandidate:
         """Minimise the violation ``M`` of Eq. (3.17) over ``P`` (smooth surrogate, L-BFGS)."""
         self.candidate_, self.info_ = fit_pquadratic(X, V, alpha=self.alpha, random_state=random_state)
         return self
@@ -77,7 +80,8 @@ class ELMCandidate(BaseEstimator):
         self.epsilon = epsilon
         self.input_scaling = input_scaling
 
-    def fit(self, X, V, box, *, random_state=None, **shared) -> ELMCandidate:
+    def fit(self, X: ArrayLike, V: ArrayLike, box: Box, *, random_state: Seed = None,
+            **shared: object) -> ELMCandidate:
         """Alg. 3.2 in Omega ``box``; ``shared`` are the NiVF's ``bias_range, slope,
         n_candidates, p, max_rounds, constraints_per_round, solver``."""
         self.candidate_, self.info_ = learn_elm_lyapunov(
@@ -89,14 +93,14 @@ class ELMCandidate(BaseEstimator):
 class FixedCandidate(BaseEstimator):
     """A given candidate object (``value``, ``gradient`` of positions relative to the target)."""
 
-    def __init__(self, candidate=None):
+    def __init__(self, candidate: LyapunovFunction | None = None):
         self.candidate = candidate
 
     @property
     def kind(self) -> str:
         return getattr(self.candidate, "kind", "fixed")
 
-    def fit(self, X, V, box=None, **shared) -> FixedCandidate:
+    def fit(self, X: ArrayLike, V: ArrayLike, box: Box | None = None, **shared: object) -> FixedCandidate:
         """Use ``candidate`` as it is."""
         self.candidate_, self.info_ = self.candidate, {}
         return self
@@ -107,7 +111,7 @@ LYAPUNOV_CANDIDATES = {"quadratic": QuadraticCandidate, "pquadratic": PQuadratic
                        "elm": ELMCandidate}
 
 
-def lyapunov_learner(spec) -> BaseEstimator:
+def lyapunov_learner(spec: str | BaseEstimator | LyapunovFunction) -> BaseEstimator:
     """A fresh candidate learner for NiVF's ``lyapunov`` parameter.
 
     Parameters

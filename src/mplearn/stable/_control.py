@@ -12,16 +12,23 @@ The model stays immutable: a rollout's state (position, step, stopped) lives in 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, VectorField
 from mplearn.stable._measures import integrate
+from mplearn.stable._sampling import Box
+
+if TYPE_CHECKING:
+    from mplearn.stable._nivf import NiVF
 
 __all__ = ["Rollout", "controlled_velocity", "rollout"]
 
 
-def controlled_velocity(field, box, x, goal) -> np.ndarray:
+def controlled_velocity(field: VectorField, box: Box, x: ArrayLike, goal: ArrayLike) -> np.ndarray:
     """Alg. 4.3, lines 1-5: ``v = f(project_Omega(x - g))``.
 
     Parameters
@@ -44,8 +51,8 @@ def controlled_velocity(field, box, x, goal) -> np.ndarray:
 
 
 @single_threaded
-def rollout(model, starts, dt: float, n_steps: int, *, goal=None, tolerance: float = 1.0,
-            min_steps: int = 40) -> np.ndarray:
+def rollout(model: NiVF, starts: ArrayLike, dt: float, n_steps: int, *, goal: ArrayLike | None = None,
+            tolerance: float = 1.0, min_steps: int = 40) -> np.ndarray:
     """Integrate a batch of starts under Alg. 4.3 (Euler, Eq. 3.3).
 
     Parameters
@@ -89,7 +96,7 @@ class Rollout:
     stopped : ndarray of bool, shape (n,)
     """
 
-    def __init__(self, model, start, *, tolerance: float = 1.0, min_steps: int = 40):
+    def __init__(self, model: NiVF, start: ArrayLike, *, tolerance: float = 1.0, min_steps: int = 40):
         self.model = model
         self.x = np.array(start, dtype=float, ndmin=2)
         if self.x.shape[1] != model.n_dims_:
@@ -99,7 +106,7 @@ class Rollout:
         self.stopped = np.zeros(len(self.x), dtype=bool)
 
     @single_threaded
-    def step(self, dt: float, goal=None) -> np.ndarray:
+    def step(self, dt: float, goal: ArrayLike | None = None) -> np.ndarray:
         """Advance by ``dt`` toward ``goal`` (default the model's target); returns the velocities."""
         v = self.model.control(self.x, goal)
         self.step_count += 1

@@ -14,6 +14,7 @@ conditions (i)-(iii)). Every candidate offers ``value(x)`` (n,) and ``gradient(x
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,7 @@ from scipy.optimize import minimize
 from scipy.special import expit
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.elm import HiddenLayer, draw_hidden_layer, logistic
 from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints
@@ -35,7 +37,7 @@ def _effective_weights(layer: HiddenLayer) -> np.ndarray:
     return layer.slopes[:, None] * layer.weights * layer.input_gain[None, :]
 
 
-def violation(candidate, X, V) -> float:
+def violation(candidate: LyapunovFunction, X: ArrayLike, V: ArrayLike) -> float:
     """Violation ``M(L)`` of Eq. (3.17): share of samples with ``grad L(x)^T v > 0``.
 
     Parameters
@@ -80,12 +82,12 @@ class QuadraticLyapunov:
     def n_dims(self) -> int:
         return self.matrix.shape[0]
 
-    def value(self, x) -> np.ndarray:
+    def value(self, x: ArrayLike) -> np.ndarray:
         """``L(x)``, shape (n,), for ``x`` (n, d)."""
         x = np.asarray(x, dtype=float)
         return 0.5 * np.einsum("ni,ij,nj->n", x, self.matrix, x)
 
-    def gradient(self, x) -> np.ndarray:
+    def gradient(self, x: ArrayLike) -> np.ndarray:
         """``grad L(x) = P x``, shape (n, d)."""
         return np.asarray(x, dtype=float) @ self.matrix
 
@@ -141,8 +143,8 @@ def _surrogate_and_gradient(params, tau, Xs, Vn, alpha):
     return float(np.mean(sig)), grad
 
 
-def fit_pquadratic(X, V, *, alpha: float = 0.1, temperature: float = 0.05, n_starts: int = 4,
-                   max_samples: int = 1000, random_state=None) -> tuple[QuadraticLyapunov, dict]:
+def fit_pquadratic(X: ArrayLike, V: ArrayLike, *, alpha: float = 0.1, temperature: float = 0.05,
+                   n_starts: int = 4, max_samples: int = 1000, random_state: Seed = None) -> tuple[QuadraticLyapunov, dict]:
     """Choose ``P`` of ``L_P`` by Eq. (3.14): minimise the violation ``M`` of Eq. (3.15).
 
     ``M`` counts samples with ``x^T P v > 0`` and is piecewise constant in ``P``; it is
@@ -236,12 +238,12 @@ class ELMLyapunov:
     def n_dims(self) -> int:
         return self.layer.n_inputs
 
-    def value(self, x) -> np.ndarray:
+    def value(self, x: ArrayLike) -> np.ndarray:
         """``L(x)``, shape (n,); exactly 0 at the target (condition (a) of Eq. 3.19)."""
         offset = self.layer.states(np.zeros((1, self.n_dims))) @ self.weights
         return self.layer.states(x) @ self.weights - offset[0]
 
-    def gradient(self, x) -> np.ndarray:
+    def gradient(self, x: ArrayLike) -> np.ndarray:
         """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``.
 
         Evaluated in blocks of :data:`~mplearn.elm._hidden.BLOCK_ROWS` rows: the
@@ -265,7 +267,7 @@ class ELMLyapunov:
         return arrays
 
     @classmethod
-    def from_arrays(cls, arrays) -> ELMLyapunov:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> ELMLyapunov:
         layer = HiddenLayer.from_arrays({k[len("lyapunov_"):]: v for k, v in arrays.items()
                                          if k.startswith("lyapunov_") and k not in ("lyapunov_readout", "lyapunov_matrix")})
         weights = np.asarray(arrays["lyapunov_readout"], dtype=float)
@@ -274,12 +276,13 @@ class ELMLyapunov:
         return cls(layer, weights)
 
 
-def learn_elm_lyapunov(X, V, box: Box, *, n_hidden: int = 100, epsilon: float = 1e-8,
-                       input_scaling: float = 1.0, bias_range=(-1.0, 1.0), slope=1.0,
+def learn_elm_lyapunov(X: ArrayLike, V: ArrayLike, box: Box, *, n_hidden: int = 100, epsilon: float = 1e-8,
+                       input_scaling: float = 1.0, bias_range: float | tuple[float, float] = (-1.0, 1.0),
+                       slope: float | tuple[float, float] = 1.0,
                        n_candidates: int = 5000, p: float = 1.0, max_rounds: int = 1000,
                        margin: float = 0.01, max_samples: int = 3000, targets: str = "direction",
-                       solver=None, constraints_per_round: int = 10,
-                       random_state=None) -> tuple[ELMLyapunov, dict]:
+                       solver: str | None = None, constraints_per_round: int = 10,
+                       random_state: Seed = None) -> tuple[ELMLyapunov, dict]:
     """Learn ``L_ELM`` by Alg. 3.2: ``-grad L`` follows the data, under Eq. (3.19).
 
     Minimises Eq. (3.18), ``sum_k ||-grad L(x_k) - v_k||^2 + epsilon ||w||^2`` (``grad L``
