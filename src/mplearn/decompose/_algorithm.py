@@ -90,12 +90,14 @@ from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator
 from mplearn.decompose._criteria import (
     CRITERIA,
+    _complex,
+    _crosses,
+    _placed_pmse,
+    _primitive_terms,
     criterion_cost,
     exits_reach,
-    intersects,
     normal_offsets,
     place,
-    placed_pmse,
     pmse,
 )
 from mplearn.decompose._library import PrimitiveLibrary, _as_path, load_library
@@ -284,12 +286,16 @@ def perceive(x, thickness: float) -> np.ndarray:
     -------
     ndarray, shape (n_kept, 2)
     """
-    keep = [0]
-    last = x[0]
+    # the distance to the previous sample is the distance to the last kept one
+    # whenever that sample was kept (the same subtraction): computed for all at once
+    steps = np.hypot(*(x[1:] - x[:-1]).T).tolist()
+    keep, last, kept_last = [0], x[0], True
     for i in range(1, len(x) - 1):
-        if np.hypot(*(x[i] - last)) >= thickness:
+        if (steps[i - 1] if kept_last else np.hypot(*(x[i] - last))) >= thickness:
             keep.append(i)
-            last = x[i]
+            last, kept_last = x[i], True
+        else:
+            kept_last = False
     if np.hypot(*(x[-1] - last)) < thickness and len(keep) > 1:
         keep.pop()
     keep.append(len(x) - 1)
@@ -350,13 +356,20 @@ def validate_path(x, name: str = "the demonstration") -> np.ndarray:
     return x
 
 
+def _norm(v: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(v, axis=-1)`` of 2-D vectors ``(..., 2)``, the same arithmetic."""
+    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1])
+
+
 class _Matcher:
     """Vectorised matching of candidate segments of one resampled path."""
 
     def __init__(self, path, library, criterion, n_points, thickness, max_error, deviation=None,
                  min_chord=0.0):
         self.path, self.s = path, cumulative_arc_length(path)
+        self.points = _complex(np.ascontiguousarray(path))       # one interpolation for both axes
         self.paths = library.stacked(n_points)
+        self.terms = _primitive_terms(self.paths) if criterion == "pmse" else None
         self.envelope = library.reach_envelope()
         self.criterion, self.thickness, self.max_error = criterion, thickness, max_error
         self.deviation, self.min_chord = deviation, min_chord
@@ -365,8 +378,7 @@ class _Matcher:
     def resample(self, i0, i1) -> np.ndarray:
         """Segments ``[i0, i1]`` at equal arc-length steps, shape (n, n_points, 2)."""
         targets = self.s[i0, None] + (self.s[i1] - self.s[i0])[:, None] * self.u
-        flat = targets.ravel()
-        x = np.stack([np.interp(flat, self.s, self.path[:, k]) for k in range(2)], axis=-1)
+        x = np.interp(targets.ravel(), self.s, self.points).view(np.float64)
         x = x.reshape(*targets.shape, 2)
         x[:, 0], x[:, -1] = self.path[i0], self.path[i1]
         return x
@@ -378,9 +390,9 @@ class _Matcher:
         with that side's new primitive on the same demonstration points.
         """
         fraction = (self.s[c] - self.s[seg["i0"]]) / (self.s[seg["i1"]] - self.s[seg["i0"]])
+        rep = _complex(seg["rep"])
         for part, (low, high) in ((left, (0.0, fraction)), (right, (fraction, 1.0))):
-            where = low + (high - low) * self.u
-            old = np.stack([np.interp(where, self.u, seg["rep"][:, k]) for k in range(2)], axis=-1)
+            old = np.interp(low + (high - low) * self.u, self.u, rep).view(np.float64).reshape(-1, 2)
             if part["cost"] < float(criterion_cost(self.criterion, part["x"], old)):
                 return True
         return False
@@ -389,32 +401,34 @@ class _Matcher:
         i0, i1 = np.asarray(i0, dtype=int), np.asarray(i1, dtype=int)
         x = self.resample(i0, i1)                                   # (n, N, 2)
         start, end = self.path[i0], self.path[i1]
+        rows = np.arange(len(i0))
         if self.criterion == "pmse":                                # one product, no placing
-            costs = placed_pmse(x, self.paths)                      # (n, K)
+            costs = _placed_pmse(x, self.terms)                     # (n, K)
             best = np.argmin(costs, axis=1)
             chosen = place(self.paths[best][:, None], start, end)[:, 0]
         else:
             reproductions = place(self.paths, start, end)           # (n, K, N, 2)
             costs = criterion_cost(self.criterion, x[:, None], reproductions)   # (n, K)
             best = np.argmin(costs, axis=1)
-            chosen = reproductions[np.arange(len(i0)), best]        # (n, N, 2)
-        errors = np.linalg.norm(x - chosen, axis=-1)                # (n, N)
+            chosen = reproductions[rows, best]                      # (n, N, 2)
+        errors = _norm(x - chosen)                                  # (n, N)
         # Eq. (7.5) among the points that lie at least min_chord from both segment ends
-        far = np.minimum(np.linalg.norm(x - start[:, None], axis=-1),
-                         np.linalg.norm(x - end[:, None], axis=-1)) >= self.min_chord
-        candidate_errors = np.where(far, errors, -1.0)
+        far = np.minimum(_norm(x - start[:, None]), _norm(x - end[:, None])) >= self.min_chord
         if self.max_error is None:
+            offsets = normal_offsets(x, chosen)
             must = exits_reach(x, start, end, self.envelope, self.thickness)
             if self.deviation is not None:
-                must |= np.abs(normal_offsets(x, chosen)).max(axis=1) > self.deviation * self.thickness
-            split = must | intersects(x, chosen, self.thickness)
+                must |= np.abs(offsets).max(axis=1) > self.deviation * self.thickness
+            split = must | _crosses(offsets, self.thickness)
         else:
             must = split = errors.max(axis=1) > self.max_error
-        return [{"i0": int(i0[n]), "i1": int(i1[n]), "k": int(best[n]), "x": x[n], "rep": chosen[n],
-                 "cost": float(costs[n, best[n]]), "mpe": float(errors[n].max()),
-                 "argmax": int(np.argmax(candidate_errors[n])) if far[n].any() else -1, "pmse": float(pmse(x[n], chosen[n])),
-                 "length": float(self.s[i1[n]] - self.s[i0[n]]), "split": bool(split[n]), "must": bool(must[n]),
-                 "final": False, "reason": ""} for n in range(len(i0))]
+        argmax = np.where(far.any(axis=1), np.argmax(np.where(far, errors, -1.0), axis=1), -1)
+        columns = zip(i0.tolist(), i1.tolist(), best.tolist(), x, chosen, costs[rows, best].tolist(),
+                      errors.max(axis=1).tolist(), argmax.tolist(), pmse(x, chosen).tolist(),
+                      (self.s[i1] - self.s[i0]).tolist(), split.tolist(), must.tolist())
+        return [{"i0": a, "i1": b, "k": k, "x": xn, "rep": rep, "cost": cost, "mpe": mpe, "argmax": am,
+                 "pmse": pm, "length": length, "split": sp, "must": mu, "final": False, "reason": ""}
+                for a, b, k, xn, rep, cost, mpe, am, pm, length, sp, mu in columns]
 
 
 class Decomposer(BaseEstimator):
@@ -540,6 +554,8 @@ class Decomposer(BaseEstimator):
         library = load_library(self.library)
         if len(library) == 0:
             raise MplearnValueError("library is empty")
+        library.stacked(int(self.n_points))     # computed once per library, not per call:
+        library.reach_envelope()                # the copy below shares them
         library = library.copy()         # the result keeps the primitives it used
         if self.precision is not None:
             library.precision = self.precision

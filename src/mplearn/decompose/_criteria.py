@@ -130,14 +130,43 @@ def placed_pmse(x, primitives) -> np.ndarray:
     ndarray, shape (n_segments, n_primitives)
         In squared units of ``x``.
     """
-    x, primitives = np.asarray(x, dtype=float), np.asarray(primitives, dtype=float)
-    z = x[..., 0] + 1j * x[..., 1]
-    p = primitives[..., 0] + 1j * primitives[..., 1]
+    return _placed_pmse(x, _primitive_terms(primitives))
+
+
+def _primitive_terms(primitives) -> tuple[np.ndarray, np.ndarray]:
+    """What :func:`placed_pmse` needs of the primitives, computed once per library.
+
+    Parameters
+    ----------
+    primitives : array-like, shape (n_primitives, n_points, 2)
+
+    Returns
+    -------
+    conj_p : ndarray of complex, shape (n_points, n_primitives)
+        The conjugated primitives as complex numbers, one column each.
+    mean_square : ndarray, shape (n_primitives,)
+        ``mean |p|^2`` of each primitive.
+    """
+    p = _complex(np.asarray(primitives, dtype=float))
+    return np.conj(p).T, np.mean(np.abs(p) ** 2, axis=1)
+
+
+def _complex(x: np.ndarray) -> np.ndarray:
+    """2-D points ``(..., 2)`` as complex numbers ``(...)``: a view where the layout allows."""
+    if x.flags.c_contiguous and x.dtype == np.float64:
+        return x.view(np.complex128)[..., 0]
+    return x[..., 0] + 1j * x[..., 1]
+
+
+def _placed_pmse(x, terms) -> np.ndarray:
+    """:func:`placed_pmse` with the primitives' :func:`_primitive_terms` given."""
+    conj_p, mean_p = terms
+    z = _complex(np.asarray(x, dtype=float))
     r, d = z - z[:, :1], z[:, -1:] - z[:, :1]
     n = z.shape[1]
     mean_square = (np.mean(np.abs(r) ** 2, axis=1)[:, None]
-                   - 2.0 * np.real((r * np.conj(d)) @ np.conj(p).T) / n
-                   + np.abs(d) ** 2 * np.mean(np.abs(p) ** 2, axis=1)[None])
+                   - 2.0 * np.real((r * np.conj(d)) @ conj_p) / n
+                   + np.abs(d) ** 2 * mean_p[None])
     return np.maximum(mean_square, 0.0) / 2.0
 
 
@@ -183,8 +212,8 @@ def normal_offsets(x, x_hat) -> np.ndarray:
     """
     x, x_hat = np.asarray(x), np.asarray(x_hat)
     e = x - x_hat
-    t = np.gradient(x_hat, axis=-2)
-    norm = np.sqrt(np.sum(t * t, axis=-1))
+    t = _gradient(x_hat)
+    norm = np.sqrt(t[..., 0] * t[..., 0] + t[..., 1] * t[..., 1])
     cross = t[..., 0] * e[..., 1] - t[..., 1] * e[..., 0]
     return np.divide(cross, norm, out=np.zeros_like(cross), where=norm > 0)
 
@@ -206,9 +235,24 @@ def intersects(x, x_hat, thickness) -> np.ndarray:
     -------
     ndarray of bool, shape (...)
     """
-    offsets = normal_offsets(x, x_hat)
+    return _crosses(normal_offsets(x, x_hat), thickness)
+
+
+def _crosses(offsets, thickness) -> np.ndarray:
+    """:func:`intersects` from the :func:`normal_offsets` ``(..., n_points)``: beyond the
+    thickness on both sides."""
     limit = np.asarray(thickness)[..., None]
     return np.any(offsets > limit, axis=-1) & np.any(offsets < -limit, axis=-1)
+
+
+def _gradient(x: np.ndarray) -> np.ndarray:
+    """``np.gradient(x, axis=-2)`` (central differences inside, one-sided at the ends),
+    the same arithmetic without its generality."""
+    t = np.empty(x.shape, dtype=float)
+    t[..., 1:-1, :] = (x[..., 2:, :] - x[..., :-2, :]) / 2.0
+    t[..., 0, :] = x[..., 1, :] - x[..., 0, :]
+    t[..., -1, :] = x[..., -1, :] - x[..., -2, :]
+    return t
 
 
 def exits_reach(x, start, end, envelope, thickness) -> np.ndarray:
@@ -237,10 +281,12 @@ def exits_reach(x, start, end, envelope, thickness) -> np.ndarray:
     closed = length2 <= 0.0
     safe = np.where(closed, 1.0, length2)
     rel = x - start[..., None, :]
-    u = np.sum(rel * d[..., None, :], axis=-1) / safe[..., None]
-    v = (d[..., None, 0] * rel[..., 1] - d[..., None, 1] * rel[..., 0]) / safe[..., None]
+    dx, dy = d[..., None, 0], d[..., None, 1]
+    u = (rel[..., 0] * dx + rel[..., 1] * dy) / safe[..., None]
+    v = (dx * rel[..., 1] - dy * rel[..., 0]) / safe[..., None]
     margin = (thickness / np.sqrt(safe))[..., None]
     grid, low, high = envelope
+    bounds = np.interp(u, grid, np.asarray(low) + 1j * np.asarray(high))   # both sides, one search
     outside = ((u < grid[0] - margin) | (u > grid[-1] + margin)
-               | (v < np.interp(u, grid, low) - margin) | (v > np.interp(u, grid, high) + margin))
+               | (v < bounds.real - margin) | (v > bounds.imag + margin))
     return closed | np.any(outside, axis=-1)
