@@ -11,8 +11,10 @@ start, working in the background. The two loads:
 * *people drawing* (the offered load): before each cycle a client pauses as long as a
   person takes to draw the word it sends next, the recording's own duration (1.6 to
   4.8 s, times a seeded random factor between 0.5 and 1.5; the clients start at random
-  offsets within one pause). 50 such clients offer about 8 fresh decompositions per
-  second, the latencies a person at the pad sees when 49 others draw at the same time;
+  offsets within one pause). 50 such clients offer about 6 fresh decompositions per
+  second, the latencies a person at the pad sees when 49 others draw at the same time
+  (each client keeps its connection open while it draws; one the server closed after
+  its keep-alive time is opened again, as a browser does);
 * *saturation* (closed loop): no pause, each client asks again as soon as it is
   answered. The fresh decompositions answered per second are the server's throughput;
   the latencies are those of a queue that is never empty (Little's law: clients /
@@ -99,6 +101,8 @@ class Connection:
 
     async def post(self, path: str, body: bytes) -> tuple[int, dict, bytes]:
         """``(status, headers with lower-case names, body)`` of POST ``path``."""
+        if self.writer is not None and self.reader.at_eof():
+            self.close()    # the server closed it while the client drew: a browser opens a new one
         if self.writer is None:
             self.reader, self.writer = await asyncio.open_connection(self.host, int(self.port))
         self.writer.write(f"POST {path} HTTP/1.1\r\nHost: {self.host}\r\nContent-Type: application/json\r\n"
@@ -559,6 +563,7 @@ def main():
             kills.append(kill_during_bootstrap(Path(folder) / f"kill{repeat}.sqlite"))
 
     every = [r for per in rows.values() for r in per]
+    offered = stat([len(r["latencies"]["fresh"]) / args.seconds for r in rows[("this version", "drawing")]], 1)
     lines = ["# `mplearn serve` under loopback load",
              "",
              f"Per repeat and load: a fresh server; {args.clients} concurrent clients for {args.seconds:g} s "
@@ -567,7 +572,8 @@ def main():
              f"*people drawing*, the offered load: before each cycle a client pauses as long as a person "
              f"takes to draw the word it sends next (the recording's own duration, 1.6 to 4.8 s, times a "
              f"seeded random factor in [0.5, 1.5]), the latencies someone at the pad sees while "
-             f"{args.clients - 1} others draw; *saturation*: no pause (a closed loop), which measures the "
+             f"{args.clients - 1} others draw (they offered {offered} fresh decompositions per second: "
+             f"the CPU table); *saturation*: no pause (a closed loop), which measures the "
              f"throughput, with latencies that are the queue's (clients / throughput), not the server's. "
              f"Before each load, 2 clients (one of each kind) for 5 s give the latencies without load. "
              f"A client told \"busy\" (503) waits the Retry-After seconds and asks again, as the pad does. "

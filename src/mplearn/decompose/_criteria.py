@@ -248,6 +248,8 @@ def _crosses(offsets, thickness) -> np.ndarray:
 def _gradient(x: np.ndarray) -> np.ndarray:
     """``np.gradient(x, axis=-2)`` (central differences inside, one-sided at the ends),
     the same arithmetic without its generality."""
+    if x.shape[-2] < 2:
+        return np.gradient(x, axis=-2)          # which says why it cannot
     t = np.empty(x.shape, dtype=float)
     t[..., 1:-1, :] = (x[..., 2:, :] - x[..., :-2, :]) / 2.0
     t[..., 0, :] = x[..., 1, :] - x[..., 0, :]
