@@ -11,7 +11,7 @@ start, working in the background. The two loads:
 * *people drawing* (the offered load): before each cycle a client pauses as long as a
   person takes to draw the word it sends next, the recording's own duration (1.6 to
   4.8 s, times a seeded random factor between 0.5 and 1.5; the clients start at random
-  offsets within one pause). 50 such clients offer about 6 fresh decompositions per
+  offsets within one pause). 50 such clients offer about 7 fresh decompositions per
   second, the latencies a person at the pad sees when 49 others draw at the same time
   (each client keeps its connection open while it draws; one the server closed after
   its keep-alive time is opened again, as a browser does);
