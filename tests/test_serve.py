@@ -189,6 +189,8 @@ def test_bootstrap_streams_progress_and_its_library_loads_in_the_cli(served, tmp
 
 def test_run_queue_is_bounded(served):
     client, collection, _ = served
+    # a recording of its own: the run is refused for the queue, not for an empty collection
+    assert post_recording(client, collection, [stroke([0, 5, 9], [0, 1, 3], [0, 1, 0])]).status_code == 201
     store = client.app.state.store
     store.add_run("dmp", collection, {"seed": 0}, [1], max_active=2)
     store.add_run("dmp", collection, {"seed": 0}, [1], max_active=2)   # held, not submitted
