@@ -10,6 +10,9 @@ Collections download as ``.csv``/``.npz`` files for ``file:`` URIs, learned libr
 as files for ``mplearn decompose --library`` (:func:`export_library`).
 """
 
+from typing import Any
+
+from mplearn._typing import PathLike
 from mplearn.serve._app import create_app
 from mplearn.serve._ink import MM_PER_PX, recording_trajectory
 from mplearn.serve._schemas import LIMITS
@@ -20,7 +23,7 @@ __all__ = ["LIMITS", "MM_PER_PX", "SCHEMA_VERSION", "Store", "create_app", "expo
            "recording_trajectory", "serve"]
 
 
-def serve(host: str = "127.0.0.1", port: int = 8000, db="mplearn-pad.sqlite", **options) -> None:
+def serve(host: str = "127.0.0.1", port: int = 8000, db: PathLike = "mplearn-pad.sqlite", **options: Any) -> None:
     """Run the pad with uvicorn until interrupted (localhost only unless ``host`` says otherwise)."""
     import uvicorn
     loopback = host in ("127.0.0.1", "localhost", "::1")

@@ -29,6 +29,7 @@ import json
 import os
 import time
 import uuid
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -40,6 +41,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import PathLike
 from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
 from mplearn.serve._runs import Busy, Decompositions, Runner
 from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RunIn
@@ -129,8 +131,8 @@ def _join_and_add(store: Store, collection_id: int, label: str, strokes: list[di
     return trajectory, store.add_recording(collection_id, label, strokes)
 
 
-def create_app(db, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
-               allowed_hosts=_LOOPBACK, run_seconds: float = 900.0,
+def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
+               allowed_hosts: Sequence[str] | None = _LOOPBACK, run_seconds: float = 900.0,
                answer_within: float | None = 2.0) -> FastAPI:
     """The pad's app on the store ``db``.
 

@@ -20,9 +20,11 @@ import json
 import sqlite3
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import PathLike
 
 __all__ = ["SCHEMA_VERSION", "RUN_STATES", "Store"]
 
@@ -80,7 +82,7 @@ class Store:
         When the file is not a database of this schema version.
     """
 
-    def __init__(self, path, owner: str = "local"):
+    def __init__(self, path: PathLike, owner: str = "local"):
         self.path = Path(path)
         self.owner = owner
         self._local = threading.local()
@@ -103,7 +105,7 @@ class Store:
             raise MplearnValueError(f"{self.path} is not an mplearn pad database ({error})") from None
 
     @contextlib.contextmanager
-    def connect(self, write: bool = True):
+    def connect(self, write: bool = True) -> Iterator[sqlite3.Connection]:
         """A connection in one transaction: committed on success, rolled back on error.
 
         A writing transaction takes the write lock at once (``BEGIN IMMEDIATE``), so
@@ -279,7 +281,7 @@ class Store:
                                 "AND state='queued'", (time.time(), run_id, self.owner))
             return cursor.rowcount == 1
 
-    def report(self, run_id: int, entry: dict, snapshot=None) -> bool:
+    def report(self, run_id: int, entry: dict, snapshot: dict | None = None) -> bool:
         """Append a progress entry (and replace the snapshot) of a running run of this server.
 
         Returns False when the run is no longer this server's running run (so an
@@ -296,7 +298,7 @@ class Store:
                         None if snapshot is None else canonical_json(snapshot), run_id))
             return True
 
-    def finish_run(self, run_id: int, state: str, result=None, error: str | None = None,
+    def finish_run(self, run_id: int, state: str, result: dict | None = None, error: str | None = None,
                    library: tuple[str, bytes, int] | None = None) -> bool:
         """End a run of this server (``done`` or ``failed``), with its learned library if any."""
         if state not in ("done", "failed"):

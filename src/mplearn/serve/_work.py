@@ -28,11 +28,16 @@ import io
 import os
 import signal
 import time
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
+from mplearn._typing import PathLike
 from mplearn.serve._ink import recording_trajectory, to_pixels
 from mplearn.serve._store import Store, canonical_json
+
+if TYPE_CHECKING:
+    from mplearn.bootstrap import BootstrapLibrary
 
 __all__ = ["BUILTIN", "DECOMPOSE_NICE", "RUN_KINDS", "RUN_NICE", "decompose_recording", "export_library",
            "library_bytes", "init_worker", "load_library_bytes", "niceness", "run_job"]
@@ -46,7 +51,7 @@ _FIELD_GRID = 21            # arrows per side of a drawn vector field
 _REPRODUCTION_POINTS = 400  # at most this many points of a drawn reproduction
 
 
-def export_library(library, path) -> None:
+def export_library(library: BootstrapLibrary, path: PathLike | BinaryIO) -> None:
     """Write a learned library to ``path`` as a file that ``mplearn decompose --library`` loads.
 
     The library's own file (:meth:`~mplearn.bootstrap.BootstrapLibrary.save`): its
