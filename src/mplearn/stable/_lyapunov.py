@@ -333,6 +333,26 @@ def learn_elm_lyapunov(X: ArrayLike, V: ArrayLike, box: Box, *, n_hidden: int = 
     layer = draw_hidden_layer(d, n_hidden, input_scaling=input_scaling, slope=slope,
                               bias_range=bias_range, input_low=box.low, input_high=box.high,
                               random_state=rng)
+    readout, speed = _gradient_readout(layer, X, V, epsilon, max_samples, targets, solver)
+    types = _candidate_conditions(layer, box, margin)
+    result = sample_constraints(readout, types, n_candidates=n_candidates, p=p,
+                                max_rounds=max_rounds, random_state=rng,
+                                point_of=lambda c, i: c[0][i], batch=constraints_per_round)
+    candidate = ELMLyapunov(layer, result.W[:, 0] * speed)
+    info = {"violation": violation(candidate, X, V), "n_positive": result.counts["positive"],
+            "n_decrease": result.counts["decrease"], "rounds": result.rounds,
+            "converged": result.converged, "message": result.message,
+            "fulfilled": result.fulfilled}
+    return candidate, info
+
+
+def _gradient_readout(layer: HiddenLayer, X: np.ndarray, V: np.ndarray, epsilon: float, max_samples: int,
+                      targets: str, solver: str | None) -> tuple[WhitenedReadout, float]:
+    """Eq. (3.18) as a ridge regression of ``-grad L`` on the data, with (a) and (c) of Eq. (3.19).
+
+    Returns the readout (``grad L`` is linear in the weights ``w``; equalities
+    ``L(0) = 0``, ``grad L(0) = 0`` set) and the speed the targets were divided by.
+    """
     if len(X) > max_samples:
         keep = np.linspace(0, len(X) - 1, int(max_samples)).astype(int)
         Xs, Vs = X[keep], V[keep]
@@ -346,19 +366,28 @@ def learn_elm_lyapunov(X: ArrayLike, V: ArrayLike, box: Box, *, n_hidden: int = 
         speed = 1.0
     else:
         speed = float(np.median(norms[norms > 0])) if np.any(norms > 0) else 1.0
+    n_hidden = layer.n_hidden
     slope = layer.states(Xs)
     slope *= 1.0 - slope                                     # h (1 - h), (n, R)
     # row (k, i): d h / d x_i at x_k = h (1 - h) a W_i g_i (the Jacobian, rows by input)
     H_rows = (slope[:, None, :] * _effective_weights(layer).T[None, :, :]).reshape(-1, n_hidden)
     readout = WhitenedReadout(H_rows, -(Vs / speed).reshape(-1, 1), epsilon, solver=solver)
-    origin = np.zeros((1, d))
-    h0, J0 = layer.states_and_jacobian(origin)
-    readout.set_equalities(np.vstack([h0, J0[0].T]), np.zeros(1 + d))
+    h0, J0 = layer.states_and_jacobian(np.zeros((1, layer.n_inputs)))
+    readout.set_equalities(np.vstack([h0, J0[0].T]), np.zeros(1 + layer.n_inputs))
+    return readout, speed
+
+
+def _candidate_conditions(layer: HiddenLayer, box: Box, margin: float) -> list[ConstraintType]:
+    """The sampled conditions (b) ``L(u) > 0`` and (d) ``-u^T grad L(u) < 0`` of Eq. (3.19).
+
+    Both share one candidate set per round: ``u`` in Omega with its hidden states ``h``
+    and ``h (1 - h) (a(u) - a(0))`` (the states' derivative along ``u``); the margins of
+    :func:`learn_elm_lyapunov`.
+    """
+    n_hidden, origin = layer.n_hidden, np.zeros((1, layer.n_inputs))
+    h0, a0 = layer.states(origin), layer.activations(origin)
     half_diagonal = 0.5 * float(np.linalg.norm(box.span))
-
-    a0 = layer.activations(origin)
-
-    buffers = {}  # one (h, radial) pair for every round: its rows are read within the round
+    buffers: dict = {}  # one (h, radial) pair for every round: its rows are read within the round
 
     def draw(rng_, n):
         u = box.sample_interior(rng_, n)
@@ -390,14 +419,5 @@ def learn_elm_lyapunov(X: ArrayLike, V: ArrayLike, box: Box, *, n_hidden: int = 
         u, _, radial = c
         return -radial[i][None, :], [-margin * float(u[i] @ u[i]) / half_diagonal]
 
-    types = [ConstraintType("positive", draw, positive_score, positive_rows),
-             ConstraintType("decrease", draw, decrease_score, decrease_rows)]
-    result = sample_constraints(readout, types, n_candidates=n_candidates, p=p,
-                                max_rounds=max_rounds, random_state=rng,
-                                point_of=lambda c, i: c[0][i], batch=constraints_per_round)
-    candidate = ELMLyapunov(layer, result.W[:, 0] * speed)
-    info = {"violation": violation(candidate, X, V), "n_positive": result.counts["positive"],
-            "n_decrease": result.counts["decrease"], "rounds": result.rounds,
-            "converged": result.converged, "message": result.message,
-            "fulfilled": result.fulfilled}
-    return candidate, info
+    return [ConstraintType("positive", draw, positive_score, positive_rows),
+            ConstraintType("decrease", draw, decrease_score, decrease_rows)]
