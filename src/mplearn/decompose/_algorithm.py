@@ -574,6 +574,27 @@ class Decomposer(BaseEstimator):
         max_error = None if self.max_error is None else float(self.max_error) * size
         matcher = _Matcher(path, library, self.criterion, int(self.n_points), thickness, max_error,
                            self.deviation, self.min_chord * thickness)
+        segments, iterations, converged, history = self._refine_segments(matcher, library, resolution)
+        if self.via_points is not None:
+            segments = self._within_budget(path, library, matcher, segments, thickness)
+        seconds = time.perf_counter() - started
+        total = matcher.s[-1]
+        self.result_ = Decomposition(
+            segments=[_segment(seg, path, library) for seg in segments], path=path,
+            library=library, pmse=float(sum(s["pmse"] * s["length"] for s in segments) / total),
+            iterations=iterations, seconds=seconds, thickness=thickness,
+            criterion=self.criterion, converged=converged, history=history,
+            settings=self.settings(library))
+        return self
+
+
+    def _refine_segments(self, matcher: _Matcher, library: PrimitiveLibrary, resolution: int) -> tuple:
+        """Fig. 7.4's loop from one segment over the whole path (blocks 3-10).
+
+        Returns ``(segments, iterations, converged, history)``: the final segments, the
+        splits tried, whether the loop ended before ``max_iterations``, and the
+        segmentation after every accepted split (with ``record_history``).
+        """
         iterations, converged, reach = 0, True, int(self.reach)
         segments = matcher.match([0], [resolution - 1])
         history = [[(0, resolution - 1, library.ids[segments[0]["k"]])]] if self.record_history else []
@@ -612,18 +633,7 @@ class Decomposer(BaseEstimator):
             segments[j - k:j + r + 1] = [lefts[k], rights[r]]       # block 9
             if self.record_history:
                 history.append([(s["i0"], s["i1"], library.ids[s["k"]]) for s in segments])
-        if self.via_points is not None:
-            segments = self._within_budget(path, library, matcher, segments, thickness)
-        seconds = time.perf_counter() - started
-        total = matcher.s[-1]
-        self.result_ = Decomposition(
-            segments=[_segment(seg, path, library) for seg in segments], path=path,
-            library=library, pmse=float(sum(s["pmse"] * s["length"] for s in segments) / total),
-            iterations=iterations, seconds=seconds, thickness=thickness,
-            criterion=self.criterion, converged=converged, history=history,
-            settings=self.settings(library))
-        return self
-
+        return segments, iterations, converged, history
 
     def _within_budget(self, path, library, matcher, segments, thickness) -> list:
         """The least-PMSE segments within the ``via_points`` budget, seeded with ``segments``."""
