@@ -387,14 +387,7 @@ def sample_constraints(readout: WhitenedReadout, types, *, n_candidates: int = 5
         ``converged`` is False when ``max_rounds`` ran out or the QP became infeasible;
         ``W`` is then the last feasible solution.
     """
-    if int(n_candidates) != n_candidates or n_candidates < 1:
-        raise MplearnValueError(f"n_candidates (N_C) must be a positive integer, got {n_candidates}")
-    if not 0 < p <= 1:
-        raise MplearnValueError(f"p must lie in (0, 1], got {p}")
-    if int(max_rounds) != max_rounds or max_rounds < 0:
-        raise MplearnValueError(f"max_rounds must be an integer >= 0, got {max_rounds}")
-    if isinstance(batch, bool) or int(batch) != batch or batch < 1:
-        raise MplearnValueError(f"batch must be a positive integer, got {batch!r}")
+    _check_sampling(n_candidates, p, max_rounds, batch)
     rng = np.random.default_rng(random_state)
     types = list(types)
     batch = int(batch)
@@ -434,6 +427,18 @@ def sample_constraints(readout: WhitenedReadout, types, *, n_candidates: int = 5
         result.points[name] = (np.array(points, dtype=float).reshape(len(points), -1) if points
                                else np.empty((0, 0)))
     return result
+
+
+def _check_sampling(n_candidates, p, max_rounds, batch) -> None:
+    """The settings of :func:`sample_constraints`, or a MplearnValueError naming the bad one."""
+    if int(n_candidates) != n_candidates or n_candidates < 1:
+        raise MplearnValueError(f"n_candidates (N_C) must be a positive integer, got {n_candidates}")
+    if not 0 < p <= 1:
+        raise MplearnValueError(f"p must lie in (0, 1], got {p}")
+    if int(max_rounds) != max_rounds or max_rounds < 0:
+        raise MplearnValueError(f"max_rounds must be an integer >= 0, got {max_rounds}")
+    if isinstance(batch, bool) or int(batch) != batch or batch < 1:
+        raise MplearnValueError(f"batch must be a positive integer, got {batch!r}")
 
 
 #: Chosen violators of one round lie at least this far apart, in units of the diagonal of the
