@@ -131,6 +131,16 @@ def _join_and_add(store: Store, collection_id: int, label: str, strokes: list[di
     return trajectory, store.add_recording(collection_id, label, strokes)
 
 
+def _call(function, *args):
+    """``function(*args)`` in a reading thread (asyncio's default executor)."""
+    return asyncio.to_thread(function, *args)
+
+
+def _write(app: FastAPI, function, *args):
+    """``function(*args)`` in the app's one writing thread."""
+    return asyncio.get_running_loop().run_in_executor(app.state.writes, functools.partial(function, *args))
+
+
 def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
                allowed_hosts: Sequence[str] | None = _LOOPBACK, run_seconds: float = 900.0,
                answer_within: float | None = 2.0) -> FastAPI:
@@ -193,32 +203,15 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
     app.add_middleware(_BoundedBody, limit=LIMITS["body_bytes"])
     app.add_middleware(_ServerTiming)
 
-    @app.exception_handler(RequestValidationError)
-    async def invalid(request, error: RequestValidationError):
-        return _error(422, _validation_message(error))
+    _error_handlers(app)
+    for routes in (_page_routes, _collection_routes, _recording_routes, _library_routes):
+        routes(app, store)
+    _run_routes(app, store, max_runs)
+    return app
 
-    @app.exception_handler(KeyError)
-    async def missing(request, error: KeyError):
-        return _error(404, str(error.args[0]) if error.args else "not found")
 
-    @app.exception_handler(ValueError)
-    async def bad_value(request, error: ValueError):
-        return _error(400, " ".join(str(error).split()) or "bad input")
-
-    @app.exception_handler(Busy)
-    async def busy(request, error: Busy):
-        return JSONResponse({"error": str(error), "retry_after": error.retry_after}, status_code=503,
-                            headers={"Retry-After": str(error.retry_after)})
-
-    def call(function, *args):
-        return asyncio.to_thread(function, *args)
-
-    def write(function, *args):
-        return asyncio.get_running_loop().run_in_executor(app.state.writes, functools.partial(function, *args))
-
-    learned = functools.lru_cache(maxsize=8)(store.library)    # a stored library never changes
-
-    # ------------------------------------------------------------ page
+def _page_routes(app: FastAPI, store: Store) -> None:
+    """The page, its static files and the health check."""
     @app.get("/", include_in_schema=False)
     async def index():
         return FileResponse(_STATIC / "index.html", headers={"Cache-Control": "no-cache"})
@@ -228,27 +221,29 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
     @app.get("/api/health")
     async def health():
         return {"ok": True, "schema_version": SCHEMA_VERSION, "limits": LIMITS,
-                "interrupted_at_start": app.state.interrupted, **await call(store.check)}
+                "interrupted_at_start": app.state.interrupted, **await _call(store.check)}
 
-    # ------------------------------------------------------------ collections
+
+def _collection_routes(app: FastAPI, store: Store) -> None:
+    """Collections: list, create, their recordings (read, add) and their download."""
     @app.get("/api/collections")
     async def collections():
-        return {"collections": await call(store.collections)}
+        return {"collections": await _call(store.collections)}
 
     @app.post("/api/collections", status_code=201)
     async def add_collection(body: CollectionIn):
-        return await call(store.collection_info, await write(store.collection, body.name.strip()))
+        return await _call(store.collection_info, await _write(app, store.collection, body.name.strip()))
 
     @app.get("/api/collections/{collection_id}/recordings")
     async def recordings(collection_id: int, strokes: bool = False):
-        await call(store.collection_info, collection_id)
-        return {"recordings": await call(store.recordings, collection_id, strokes)}
+        await _call(store.collection_info, collection_id)
+        return {"recordings": await _call(store.recordings, collection_id, strokes)}
 
     @app.post("/api/collections/{collection_id}/recordings", status_code=201)
     async def add_recording(collection_id: int, body: RecordingIn):
         strokes = [stroke.model_dump() for stroke in body.strokes]
         # joined (a ValueError is a 400) and written in one thread: no CPU work on the loop
-        trajectory, recording_id = await write(_join_and_add, store, collection_id, body.label, strokes)
+        trajectory, recording_id = await _write(app, _join_and_add, store, collection_id, body.label, strokes)
         return {"id": recording_id, "collection_id": collection_id, "label": body.label,
                 "n_points": sum(len(s["t"]) for s in strokes), "n_steps": trajectory.n_steps,
                 "duration": trajectory.duration}
@@ -257,24 +252,28 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
     async def download(collection_id: int, format: str = "csv"):
         if format not in FILE_TYPES:
             return _error(400, f"format must be one of {', '.join(FILE_TYPES)}, got {format!r}")
-        info = await call(store.collection_info, collection_id)
-        rows = await call(store.recordings, collection_id, True)
+        info = await _call(store.collection_info, collection_id)
+        rows = await _call(store.recordings, collection_id, True)
         if not rows:
             return _error(404, f"collection {info['name']!r} holds no recording yet")
-        data = await call(_collection_file, rows, format)
+        data = await _call(_collection_file, rows, format)
         return Response(data, media_type=FILE_TYPES[format], headers={
             "Content-Disposition": f'attachment; filename="collection-{collection_id}.{format}"'})
 
-    # ------------------------------------------------------------ recordings
+
+def _recording_routes(app: FastAPI, store: Store) -> None:
+    """A recording, and its decomposition by a primitive library."""
+    learned = functools.lru_cache(maxsize=8)(store.library)    # a stored library never changes
+
     @app.get("/api/recordings/{recording_id}")
     async def recording(recording_id: int):
-        return await call(store.recording, recording_id)
+        return await _call(store.recording, recording_id)
 
     @app.post("/api/recordings/{recording_id}/decompose")
     async def decompose(recording_id: int, body: DecomposeIn):
         data, key = None, f"{body.library}:{body.criterion}"
         if body.library.startswith("lib:"):
-            library = await call(learned, int(body.library[4:]))
+            library = await _call(learned, int(body.library[4:]))
             data, key = library["data"], f"lib:{library['sha256']}:{body.criterion}"
         text, cached = await app.state.decompositions.decompose(
             f"{recording_id}:{key}", recording_id, body.library, body.criterion, data)
@@ -282,32 +281,34 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
         return Response(f'{{"recording_id":{recording_id},"cached":{json.dumps(cached)},{text[1:]}',
                         media_type="application/json")
 
-    # ------------------------------------------------------------ runs
+
+def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
+    """Runs (bootstraps, fits): start one, list them, read one, stream its progress."""
     @app.post("/api/collections/{collection_id}/runs", status_code=202)
     async def add_run(collection_id: int, body: RunIn):
-        rows = await call(store.recordings, collection_id)
+        rows = await _call(store.recordings, collection_id)
         if not rows:
             return _error(400, "the collection holds no recording yet")
         inputs = [row["id"] for row in rows][-LIMITS["recordings_per_run"]:]
         params = body.model_dump(exclude={"kind"})
         try:
-            run_id = await write(store.add_run, body.kind, collection_id, params, inputs, max_runs)
+            run_id = await _write(app, store.add_run, body.kind, collection_id, params, inputs, max_runs)
         except OverflowError as error:
             return _error(429, str(error))
         app.state.runner.submit(run_id)
-        return await call(store.run, run_id, False)
+        return await _call(store.run, run_id, False)
 
     @app.get("/api/runs")
     async def runs(collection: int | None = None):
-        return {"runs": await call(store.runs, collection)}
+        return {"runs": await _call(store.runs, collection)}
 
     @app.get("/api/runs/{run_id}")
     async def run(run_id: int):
-        return await call(store.run, run_id)
+        return await _call(store.run, run_id)
 
     @app.get("/api/runs/{run_id}/events")
     async def events(run_id: int, request: Request, after: int = 0):
-        await call(store.run, run_id, False)
+        await _call(store.run, run_id, False)
         last = request.headers.get("last-event-id", "")
         sent = max(after, int(last) if last.isdigit() else 0)
 
@@ -316,7 +317,7 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
             quiet = 0.0
             yield "retry: 2000\n\n"
             while not await request.is_disconnected():
-                current = await call(store.run, run_id)
+                current = await _call(store.run, run_id)
                 for index, entry in enumerate(current["progress"][sent:], start=sent + 1):
                     snapshot = current["snapshot"] if index == len(current["progress"]) else None
                     yield f"id: {index}\nevent: progress\ndata: {json.dumps({**entry, 'snapshot': snapshot})}\n\n"
@@ -334,15 +335,35 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
         return StreamingResponse(stream(), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
-    # ------------------------------------------------------------ libraries
+
+def _library_routes(app: FastAPI, store: Store) -> None:
+    """Learned libraries: list them and download one."""
     @app.get("/api/libraries")
     async def libraries():
-        return {"libraries": await call(store.libraries)}
+        return {"libraries": await _call(store.libraries)}
 
     @app.get("/api/libraries/{library_id}/download")
     async def download_library(library_id: int):
-        library = await call(store.library, library_id)
+        library = await _call(store.library, library_id)
         return Response(library["data"], media_type="application/octet-stream", headers={
             "Content-Disposition": f'attachment; filename="library-{library_id}.npz"'})
 
-    return app
+
+def _error_handlers(app: FastAPI) -> None:
+    """Bad input as 4xx with one message: validation 422, unknown ids 404, bad values 400, busy 503."""
+    @app.exception_handler(RequestValidationError)
+    async def invalid(request, error: RequestValidationError):
+        return _error(422, _validation_message(error))
+
+    @app.exception_handler(KeyError)
+    async def missing(request, error: KeyError):
+        return _error(404, str(error.args[0]) if error.args else "not found")
+
+    @app.exception_handler(ValueError)
+    async def bad_value(request, error: ValueError):
+        return _error(400, " ".join(str(error).split()) or "bad input")
+
+    @app.exception_handler(Busy)
+    async def busy(request, error: Busy):
+        return JSONResponse({"error": str(error), "retry_after": error.retry_after}, status_code=503,
+                            headers={"Retry-After": str(error.retry_after)})
