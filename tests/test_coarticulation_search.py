@@ -31,8 +31,9 @@ def test_task_cost_is_zero_only_on_the_task_and_dimensionless():
     length = np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1))
     assert task_cost(moved, V, TASK, [5])[0] == pytest.approx(0.01 / length ** 2)
     drifting = V.copy()
-    drifting[-1, 0] = [1.0, 0.0]  # at C but not at rest: 0.1 s later it is 0.1 away
-    assert task_cost(U, drifting, TASK, [5])[0] == pytest.approx(0.01 / length ** 2)
+    drifting[-1, 0] = [1.0, 0.0]  # at C but not at rest: settle s later it is settle away
+    assert task_cost(U, drifting, TASK, [5], settle=0.1)[0] == pytest.approx(0.01 / length ** 2)
+    assert task_cost(U, drifting, TASK, [5], settle=0.3)[0] == pytest.approx(0.09 / length ** 2)
     assert task_cost(2 * U, 2 * V, 2 * TASK, [5]) == pytest.approx(task_cost(U, V, TASK, [5]))
 
 
@@ -41,7 +42,7 @@ def expected_cost(model, coef, n=400):
     f = model._H @ coef
     xi = np.random.default_rng(0).standard_normal((model.n_steps, n, 2))
     U, V = integrate_forcing(f[:, None, :] * (1 + model.noise * xi), TASK[0], TASK[-1])
-    return task_cost(U, V, TASK, [50]).mean()
+    return task_cost(U, V, TASK, [50], model.settle).mean()
 
 
 def test_refinement_lowers_the_expected_cost_and_keeps_the_task():
@@ -133,3 +134,18 @@ def test_cma_scale_stays_finite_under_a_pure_noise_cost():
         search.tell(steps, rng.standard_normal(20))  # selection by noise alone
     assert np.isfinite(search.sigma) and np.max(np.linalg.eigvalsh(search.C)) == pytest.approx(1.0)
     assert search.sigma * np.sqrt(np.max(np.linalg.eigvalsh(search.C))) >= 0.005 * (1 - 1e-9)  # the floor holds
+
+
+def test_cma_converges_on_an_exact_cost_that_is_flat_in_some_directions():
+    # the cost of a noise-free loop: exact, and blind to half of the search space; C collapses
+    # in the other half, which overflowed sigma before its condition number was bounded
+    rng = np.random.default_rng(0)
+    search = Exploration(8, 20, sigma=0.5, min_sigma=0.005)
+    x = np.ones(8)
+    for _ in range(3000):
+        steps = search.ask(rng, 20)
+        x = x + search.tell(steps, np.sum((x[:4] + steps[:, :4]) ** 2, axis=1))
+    values = np.linalg.eigvalsh(search.C)
+    assert np.isfinite(search.sigma) and np.all(np.isfinite(x))
+    assert values.min() >= 0.5e-14 * values.max()  # bounded condition (to the roundoff of eigvalsh)
+    assert np.max(np.abs(x[:4])) < 1e-6  # it still converges where the cost sees it

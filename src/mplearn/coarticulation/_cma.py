@@ -12,6 +12,9 @@ import numpy as np
 
 __all__ = ["Exploration"]
 
+#: Smallest eigenvalue of ``C`` relative to its largest.
+MIN_RATIO = 1e-14
+
 
 class Exploration:
     """The search distribution ``N(0, sigma^2 C)`` of CMA-ES and its updates.
@@ -56,7 +59,14 @@ class Exploration:
 
     def _decompose(self) -> None:
         values, self._vectors = np.linalg.eigh(self.C)
-        self._roots = np.sqrt(np.maximum(values, 1e-300))
+        # condition number of C at most 1 / MIN_RATIO: on a cost that is exact (no noise) and
+        # flat in some directions, C collapses in the others to roundoff, the whitened steps
+        # overflow and sigma with them (measured: noise = 0 crashed within 1000 epochs)
+        floor = MIN_RATIO * values.max()
+        if values.min() < floor:
+            values = np.maximum(values, floor)
+            self.C = (self._vectors * values) @ self._vectors.T
+        self._roots = np.sqrt(values)
 
     def ask(self, rng, n_candidates: int) -> np.ndarray:
         """Steps ``sigma y_k``, shape (n_candidates, n_dims)."""

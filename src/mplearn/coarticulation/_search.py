@@ -67,8 +67,14 @@ NOISE_MODELS = ("command", "states")
 #: The refinement loops: the text's (Fig. 6.2, :class:`Coarticulation`) and this one.
 LOOPS = ("text", "expected")
 
+#: Seconds after the end at which the goal must still be held (:func:`task_cost`). The
+#: text says only that C is reached; 0.2 s is the weight of arriving at rest that serves
+#: the grid of Fig. 6.7 (``docs/results/fig6_7_via_point_grid.md``); 0.1 s is the
+#: earlier reading, kept as an option.
+SETTLE = 0.2
 
-def task_cost(U, V, points, indices, settle: float = 0.1) -> np.ndarray:
+
+def task_cost(U, V, points, indices, settle: float = SETTLE) -> np.ndarray:
     """Squared task error of roll-outs: via points at their times, goal at the end.
 
     ``J = (sum_i |u(t_i) - p_i|^2 + |u(T) - g|^2 + |u(T) + settle v(T) - g|^2) / L^2``
@@ -84,7 +90,8 @@ def task_cost(U, V, points, indices, settle: float = 0.1) -> np.ndarray:
         Start, via points, goal.
     indices : sequence of int
         Sample index of each via point.
-    settle : float, default 0.1
+    settle : float, default :data:`SETTLE` (0.2)
+        Seconds; ``settle^2`` weighs the squared end velocity.
 
     Returns
     -------
@@ -136,9 +143,17 @@ class ExpectedCostRefinement(Coarticulation):
         Floor of the search's largest standard deviation.
     learning_rate : float, default 0.2
         Share of the recombined step the read-out takes per epoch.
-    settle : float, default 0.1
+    settle : float, default 0.2
         Seconds after the end at which the goal must still be held (see
-        :func:`task_cost`).
+        :func:`task_cost`): how much arriving at rest counts, against passing B and
+        reaching C. A departure from the earlier 0.1 (the text gives no value): with 0.1
+        the noise makes it cheaper to arrive at C still moving than to brake, most of all
+        for via points behind the start (the longest, fastest B -> C stroke), and the
+        cost's optimum there lies below R^2 0.96 to minimum jerk; 0.2 quadruples the price
+        of the end speed (measured over the grid of Fig. 6.7, seed 0: exact optimum of the
+        cost >= 0.96 at 70 of 100 via points with 0.1, 100 with 0.2; single via point,
+        five seeds, 0.985 and 0.988; ``docs/results/fig6_7_via_point_grid.md``). Larger
+        values (0.5, 1) over-weigh the rest and lower R^2 again.
     stiffness, n_steps, duration, epsilon, random_state
         As for :class:`~mplearn.coarticulation.Coarticulation`.
 
@@ -166,7 +181,7 @@ class ExpectedCostRefinement(Coarticulation):
     def __init__(self, encoding: str = "elm", *, n_features: int = 15, n_epochs: int = 100,
                  n_rollouts: int = 20, n_samples: int = 10, noise: float = 0.3,
                  noise_model: str = "command", exploration: float = 0.5, min_exploration: float = 0.005,
-                 learning_rate: float = 0.2, settle: float = 0.1,
+                 learning_rate: float = 0.2, settle: float = SETTLE,
                  stiffness: float = 7.0, n_steps: int = 100, duration: float = 1.0,
                  epsilon: float = REGULARISATION, random_state=None):
         # not super().__init__: harvest and noisy_initial are fixed here (class attributes),
