@@ -1,8 +1,20 @@
-"""Shared helpers of the Ch. 6 experiments (``fig6_*.py``, ``tab6_1_*.py``)."""
+"""Shared helpers of the Ch. 6 experiments (``fig6_*.py``, ``tab6_1_*.py``).
+
+``run_jobs`` maps a job function over jobs on at most two processes and keeps every
+result in ``.cache/ch6/`` (gitignored), keyed by the job, the job function's source and
+the constants it reads, and the code of :mod:`mplearn.coarticulation`: a rerun after an
+edit of a page's commentary costs nothing, a change of the loop starts afresh.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import os
+import pickle
+import time
+from multiprocessing import Pool
+from pathlib import Path
 
 import numpy as np
 
@@ -18,6 +30,65 @@ NOISE_LEVELS = (0.05, 0.01, 0.005, 0.001)
 def quick() -> bool:
     """``MPLEARN_QUICK=1`` shortens the experiments (for a smoke run)."""
     return os.environ.get("MPLEARN_QUICK", "") not in ("", "0")
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _digest(function, job) -> str:
+    """Key of one job: the job, ``function``'s source and constants, the library's code."""
+    library = sorted((ROOT / "src" / "mplearn" / "coarticulation").glob("*.py")) + [Path(__file__)]
+    parts = [path.read_bytes() for path in library] + [inspect.getsource(function).encode(), repr(job).encode()]
+    names = function.__code__.co_names
+    constants = {name: function.__globals__[name] for name in names if name in function.__globals__
+                 and isinstance(function.__globals__[name], (int, float, str, tuple, list, dict, range))}
+    parts.append(repr(sorted(constants.items())).encode())
+    return hashlib.sha1(b"\0".join(parts)).hexdigest()[:20]
+
+
+def _cached_call(task):
+    function, job, path = task
+    clock = time.process_time()
+    result = function(job), time.process_time() - clock
+    tmp = path.with_suffix(".tmp")
+    tmp.write_bytes(pickle.dumps(result))
+    tmp.replace(path)
+    return result
+
+
+def run_jobs(function, jobs, workers: int | None = None, chunksize: int = 2) -> tuple[list, float]:
+    """``[function(job) for job in jobs]`` on at most two processes, each result cached.
+
+    Parameters
+    ----------
+    function : callable
+        A module-level function of one job (picklable).
+    jobs : sequence
+    workers : int, optional
+        Default 2, or 1 with ``MPLEARN_WORKERS=1``.
+    chunksize : int, default 2
+
+    Returns
+    -------
+    results : list
+        In the order of ``jobs``.
+    seconds : float
+        CPU seconds the jobs took when they were computed (cached ones included).
+    """
+    if workers is None:
+        workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
+    folder = ROOT / ".cache" / "ch6"
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / f"{_digest(function, job)}.pkl" for job in jobs]
+    results = [pickle.loads(path.read_bytes()) if path.exists() else None for path in paths]
+    todo = [i for i, path in enumerate(paths) if not path.exists()]
+    if todo:
+        print(f"{len(todo)} of {len(jobs)} jobs to run on {workers} process(es)", flush=True)
+        with Pool(workers) as pool:
+            done = pool.map(_cached_call, [(function, jobs[i], paths[i]) for i in todo], chunksize=chunksize)
+        for i, result in zip(todo, done):
+            results[i] = result
+    return [r[0] for r in results], float(sum(r[1] for r in results))
 
 
 def speed(x: np.ndarray, duration: float = 1.0) -> np.ndarray:

@@ -36,7 +36,7 @@ def main():
     figure, axes = plt.subplots(len(SNAPSHOTS), 4, figsize=(16, 3.4 * len(SNAPSHOTS)), squeeze=False)
     lines = ["# Fig. 6.5 on the expected-cost loop: co-articulation as practice proceeds", "",
              "Made by `experiments/fig6_5_expected_cost.py`: single via-point task, `ExpectedCostRefinement`",
-             "defaults (command noise sigma = 0.3, 20 candidates x 10 noisy roll-outs per epoch), seed 0.",
+             "defaults (command noise sigma = 0.3, settle 0.2 s, 20 candidates x 10 noisy roll-outs per epoch), seed 0.",
              "Blue: the noisy roll-outs of the epoch's best candidate; black: the noise-free primitive;",
              "red: minimum jerk through B at t = 50 (the",
              "yardstick, never used by the loop); dotted: the initial straight strokes.", "",
@@ -72,20 +72,24 @@ def main():
         lines.append(f"| {encoding.upper()} | " + " | ".join(cells) + " |")
     base = speed(runs["elm"][0].baseline_)
     initial = speed(runs["elm"][0].initial_)
+    last = SNAPSHOTS[-1]
+    elm, gbf = (speed(runs[encoding][1][last][0]) for encoding in ("elm", "gbf"))
+    gbf_mid = speed(runs["gbf"][1][SNAPSHOTS[-2]][0])[middle]
     lines += ["", f"Minimum jerk: peak speed {base.max():.2f}, speed at B {base[middle]:.2f}; the initial strokes "
-              f"stop at B (speed {initial[middle]:.2f}).", "", *COMMENT]
+              f"stop at B (speed {initial[middle]:.2f}).", "",
+              "Beside the thesis (Fig. 6.5): as there, the two strokes that stop at B become one motion",
+              f"through B. After {last} epochs the speed at B has risen from {initial[middle]:.2f} (the strokes) to "
+              f"{elm[middle]:.2f} for the",
+              f"ELM (minimum jerk {base[middle]:.2f} task units/s), with a peak speed of {elm.max():.2f} (minimum jerk "
+              f"{base.max():.2f}); the",
+              f"GBF, slower at first ({gbf_mid:.2f} after {SNAPSHOTS[-2]} epochs), passes B at {gbf[middle]:.2f} "
+              f"with a peak of {gbf.max():.2f}. As in the",
+              "thesis's figure, the spread of the noisy roll-outs does not vanish: the noise is part of the",
+              "task. Learning curves and three via points: [fig6_9_expected_cost](fig6_9_expected_cost.md);",
+              "the grid: [fig6_7](fig6_7_via_point_grid.md)."]
     figure.tight_layout()
     write("fig6_5_expected_cost", lines, figure)
 
-
-COMMENT = [
-    "Beside the thesis (Fig. 6.5): as there, the two strokes that stop at B become one motion",
-    "through B. After 1000 epochs the speed at B has risen from 0.01 (the strokes) to 1.57 for the",
-    "ELM, near minimum jerk's 1.72 task units/s, with a peak speed of 5.27 (minimum jerk 5.51); the",
-    "GBF, slower at first (0.12 after 100 epochs), passes B at 1.94, faster than minimum jerk. Learning",
-    "curves and three via points: [fig6_9_expected_cost](fig6_9_expected_cost.md); the grid:",
-    "[fig6_7](fig6_7_via_point_grid.md).",
-]
 
 if __name__ == "__main__":
     main()

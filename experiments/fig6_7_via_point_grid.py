@@ -3,30 +3,30 @@
 A = (-1, 0), C = (0, 0); via points B on a 10 x 10 grid over Omega = [-1.5, 0.5] x
 [-0.95, 0.95] (the thesis's [0.5, -1.5] x [0.95, -0.95]), passed at half the duration;
 R^2 of the noise-free primitive to the minimum-jerk trajectory through B, mean over
-trials (seeds). Three loops side by side:
+trials (seeds). The loops side by side:
 
 * the text's loop (``Coarticulation``) as the thesis runs it: 100 epochs x 10 roll-outs,
   sigma = 0.005, epsilon = 1e-10, R = 15, ELM and GBF, 5 trials;
 * the text's loop at the extension's budget: 1000 epochs, ELM, one trial;
 * the expected-cost loop (``ExpectedCostRefinement`` defaults: 20 candidates x 10 noisy
-  roll-outs, command noise sigma = 0.3), ELM, 1000 epochs (R^2 also at 100 and 300), two
-  trials; beside it the exact optimum of its cost (``_fig6.cost_optimum``), which bounds
-  what any optimiser of that cost reaches.
+  roll-outs, command noise sigma = 0.3, settle = 0.2 s), ELM, 1000 epochs (R^2 also at
+  100 and 300), 5 trials; and three other readings of its cost with 2 trials: the earlier
+  settle = 0.1 s, settle = 0.1 s with command noise 0.1, and settle = 0.3 s;
+* the exact optimum of the expected cost (``_fig6.cost_optimum``; what any optimiser of
+  that cost reaches, no minimum jerk in it) for settle x noise readings, 5 trials.
 
 Writes ``docs/results/fig6_7_via_point_grid.{md,png}``. Two worker processes
-(``MPLEARN_WORKERS=1``: one). ``MPLEARN_QUICK=1``: 4 x 4 grid, two trials, 150 epochs.
+(``MPLEARN_WORKERS=1``: one); results cached (``_fig6.run_jobs``). ``MPLEARN_QUICK=1``: 4 x 4 grid, two trials, 150 epochs.
 """
 
 from __future__ import annotations
 
 import os
-import time
-from multiprocessing import Pool
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from _fig6 import cost_optimum, quick, write
+from _fig6 import cost_optimum, quick, run_jobs, write
 from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement
 from mplearn.metrics import r_squared
 from mplearn.plot import _pyplot
@@ -35,104 +35,129 @@ N_GRID = 4 if quick() else 10
 TRIALS = range(2 if quick() else 5)
 EPOCHS, SIGMA = 100, 0.005
 LONG = 150 if quick() else 1000
-EXPECTED_TRIALS = range(1 if quick() else 2)
 CHECKPOINTS = tuple(e for e in (100, 300, 1000) if e <= LONG)
 A, C = np.array([-1.0, 0.0]), np.array([0.0, 0.0])
+#: Readings of the expected-cost loop run on the grid: (settle, command noise) -> trials.
+DEFAULT = (0.2, 0.3)
+READINGS = {DEFAULT: TRIALS, (0.1, 0.3): TRIALS[:2], (0.1, 0.1): TRIALS[:2], (0.3, 0.3): TRIALS[:2]}
+#: Readings whose exact cost optimum is tabulated (settle, command noise).
+OPTIMA = [(settle, noise) for settle in (0.1, 0.2, 0.3) for noise in (0.3, 0.1, 0.01)]
 #: Regions of the grid by the via point's x: behind A, between A and C, beyond C.
 REGIONS = (("behind A (x < -1)", lambda x: x < -1), ("between A and C", lambda x: (x > -1) & (x < 0)),
            ("beyond C (x > 0)", lambda x: x > 0))
 
 
 def run(job):
-    """R^2 after each epoch (and of the cost's optimum for the expected loop)."""
-    loop, encoding, seed, via, epochs = job
+    """R^2 after each epoch, and for the expected loop the R^2 of its cost's optima."""
+    loop, encoding, seed, via, epochs, settle, noise = job
     points = np.array([A, via, C])
     with threadpool_limits(1, user_api="blas"):
         if loop == "text":
             model = Coarticulation(encoding, noise=SIGMA, n_epochs=epochs, random_state=seed).fit(points)
         else:
-            model = ExpectedCostRefinement(encoding, n_epochs=epochs, random_state=seed).fit(points)
+            model = ExpectedCostRefinement(encoding, n_epochs=epochs, settle=settle, noise=noise,
+                                           random_state=seed).fit(points)
     r2 = np.array([h["r2_min_jerk"] for h in model.history_])
-    optimum = r_squared(model.baseline_, cost_optimum(model)) if loop == "expected" else np.nan
-    return r2, optimum
+    optima = np.full(len(OPTIMA), np.nan)
+    if loop == "expected" and (settle, noise) == DEFAULT:
+        # the optimum depends on the search space (the initial read-out and basis), not on the epoch
+        for k, (model.settle, model.noise) in enumerate(OPTIMA):
+            optima[k] = r_squared(model.baseline_, cost_optimum(model))
+    return r2, optima
 
 
 def main():
-    clock = time.perf_counter()
     xs, ys = np.linspace(-1.5, 0.5, N_GRID), np.linspace(-0.95, 0.95, N_GRID)
     vias = np.array([(x, y) for y in ys for x in xs])
-    setups = {("text", "elm", EPOCHS): TRIALS, ("text", "gbf", EPOCHS): TRIALS,
-              ("text", "elm", LONG): TRIALS[:1], ("expected", "elm", LONG): EXPECTED_TRIALS}
-    jobs = [(loop, enc, seed, via, epochs) for (loop, enc, epochs), seeds in setups.items()
-            for via in vias for seed in seeds]
+    setups = {("text", "elm", EPOCHS, None): TRIALS, ("text", "gbf", EPOCHS, None): TRIALS,
+              ("text", "elm", LONG, None): TRIALS[:1]}
+    setups.update({("expected", "elm", LONG, reading): seeds for reading, seeds in READINGS.items()})
+    jobs = [(loop, enc, seed, via, epochs) + (reading or (None, None))
+            for (loop, enc, epochs, reading), seeds in setups.items() for via in vias for seed in seeds]
     # the long runs first, so that the two workers end together
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i][4] * (3 if jobs[i][0] == "text" else 2))
     workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
-    with Pool(workers) as pool:
-        done = pool.map(run, [jobs[i] for i in order], chunksize=2)
+    done, seconds = run_jobs(run, [jobs[i] for i in order], workers)
     out = dict(zip(order, done))
     result, i = {}, 0
     for key, seeds in setups.items():
         block = [out[i + k] for k in range(len(vias) * len(seeds))]
         i += len(block)
         result[key] = (np.array([b[0] for b in block]).reshape(len(vias), len(seeds), -1).mean(axis=1),
-                       np.array([b[1] for b in block]).reshape(len(vias), len(seeds)).mean(axis=1))
-    seconds = time.perf_counter() - clock
-    expected, optimum = result["expected", "elm", LONG]
+                       np.array([b[1] for b in block]).reshape(len(vias), len(seeds), -1).mean(axis=1))
+    expected, optima = result["expected", "elm", LONG, DEFAULT]
 
     lines = ["# Fig. 6.7: R^2 to the minimum-jerk trajectory over a grid of via points", "",
              f"Made by `experiments/fig6_7_via_point_grid.py` (shared 2-core machine, {workers} workers, "
-             f"{seconds:.0f} s): A = (-1, 0), C = (0, 0),",
+             f"{seconds:.0f} CPU s): A = (-1, 0), C = (0, 0),",
              f"{len(vias)} via points on a {N_GRID} x {N_GRID} grid over [-1.5, 0.5] x [-0.95, 0.95], passed at half",
              "the duration; R^2 of the noise-free primitive, mean over trials. Text's loop: 10 roll-outs",
              f"per epoch, sigma = {SIGMA}, epsilon = 1e-10, R = 15, harvest = 'rollout'. Expected-cost loop",
-             "(extension, `ExpectedCostRefinement` defaults): 20 candidates x 10 noisy roll-outs per epoch,",
-             "command noise sigma = 0.3; 'cost optimum': the exact minimiser of its expected cost in its",
-             "search space (what any optimiser of that cost reaches; no minimum jerk in it).", "",
+             "(extension, `ExpectedCostRefinement`): 20 candidates x 10 noisy roll-outs per epoch, command",
+             "noise sigma and settle (the seconds after the end at which C must still be held, i.e. the",
+             "weight of arriving at rest) as given; the defaults are settle = 0.2 s, sigma = 0.3.", "",
              "![grid](fig6_7_via_point_grid.png)", "",
-             "| loop | encoding | trials | epoch | min R^2 | median | mean | via points >= 0.96 | >= 0.98 |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| loop | encoding | reading | trials | epoch | min R^2 | median | mean | via points >= 0.96 | >= 0.98 |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
 
-    def row(name, enc, trials, epoch, values):
-        return (f"| {name} | {enc.upper()} | {trials} | {epoch} | {values.min():.4f} | {np.median(values):.4f} | "
-                f"{values.mean():.4f} | {int(np.sum(values >= 0.96))} of {len(values)} | "
+    def row(name, enc, reading, trials, epoch, values):
+        return (f"| {name} | {enc.upper()} | {reading} | {trials} | {epoch} | {values.min():.4f} | "
+                f"{np.median(values):.4f} | {values.mean():.4f} | {int(np.sum(values >= 0.96))} of {len(values)} | "
                 f"{int(np.sum(values >= 0.98))} |")
 
-    for (loop, enc, epochs), seeds in setups.items():
-        r2 = result[loop, enc, epochs][0]
-        marks = (0, EPOCHS) if epochs == EPOCHS else ((0,) + CHECKPOINTS if loop == "expected" else (0, epochs))
-        for epoch in marks:
-            if loop == "text" and epochs == LONG and epoch == 0:
-                continue
-            name = "text" if loop == "text" else "expected (extension)"
-            lines.append(row(name, enc, len(seeds), epoch, r2[:, epoch]))
-    lines.append(row("expected: cost optimum", "elm", len(EXPECTED_TRIALS), "-", optimum))
-    lines += ["", f"Expected-cost loop after {LONG} epochs by region of the grid (via points >= 0.96: loop / "
-              "cost optimum):", "", "| region | via points | loop | cost optimum | loop median R^2 |",
-              "|---|---|---|---|---|"]
-    final = expected[:, LONG]
+    for (loop, enc, epochs, reading), seeds in setups.items():
+        r2 = result[loop, enc, epochs, reading][0]
+        if loop == "text":
+            name, label = "text", f"sigma = {SIGMA} (Eq. 6.4)"
+            marks = (0, EPOCHS) if epochs == EPOCHS else (epochs,)
+        else:
+            name = "expected (extension)" + (", default" if reading == DEFAULT else "")
+            label = f"settle = {reading[0]} s, sigma = {reading[1]}"
+            marks = (0,) + CHECKPOINTS if reading == DEFAULT else (CHECKPOINTS[-1],)
+        lines += [row(name, enc, label, len(seeds), epoch, r2[:, epoch]) for epoch in marks]
+
+    lines += ["", f"Exact optimum of the expected cost by reading ({len(READINGS[DEFAULT])} trials; via points >= 0.96, "
+              "and by region of the grid):", "",
+              "| settle | command noise sigma | mean R^2 | min R^2 | >= 0.96 | behind A | between A and C | beyond C |",
+              "|---|---|---|---|---|---|---|---|"]
+    for k, (settle, noise) in enumerate(OPTIMA):
+        values = optima[:, k]
+        regions = " | ".join(f"{int(np.sum(values[select(vias[:, 0])] >= 0.96))} of {int(select(vias[:, 0]).sum())}"
+                             for _, select in REGIONS)
+        lines.append(f"| {settle} | {noise} | {values.mean():.4f} | {values.min():.4f} | "
+                     f"{int(np.sum(values >= 0.96))} | {regions} |")
+    lines += ["", f"Expected-cost loop after {LONG} epochs by region of the grid (via points >= 0.96, "
+              "median R^2):", "",
+              "| region | via points | " + " | ".join(f"settle {s} s, sigma {n}" for s, n in READINGS) + " |",
+              "|---|---|" + "---|" * len(READINGS)]
     for name, select in REGIONS:
         sel = select(vias[:, 0])
-        lines.append(f"| {name} | {int(sel.sum())} | {int(np.sum(final[sel] >= 0.96))} | "
-                     f"{int(np.sum(optimum[sel] >= 0.96))} | {np.median(final[sel]):.4f} |")
+        cells = []
+        for reading in READINGS:
+            final = result["expected", "elm", LONG, reading][0][:, LONG]
+            cells.append(f"{int(np.sum(final[sel] >= 0.96))} ({np.median(final[sel]):.4f})")
+        lines.append(f"| {name} | {int(sel.sum())} | " + " | ".join(cells) + " |")
+    final = expected[:, LONG]
     worst = int(final.argmin())
-    lines += ["", f"Worst via point of the expected loop: ({vias[worst][0]:.3f}, {vias[worst][1]:.3f}), R^2 "
-              f"{final[worst]:.4f} (cost optimum {optimum[worst]:.4f}).", "",
+    at_default = OPTIMA.index(DEFAULT)
+    lines += ["", f"Worst via point of the expected loop (default): ({vias[worst][0]:.3f}, {vias[worst][1]:.3f}), "
+              f"R^2 {final[worst]:.4f} (cost optimum {optima[worst, at_default]:.4f}).", "",
               "Thesis (Fig. 6.7, ELM only, 100 epochs): every via point of the grid above 0.96. "
-              "Target of issue 19: >= 0.96 at >= 90 of the 100.", "", *COMMENT]
-    write("fig6_7_via_point_grid", lines, figure(vias, result, setups))
+              "Target of issue 19: >= 0.96 at >= 90 of the 100 (5 trials, mean).", "", *COMMENT]
+    write("fig6_7_via_point_grid", lines, figure(vias, result))
 
 
-def figure(vias, result, setups):
+def figure(vias, result):
     plt = _pyplot()
-    panels = [("text", "elm", EPOCHS, 0, f"text's loop, ELM, {EPOCHS} epochs"),
-              ("text", "gbf", EPOCHS, 0, f"text's loop, GBF, {EPOCHS} epochs"),
-              ("expected", "elm", LONG, 0, f"expected-cost loop, ELM, {LONG} epochs"),
-              ("expected", "elm", LONG, 1, "exact optimum of the expected cost, ELM")]
-    fig, axes = plt.subplots(1, 4, figsize=(22, 5.2))
-    for ax, (loop, enc, epochs, which, title) in zip(axes, panels):
-        r2, optimum = result[loop, enc, epochs]
-        values = r2[:, epochs] if which == 0 else optimum
+    panels = [(("text", "elm", EPOCHS, None), f"text's loop, ELM, {EPOCHS} epochs"),
+              (("text", "gbf", EPOCHS, None), f"text's loop, GBF, {EPOCHS} epochs"),
+              (("expected", "elm", LONG, (0.1, 0.3)), f"expected-cost loop, ELM, {LONG} epochs,\nsettle 0.1 s "
+                                                      "(earlier reading)"),
+              (("expected", "elm", LONG, DEFAULT), f"expected-cost loop, ELM, {LONG} epochs,\nsettle 0.2 s "
+                                                   "(default)")]
+    fig, axes = plt.subplots(1, 4, figsize=(22, 5.6))
+    for ax, (key, title) in zip(axes, panels):
+        values = result[key][0][:, key[2]]
         points = ax.scatter(vias[:, 0], vias[:, 1], c=values, cmap="viridis", vmin=0.9, vmax=1.0, s=110,
                             edgecolors=np.where(values >= 0.96, "k", "none"))
         for via, value in zip(vias, values):

@@ -3,8 +3,9 @@
 Single via-point task of Sec. 6.3.2 (A = (-1, 0), B = (0.6510, -0.4276), C = (0, 0), B at
 t = 50 of 100 steps): the loop of :class:`mplearn.coarticulation.ExpectedCostRefinement`
 (M = 20 candidate read-outs x L = 10 noisy roll-outs per epoch, cost = mean squared
-error at B and at C, nothing about smoothness) against the text's loop, ELM and GBF,
-the four noise levels of Fig. 6.6, 1000 epochs, five seeds. Then:
+error at B and at C, at rest, nothing about smoothness) against the text's loop, ELM and
+GBF, three command-noise levels, 1000 epochs, five seeds; the ELM also with the earlier
+settle = 0.1 s and without noise (two seeds). Then:
 
 * the exact optimum of the loop's expected cost under command noise in its search
   space, which bounds what any optimiser of that cost reaches, with the onset command
@@ -19,14 +20,13 @@ seeds. At most two worker processes.
 from __future__ import annotations
 
 import os
-import time
-from multiprocessing import Pool
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from _fig6 import TASK, cost_optimum, quick, write
+from _fig6 import TASK, cost_optimum, quick, run_jobs, write
 from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement
+from mplearn.coarticulation._search import SETTLE
 from mplearn.metrics import r_squared
 
 EPOCHS = 100 if quick() else 1000
@@ -57,51 +57,52 @@ def run(job):
             "baseline": model.baseline_, "initial": model.initial_}
 
 
-def optimum(encoding, seed, sigma, pinned):
+def optimum(encoding, seed, sigma, pinned, settle=SETTLE):
     """R^2, B error and C error of the exact minimiser of the loop's expected cost (``cost_optimum``)."""
-    model = ExpectedCostRefinement(encoding, n_epochs=1, noise=sigma, random_state=seed).fit(TASK)
+    model = ExpectedCostRefinement(encoding, n_epochs=1, noise=sigma, settle=settle, random_state=seed).fit(TASK)
     x = cost_optimum(model, pinned)
     return (r_squared(model.baseline_, x), np.linalg.norm(x - TASK[1], axis=1).min() / LENGTH,
             np.linalg.norm(x[-1] - TASK[2]) / LENGTH)
 
 
 def main():
-    clock = time.perf_counter()
     single = [("expected", enc, sigma, seed, TASK, EPOCHS, {}) for enc in ("elm", "gbf")
               for sigma in EXPECTED_NOISE for seed in SEEDS]
     single += [("text", "elm", 0.005, seed, TASK, EPOCHS, {}) for seed in SEEDS[:1]]  # for the picture
     single += [("expected", enc, 0.005, seed, TASK, EPOCHS, {"noise_model": "states"})
                for enc in ("elm", "gbf") for seed in SEEDS[:2]]
+    single += [("expected", "elm", 0.3, seed, TASK, EPOCHS, {"settle": 0.1}) for seed in SEEDS]
+    single += [("expected", "elm", 0.0, seed, TASK, EPOCHS, {}) for seed in SEEDS[:2]]
     diamond = [("expected", "elm", sigma, 0, DIAMOND, EPOCHS, {}) for sigma in (0.3, 0.1)]
     jobs = single + diamond
     workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
-    with Pool(workers) as pool:
-        results = pool.map(run, jobs, chunksize=4)
-    seconds = time.perf_counter() - clock
+    results, seconds = run_jobs(run, jobs, workers, chunksize=4)
     out = dict(zip(range(len(jobs)), results))
     by = {}
     for i, job in enumerate(single):
-        key = (job[0], job[1], job[2], job[6].get("noise_model", "command" if job[0] == "expected" else "states"))
+        key = (job[0], job[1], job[2], job[6].get("noise_model", "command" if job[0] == "expected" else "states"),
+               job[6].get("settle", SETTLE) if job[0] == "expected" else None)
         by.setdefault(key, []).append(out[i])
 
     lines = ["# Expected-cost refinement: co-articulation from noisy roll-outs (extension of Ch. 6)", "",
              f"Made by `experiments/fig6_9_expected_cost.py` (shared 2-core machine, {workers} worker(s), "
-             f"{seconds:.0f} s). Single via-point task",
+             f"{seconds:.0f} CPU s). Single via-point task",
              "of Sec. 6.3.2, Park DMP K = 7, R = 15, epsilon = 1e-10. Loop `expected`",
              "(`ExpectedCostRefinement`): 20 candidate read-outs x 10 noisy roll-outs per epoch, scored by",
-             "their mean squared error at B (t = 0.5) and at C (and 0.1 s later, i.e. at rest);",
+             f"their mean squared error at B (t = 0.5) and at C (and settle = {SETTLE} s later, i.e. at rest,",
+             "unless the table says otherwise);",
              "CMA-ES search, OS-ELM refit; noise on the command f (Harris & Wolpert) unless 'states' (Eq. 6.4).",
              f"Loop `text`: Fig. 6.2 as specified. {EPOCHS} epochs, seeds {list(SEEDS)}, mean +- std.",
              "B and C errors: closest distance of the noise-free primitive to B, distance of its end to C,",
              f"over the stroke length A -> B -> C ({LENGTH:.3f}).", "",
              "![learning curves and paths](fig6_9_expected_cost.png)", "",
-             "| loop | noise on | encoding | sigma | " + " | ".join(f"R^2 @ {e}" for e in CHECKPOINTS)
+             "| loop | noise on | settle (s) | encoding | sigma | " + " | ".join(f"R^2 @ {e}" for e in CHECKPOINTS)
              + " | B error | C error | via timing | s / 100 epochs |",
-             "|---|---|---|---|" + "---|" * (len(CHECKPOINTS) + 4)]
-    for (loop, enc, sigma, model_noise), runs in by.items():
+             "|---|---|---|---|---|" + "---|" * (len(CHECKPOINTS) + 4)]
+    for (loop, enc, sigma, model_noise, settle), runs in by.items():
         r2 = np.array([r["r2"] for r in runs])
         cell = lambda v: f"{np.mean(v):.4f} +- {np.std(v):.4f}"
-        lines.append(f"| {loop} | {model_noise} | {enc.upper()} | {sigma} | "
+        lines.append(f"| {loop} | {model_noise} | {settle if settle is not None else '-'} | {enc.upper()} | {sigma} | "
                      + " | ".join(cell(r2[:, e]) for e in CHECKPOINTS)
                      + f" | {cell([r['via'] for r in runs])} | {cell([r['goal'] for r in runs])} | "
                      f"{np.mean([r['timing'][0] for r in runs]):.3f} | "
@@ -114,19 +115,19 @@ def main():
               "B at 0.45, the GBF at 0.35-0.43. Targets of issue 19: R^2 >= 0.98, B within 0.02, C within 0.01.",
               "", "## The best any optimiser of these costs can do", "",
               "Exact minimiser of the expected cost of the loop (quadratic in the read-out: the squared",
-              "errors at B, C and C 0.1 s later plus the variance the noise adds there, propagated through",
+              "errors at B, C and C settle s later plus the variance the noise adds there, propagated through",
               "the integrator) over the loop's search space, seeds 0-4 (the GBF has no random draw):",
               "R^2 to minimum jerk / B error / C error (over the stroke length). 'pinned': the onset",
               "command f(s = 1) held at 0 (the loop's design); 'free': all directions the ridge resolves.", "",
-              "| encoding | command noise sigma | pinned | free |", "|---|---|---|---|"]
+              "| encoding | settle (s) | command noise sigma | pinned | free |", "|---|---|---|---|---|"]
     for enc in ("elm", "gbf"):
-        for sigma in (0.5, 0.3, 0.1, 0.05):
+        for settle, sigma in [(SETTLE, 0.5), (SETTLE, 0.3), (SETTLE, 0.1), (SETTLE, 0.01), (0.1, 0.3), (0.1, 0.01)]:
             cells = []
             for pinned in (True, False):
-                v = np.array([optimum(enc, seed, sigma, pinned) for seed in range(5)])
+                v = np.array([optimum(enc, seed, sigma, pinned, settle) for seed in range(5)])
                 cells.append(f"{v[:, 0].mean():.4f} (min {v[:, 0].min():.4f}) / {v[:, 1].mean():.4f} / "
                              f"{v[:, 2].mean():.4f}")
-            lines.append(f"| {enc.upper()} | {sigma} | " + " | ".join(cells) + " |")
+            lines.append(f"| {enc.upper()} | {settle} | {sigma} | " + " | ".join(cells) + " |")
     offset = len(single)
     lines += ["", "## Grid of Fig. 6.7", "", "Both loops over the 100 via points: [fig6_7](fig6_7_via_point_grid.md).", "",
               "## Three via points (Fig. 6.8 setting), ELM, seed 0", "",
@@ -146,24 +147,27 @@ def figure(by):
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))
     for ax, enc in zip(axes[:2], ("elm", "gbf")):
         for color, sigma in zip(("C0", "C1", "C2"), EXPECTED_NOISE):
-            r2 = np.mean([r["r2"] for r in by["expected", enc, sigma, "command"]], axis=0)
+            r2 = np.mean([r["r2"] for r in by["expected", enc, sigma, "command", SETTLE]], axis=0)
             ax.semilogx(np.arange(len(r2)) + 1, r2, color=color, label=f"command noise sigma = {sigma}")
-        r2 = np.mean([r["r2"] for r in by["expected", enc, 0.005, "states"]], axis=0)
+        r2 = np.mean([r["r2"] for r in by["expected", enc, 0.005, "states", SETTLE]], axis=0)
         ax.semilogx(np.arange(len(r2)) + 1, r2, color="C3", label="state noise (Eq. 6.4) sigma = 0.005")
         if enc == "elm":
-            r2 = by["text", "elm", 0.005, "states"][0]["r2"]
+            r2 = np.mean([r["r2"] for r in by["expected", "elm", 0.3, "command", 0.1]], axis=0)
+            ax.semilogx(np.arange(len(r2)) + 1, r2, "--", color="C0",
+                        label="command noise sigma = 0.3, settle = 0.1 s (earlier reading)")
+            r2 = by["text", "elm", 0.005, "states", None][0]["r2"]
             ax.semilogx(np.arange(len(r2)) + 1, r2, ":", color="k", label="text's loop, sigma = 0.005, seed 0")
         ax.set_ylim(0.85, 1.0)
         ax.set_xlabel("epoch + 1")
         ax.set_ylabel("R^2 to minimum jerk (mean of seeds)")
         ax.set_title(f"{enc.upper()}: expected-cost loop (mean of seeds)", fontsize=9)
         ax.legend(fontsize=6)
-    run = by["expected", "elm", 0.3, "command"][0]
+    run = by["expected", "elm", 0.3, "command", SETTLE][0]
     ax = axes[2]
     ax.plot(*run["baseline"].T, color="tab:red", label="minimum jerk (yardstick)")
     ax.plot(*run["initial"].T, ":", color="gray", label="initial strokes")
     ax.plot(*run["x"].T, color="tab:blue", label="expected loop, ELM, sigma = 0.3, seed 0")
-    ax.plot(*by["text", "elm", 0.005, "states"][0]["x"].T, "--", color="tab:green",
+    ax.plot(*by["text", "elm", 0.005, "states", None][0]["x"].T, "--", color="tab:green",
             label="text's loop, ELM, sigma = 0.005, seed 0")
     ax.plot(*TASK.T, "ko", markersize=4)
     ax.set_aspect("equal")

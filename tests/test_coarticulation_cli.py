@@ -26,6 +26,13 @@ def test_expected_loop_json_has_the_same_fields(cli):
     assert {"r2_min_jerk", "target_distance", "via_timing", "seconds", "history"} <= set(report)
     assert report["loop"] == "expected" and report["noise"] == 0.3 and len(report["history"]) == 5
     assert report["history"][-1]["cost"] >= 0
+    # --settle reaches the loop: the same run (seed) scores its candidates differently
+    status, out, err = cli("coarticulate", "--via", "0.651,-0.4276", "--epochs", "4", "--loop", "expected",
+                           "--rollouts", "3", "--samples", "2", "--seed", "0", "--settle", "1", "--json")
+    assert status == 0, err
+    heavier = json.loads(out)
+    assert heavier["settle"] == 1 and report["settle"] == pytest.approx(0.2)
+    assert heavier["history"][1]["cost"] != pytest.approx(report["history"][1]["cost"], rel=1e-3)
     # without --rollouts each loop takes its own default: 20 candidates (expected), 10 roll-outs (text)
     for loop, rollouts in (("expected", 20), ("text", 10)):
         status, out, err = cli("coarticulate", "--via", "0.651,-0.4276", "--epochs", "1", "--loop", loop, "--json")
@@ -48,6 +55,7 @@ def test_two_via_points_text_output(cli):
     (("--via", "1,1", "--rollouts", "0"), "--rollouts"),
     (("--via", "1,1", "--loop", "pi2"), "--loop must be one of"),
     (("--via", "1,1", "--loop", "expected", "--samples", "0"), "--samples must be an integer >= 1"),
+    (("--via", "1,1", "--settle", "-1"), "--settle must be a non-negative number"),
 ])
 def test_bad_input_is_one_line_and_exit_2(cli, argv, needle):
     status, out, err = cli("coarticulate", *argv, "--json")

@@ -45,6 +45,10 @@ def coarticulate(
                                                             "of Fig. 6.2 as specified."),
         samples: int = typer.Option(default_of(ExpectedCostRefinement, "n_samples"), "--samples",
                                     help="Noisy roll-outs per candidate (--loop expected)."),
+        settle: float = typer.Option(default_of(ExpectedCostRefinement, "settle"), "--settle",
+                                     help="Seconds after the end at which the goal must still be held: "
+                                          "the weight of arriving at rest (--loop expected; 0.1 is the "
+                                          "earlier reading)."),
         seed: int = seed_option("Seed of the ELM draw and the noise."),
         as_json: bool = JsonOption, quiet: bool = QuietOption):
     """Refine a DMP learned from straight strokes and compare it with minimum jerk (Ch. 6).
@@ -65,6 +69,8 @@ def coarticulate(
         raise MplearnValueError(f"--loop must be one of {LOOPS}, got {loop!r}")
     if samples < 1:
         raise MplearnValueError(f"--samples must be an integer >= 1, got {samples}")
+    if not math.isfinite(settle) or settle < 0:
+        raise MplearnValueError(f"--settle must be a non-negative number of seconds, got {settle}")
     defaults = Coarticulation if loop == "text" else ExpectedCostRefinement
     if noise is None:
         noise = default_of(defaults, "noise")
@@ -77,7 +83,7 @@ def coarticulate(
         model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)
     else:
         model = ExpectedCostRefinement(encoding, n_epochs=epochs, n_rollouts=rollouts, n_samples=samples,
-                                       noise=noise, random_state=seed)
+                                       noise=noise, settle=settle, random_state=seed)
     model._validate()  # bad options fail before any work
     with progress(quiet) as bar:
         task = bar.add_task("co-articulation", total=epochs)
@@ -92,6 +98,7 @@ def coarticulate(
     document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],
                 "via_timing": last["via_timing"], "seconds": model.seconds_,
                 "loop": loop, "samples": samples if loop == "expected" else None,
+                "settle": settle if loop == "expected" else None,
                 "encoding": encoding, "epochs": epochs, "noise": noise, "rollouts": rollouts,
                 "seed": seed, "points": points.tolist(),
                 "history": model.history_}
