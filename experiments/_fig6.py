@@ -1,17 +1,20 @@
 """Shared helpers of the Ch. 6 experiments (``fig6_*.py``, ``tab6_1_*.py``).
 
 ``run_jobs`` maps a job function over jobs on at most two processes and keeps every
-result in ``.cache/ch6/`` (gitignored), keyed by the job, the job function's source and
-the constants it reads, and the code of :mod:`mplearn.coarticulation`: a rerun after an
-edit of a page's commentary costs nothing, a change of the loop starts afresh.
+result in ``.cache/ch6/`` (gitignored), keyed by the job, the job function's code and
+the constants it reads, and the code (without docstrings and comments) of
+:mod:`mplearn.coarticulation` and of this module: a rerun after an edit of a page's
+commentary costs nothing, a change of the loop starts afresh.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import inspect
 import os
 import pickle
+import textwrap
 import time
 from multiprocessing import Pool
 from pathlib import Path
@@ -35,15 +38,27 @@ def quick() -> bool:
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _digest(function, job) -> str:
-    """Key of one job: the job, ``function``'s source and constants, the library's code."""
+def _code(source: str) -> bytes:
+    """The code of a module without its docstrings and comments (edits of text keep the cache)."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
+def _code_digest(function) -> bytes:
+    """Digest of the library's code, ``function``'s code and the constants it reads."""
     library = sorted((ROOT / "src" / "mplearn" / "coarticulation").glob("*.py")) + [Path(__file__)]
-    parts = [path.read_bytes() for path in library] + [inspect.getsource(function).encode(), repr(job).encode()]
+    parts = [_code(path.read_text()) for path in library]
+    parts.append(_code(textwrap.dedent(inspect.getsource(function))))
     names = function.__code__.co_names
     constants = {name: function.__globals__[name] for name in names if name in function.__globals__
                  and isinstance(function.__globals__[name], (int, float, str, tuple, list, dict, range))}
     parts.append(repr(sorted(constants.items())).encode())
-    return hashlib.sha1(b"\0".join(parts)).hexdigest()[:20]
+    return hashlib.sha1(b"\0".join(parts)).digest()
 
 
 def _cached_call(task):
@@ -79,7 +94,8 @@ def run_jobs(function, jobs, workers: int | None = None, chunksize: int = 2) -> 
         workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
     folder = ROOT / ".cache" / "ch6"
     folder.mkdir(parents=True, exist_ok=True)
-    paths = [folder / f"{_digest(function, job)}.pkl" for job in jobs]
+    code = _code_digest(function)
+    paths = [folder / f"{hashlib.sha1(code + repr(job).encode()).hexdigest()[:20]}.pkl" for job in jobs]
     results = [pickle.loads(path.read_bytes()) if path.exists() else None for path in paths]
     todo = [i for i, path in enumerate(paths) if not path.exists()]
     if todo:

@@ -6,12 +6,12 @@ R^2 of the noise-free primitive to the minimum-jerk trajectory through B, mean o
 trials (seeds). The loops side by side:
 
 * the text's loop (``Coarticulation``) as the thesis runs it: 100 epochs x 10 roll-outs,
-  sigma = 0.005, epsilon = 1e-10, R = 15, ELM and GBF, 5 trials;
-* the text's loop at the extension's budget: 1000 epochs, ELM, one trial;
+  sigma = 0.005, epsilon = 1e-10, R = 15, ELM and GBF, 2 trials (the thesis: 5; the
+  shared machine's time went to the extension);
 * the expected-cost loop (``ExpectedCostRefinement`` defaults: 20 candidates x 10 noisy
   roll-outs, command noise sigma = 0.3, settle = 0.2 s), ELM, 1000 epochs (R^2 also at
-  100 and 300), 5 trials; and three other readings of its cost with 2 trials: the earlier
-  settle = 0.1 s, settle = 0.1 s with command noise 0.1, and settle = 0.3 s;
+  100 and 300), 5 trials; the earlier settle = 0.1 s with 2 trials, and settle = 0.1 s
+  with command noise 0.1 with 1 trial;
 * the exact optimum of the expected cost (``_fig6.cost_optimum``; what any optimiser of
   that cost reaches, no minimum jerk in it) for settle x noise readings, 5 trials.
 
@@ -33,13 +33,14 @@ from mplearn.plot import _pyplot
 
 N_GRID = 4 if quick() else 10
 TRIALS = range(2 if quick() else 5)
+TEXT_TRIALS = TRIALS[:2]
 EPOCHS, SIGMA = 100, 0.005
 LONG = 150 if quick() else 1000
 CHECKPOINTS = tuple(e for e in (100, 300, 1000) if e <= LONG)
 A, C = np.array([-1.0, 0.0]), np.array([0.0, 0.0])
 #: Readings of the expected-cost loop run on the grid: (settle, command noise) -> trials.
 DEFAULT = (0.2, 0.3)
-READINGS = {DEFAULT: TRIALS, (0.1, 0.3): TRIALS[:2], (0.1, 0.1): TRIALS[:2], (0.3, 0.3): TRIALS[:2]}
+READINGS = {DEFAULT: TRIALS, (0.1, 0.3): TRIALS[:2], (0.1, 0.1): TRIALS[:1]}
 #: Readings whose exact cost optimum is tabulated (settle, command noise).
 OPTIMA = [(settle, noise) for settle in (0.1, 0.2, 0.3) for noise in (0.3, 0.1, 0.01)]
 #: Regions of the grid by the via point's x: behind A, between A and C, beyond C.
@@ -69,16 +70,13 @@ def run(job):
 def main():
     xs, ys = np.linspace(-1.5, 0.5, N_GRID), np.linspace(-0.95, 0.95, N_GRID)
     vias = np.array([(x, y) for y in ys for x in xs])
-    setups = {("text", "elm", EPOCHS, None): TRIALS, ("text", "gbf", EPOCHS, None): TRIALS,
-              ("text", "elm", LONG, None): TRIALS[:1]}
-    setups.update({("expected", "elm", LONG, reading): seeds for reading, seeds in READINGS.items()})
+    setups = {("expected", "elm", LONG, reading): seeds for reading, seeds in READINGS.items()}
+    setups.update({("text", "elm", EPOCHS, None): TEXT_TRIALS, ("text", "gbf", EPOCHS, None): TEXT_TRIALS})
     jobs = [(loop, enc, seed, via, epochs) + (reading or (None, None))
             for (loop, enc, epochs, reading), seeds in setups.items() for via in vias for seed in seeds]
-    # the long runs first, so that the two workers end together
-    order = sorted(range(len(jobs)), key=lambda i: -jobs[i][4] * (3 if jobs[i][0] == "text" else 2))
+    # the default first (each job is cached as it ends: an interrupted run keeps the most useful part)
     workers = 1 if os.environ.get("MPLEARN_WORKERS") == "1" else 2
-    done, seconds = run_jobs(run, [jobs[i] for i in order], workers)
-    out = dict(zip(order, done))
+    out, seconds = run_jobs(run, jobs, workers)
     result, i = {}, 0
     for key, seeds in setups.items():
         block = [out[i + k] for k in range(len(vias) * len(seeds))]
@@ -109,7 +107,7 @@ def main():
         r2 = result[loop, enc, epochs, reading][0]
         if loop == "text":
             name, label = "text", f"sigma = {SIGMA} (Eq. 6.4)"
-            marks = (0, EPOCHS) if epochs == EPOCHS else (epochs,)
+            marks = (0, EPOCHS)
         else:
             name = "expected (extension)" + (", default" if reading == DEFAULT else "")
             label = f"settle = {reading[0]} s, sigma = {reading[1]}"
@@ -143,7 +141,8 @@ def main():
     lines += ["", f"Worst via point of the expected loop (default): ({vias[worst][0]:.3f}, {vias[worst][1]:.3f}), "
               f"R^2 {final[worst]:.4f} (cost optimum {optima[worst, at_default]:.4f}).", "",
               "Thesis (Fig. 6.7, ELM only, 100 epochs): every via point of the grid above 0.96. "
-              "Target of issue 19: >= 0.96 at >= 90 of the 100 (5 trials, mean).", "", *COMMENT]
+              "Target of issue 19: >= 0.96 at >= 90 of the 100 (5 trials, mean).", "",
+              *comment(vias, result, optima)]
     write("fig6_7_via_point_grid", lines, figure(vias, result))
 
 
@@ -172,26 +171,60 @@ def figure(vias, result):
     return fig
 
 
-COMMENT = [
-    "Beside the thesis: **not reproduced by the text's loop.** The thesis's ELM explains over 96 % of",
-    "the minimum-jerk trajectory at every via point after 100 epochs; the text's loop does at 22 of",
-    "the 100 and 100 epochs lower its mean (see [fig6_6](fig6_6_learning_curves.md) for why the loop",
-    "hardly moves the primitive); 1000 epochs do not help it (26 of 100).",
-    "",
-    "**The extension: 72 of 100 after 1000 epochs (target 90, missed).** The expected-cost loop",
-    "rises from 8 to 32 (100 epochs), 63 (300) and 72 via points >= 0.96 (1000), median 0.972. It",
-    "passes at 68 of the 70 via points between A and C and beyond C, and at 4 of the 30 behind A",
-    "(x < -1: B behind the start, so the minimum-jerk path first runs away from C). There the miss",
-    "is the cost's, not the search's: the exact optimum of the same expected cost passes at 2 of",
-    "those 30 (72 of 100 overall), and the loop has reached it (mean R^2 0.971 against the",
-    "optimum's 0.970). Measured on the way (seed 0, 1000 epochs): 10 candidates per epoch reach 52",
-    "of 100 (the optimum of that run 76), so the population matters; on six hard via points between",
-    "A and C, 20 candidates give R^2 0.972 against 0.947 with 10, while a larger step",
-    "(learning_rate 0.5 or 1), smaller exploration (0.1) or 30 noise samples do not help as much",
-    "(0.947-0.963); more epochs with 10 candidates move the grid from 39 (100) to 52 (1000). The",
-    "exact optimum passes at 90 of 100 only with much smaller command noise (sigma = 0.1, seed 0;",
-    "94 at 0.05), where the noise gives less reason to smooth and the search converges more slowly.",
-]
+def comment(vias, result, optima) -> list[str]:
+    """The page's discussion, with the numbers of this run."""
+    count = lambda values: int(np.sum(values >= 0.96))
+    text0, text = (result["text", "elm", EPOCHS, None][0][:, e] for e in (0, EPOCHS))
+    gbf = result["text", "gbf", EPOCHS, None][0][:, EPOCHS]
+    loop = {reading: result["expected", "elm", LONG, reading][0] for reading in READINGS}
+    default = loop[DEFAULT]
+    behind = vias[:, 0] < -1
+    best = {k: optima[:, OPTIMA.index(k)] for k in OPTIMA}
+    met = "met" if count(default[:, LONG]) >= 90 else "missed"
+    earlier = loop[0.1, 0.3][:, LONG]
+    low = loop[0.1, 0.1][:, LONG]
+    spread = max(abs(best[st, n].mean() - best[st, 0.3].mean()) for st, n in OPTIMA)
+    return [
+        "Beside the thesis: **not reproduced by the text's loop.** The thesis's ELM explains over 96 % of",
+        f"the minimum-jerk trajectory at every via point after 100 epochs; the text's loop does at {count(text)} of",
+        f"the 100 (mean R^2 {text0.mean():.3f} after the initial fit, {text.mean():.3f} after 100 epochs; the GBF",
+        f"{count(gbf)} of 100); see [fig6_6](fig6_6_learning_curves.md) for why the loop hardly moves the primitive.",
+        "",
+        f"**The extension: {count(default[:, LONG])} of 100 after {LONG} epochs (target 90, {met}).** With its "
+        "defaults the expected-cost loop",
+        f"rises from {count(default[:, 0])} via points >= 0.96 at the start to "
+        + ", ".join(f"{count(default[:, e])} ({e} epochs)" for e in CHECKPOINTS)
+        + f", median {np.median(default[:, LONG]):.3f};",
+        f"behind A (x < -1) {count(default[behind, LONG])} of {int(behind.sum())}, elsewhere "
+        f"{count(default[~behind, LONG])} of {int((~behind).sum())}. The exact optimum of the same cost passes "
+        f"at {count(best[DEFAULT])} of 100 (mean {best[DEFAULT].mean():.3f},",
+        f"the loop's {default[:, LONG].mean():.3f}): what the loop still lacks is convergence, not a better cost.",
+        "",
+        "**What made the via points behind A fail, and the default chosen.** With the earlier settle = 0.1 s",
+        f"the loop passes at {count(earlier)} of 100 (2 trials; behind A {count(earlier[behind])} of "
+        f"{int(behind.sum())}) and its cost's optimum at {count(best[0.1, 0.3])}",
+        f"(behind A {count(best[0.1, 0.3][behind])}). The cost weighs three things: B at t = 0.5, C at the end, "
+        "and C settle seconds",
+        "later (the end velocity, weighted by settle^2). Under command noise every braking command adds",
+        "variance, so the optimum trades a little rest at C for less variance: it arrives at C still moving.",
+        "Behind A that trade is largest, because the B -> C stroke is the longest and fastest of the grid",
+        "while minimum jerk ends at rest, and R^2 there falls below 0.96. Doubling settle quadruples the",
+        f"price of the end speed: the optimum then passes at {count(best[DEFAULT])} of 100 (behind A "
+        f"{count(best[DEFAULT][behind])}), 0.3 s at {count(best[0.3, 0.3])};",
+        "larger values over-weigh the rest and pull the single via point of Sec. 6.3.2 below 0.98",
+        "([fig6_9](fig6_9_expected_cost.md)), so 0.2 s is the default, 0.1 s an option (`--settle 0.1`).",
+        "The weighting of B against C is the same lever from the other side (more weight on B: fewer",
+        "via points pass, measured at seed 0 while choosing). The noise level hardly moves the optimum",
+        f"(its mean R^2 changes by at most {spread:.4f} between sigma = 0.3 and 0.01 at any settle): in the limit",
+        "of small noise the optimum is the path that passes B and rests at C with the least command",
+        "variance, as in Harris & Wolpert; the level sets only how much task error is traded for it and",
+        "how steep the cost is in the directions the task leaves free. The experiment with command noise",
+        f"0.1 (settle 0.1 s, 1 trial): the loop passes at {count(low)} of 100, its optimum at "
+        f"{count(best[0.1, 0.1])} (behind A {count(best[0.1, 0.1][behind])});",
+        "less noise moves the optimum only a little, and the search converges more slowly on the flatter cost.",
+        "Neither reading puts the minimum-jerk model into the loop; it is only the yardstick.",
+    ]
+
 
 if __name__ == "__main__":
     main()
