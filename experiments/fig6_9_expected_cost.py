@@ -24,7 +24,7 @@ import os
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from _fig6 import TASK, cost_optimum, quick, run_jobs, write
+from _fig6 import TASK, cost_optimum, quick, run_jobs, speed, write
 from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement
 from mplearn.coarticulation._search import SETTLE
 from mplearn.metrics import r_squared
@@ -41,6 +41,12 @@ TEXT_LOOP = {"elm": {0.05: 0.8656, 0.01: 0.9153, 0.005: 0.9206, 0.001: 0.9611},
              "gbf": {0.05: 0.9610, 0.01: 0.9572, 0.005: 0.9523, 0.001: 0.9373}}
 DIAMOND = np.array([[0.0, 0.0], [0.5, 0.6], [1.0, 0.0], [0.5, -0.6], [0.0, 0.0]])
 LENGTH = float(np.sum(np.linalg.norm(np.diff(TASK, axis=0), axis=1)))  # stroke length A -> B -> C
+
+
+def cell(values) -> str:
+    """``mean +- std``; a diverged run's in powers of ten."""
+    mean, std = float(np.mean(values)), float(np.std(values))
+    return f"{mean:.4f} +- {std:.4f}" if abs(mean) < 1e3 else f"{mean:.1e} +- {std:.1e}"
 
 
 def run(job):
@@ -101,7 +107,6 @@ def main():
              "|---|---|---|---|---|" + "---|" * (len(CHECKPOINTS) + 4)]
     for (loop, enc, sigma, model_noise, settle), runs in by.items():
         r2 = np.array([r["r2"] for r in runs])
-        cell = lambda v: f"{np.mean(v):.4f} +- {np.std(v):.4f}"
         lines.append(f"| {loop} | {model_noise} | {settle if settle is not None else '-'} | {enc.upper()} | {sigma} | "
                      + " | ".join(cell(r2[:, e]) for e in CHECKPOINTS)
                      + f" | {cell([r['via'] for r in runs])} | {cell([r['goal'] for r in runs])} | "
@@ -120,11 +125,13 @@ def main():
               "R^2 to minimum jerk / B error / C error (over the stroke length). 'pinned': the onset",
               "command f(s = 1) held at 0 (the loop's design); 'free': all directions the ridge resolves.", "",
               "| encoding | settle (s) | command noise sigma | pinned | free |", "|---|---|---|---|---|"]
+    optima = {}
     for enc in ("elm", "gbf"):
         for settle, sigma in [(SETTLE, 0.5), (SETTLE, 0.3), (SETTLE, 0.1), (SETTLE, 0.01), (0.1, 0.3), (0.1, 0.01)]:
             cells = []
             for pinned in (True, False):
                 v = np.array([optimum(enc, seed, sigma, pinned, settle) for seed in range(5)])
+                optima[enc, settle, sigma, pinned] = v[:, 0].mean()
                 cells.append(f"{v[:, 0].mean():.4f} (min {v[:, 0].min():.4f}) / {v[:, 1].mean():.4f} / "
                              f"{v[:, 2].mean():.4f}")
             lines.append(f"| {enc.upper()} | {settle} | {sigma} | " + " | ".join(cells) + " |")
@@ -138,7 +145,8 @@ def main():
         r = out[offset + i]
         lines.append(f"| {job[0]} | {job[2]} | {r['r2'][0]:.4f} | {r['r2'][-1]:.4f} | {r['via']:.4f} | "
                      f"{r['goal']:.4f} |")
-    write("fig6_9_expected_cost", lines + ["", *COMMENT], figure(by))
+    shapes = [out[offset + i] for i in range(len(diamond))]
+    write("fig6_9_expected_cost", lines + ["", *comment(by, optima, shapes)], figure(by))
 
 
 def figure(by):
@@ -173,44 +181,89 @@ def figure(by):
     ax.set_aspect("equal")
     ax.set_xlabel("x (task units)")
     ax.set_ylabel("y (task units)")
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.5), ncol=2)
     ax.set_title(f"paths after {EPOCHS} epochs", fontsize=9)
     fig.tight_layout()
     return fig
 
 
-COMMENT = [
-    "**What the extension delivers.** With noise that grows with the motor command (sigma = 0.3) and",
-    "a cost that is only the expected error at B and C, the ELM primitive moves from its initial fit",
-    "(R^2 0.960) to 0.985 +- 0.002 after 1000 epochs (five seeds, every seed >= 0.98; target >= 0.98),",
-    "passing B within 0.3 % and ending within 0.4 % of the stroke length from C (targets 2 % and 1 %).",
-    "That is the exact optimum of its cost (0.985, 'pinned' below): the search has converged. The",
-    "text's loop on the same task falls to 0.92 and misses B by 8.6 % (ELM, sigma = 0.005). The GBF",
-    "rises too, less (0.944 -> 0.972, its cost optimum 0.974): **the thesis's ELM/GBF difference",
-    "appears in direction** (the global encoding gets closer to minimum jerk) **but the GBF does not",
-    "diverge**. Smaller command noise keeps the task more accurate and, with 20 candidates per epoch,",
-    "converges as far (sigma = 0.1: 0.987, 0.05: 0.984 after 1000 epochs; slower at 100 epochs). The",
-    "speed at B rises from 0.01 (strokes) to 1.57, near minimum jerk's 1.72 (ELM, seed 0,",
-    "[fig6_5_expected_cost](fig6_5_expected_cost.md)).",
-    "",
-    "**Two findings behind the design.** (1) Eq. (6.4)'s noise on the hidden states does not do it:",
-    "its variance is a ridge on the read-out, and the ill-conditioned corner fit has weights of",
-    "1e3-1e5, so the expected-cost search shrinks them and loses the task ('states' rows, R^2 far",
-    "below 0). Noise proportional to the command f itself (Harris & Wolpert's model) prices large",
-    "commands instead. (2) The onset matters: with the first command f(s = 1) free, the cost's optimum",
-    "starts with a force step and stays at R^2 0.95 ('free' column); pinned at 0, the value Eq. (5.3)",
-    "gives for strokes that start at rest, it reaches 0.985. Neither uses the minimum-jerk model.",
-    "",
-    "**Candidates per epoch.** 10 candidates (the earlier default) reach 0.980 +- 0.003 after 1000",
-    "epochs on this task (two seeds below 0.98); 20 reach 0.985 +- 0.002, and on six of the grid's hard via",
-    "points 0.972 against 0.947 ([fig6_7](fig6_7_via_point_grid.md)): the cost is a noisy estimate,",
-    "and CMA-ES copes with noise through its population. Speed: all candidates x noise draws of an",
-    "epoch are one matrix product of the DMP's exact linear response, read only at B and C; 100 epochs",
-    "of the ELM take 0.1-0.25 s on this shared machine, about 5x faster than integrating every",
-    "roll-out step by step (`benchmarks/coarticulation_speed.py`, before/after in one run; target",
-    "<= 2 s). Three via points: the ELM primitive goes from 0.49 to 0.94-0.95, passing B, C, D within",
-    "2.6 % of the path length (the text's loop, fig6_8: 0.52-0.92, via errors 4-13 %).",
-]
+def comment(by, optima, shapes) -> list[str]:
+    """The page's discussion, with the numbers of this run."""
+    def final(key, epoch=-1):
+        return np.array([r["r2"][epoch] for r in by[key]])
+
+    def errors(key):
+        return np.mean([r["via"] for r in by[key]]), np.mean([r["goal"] for r in by[key]])
+
+    elm, gbf = ("expected", "elm", 0.3, "command", SETTLE), ("expected", "gbf", 0.3, "command", SETTLE)
+    text = ("text", "elm", 0.005, "states", None)
+    earlier, silent = ("expected", "elm", 0.3, "command", 0.1), ("expected", "elm", 0.0, "command", SETTLE)
+    states = ("expected", "elm", 0.005, "states", SETTLE)
+    r2, r2_gbf = final(elm), final(gbf)
+    b_err, c_err = errors(elm)
+    low = {sigma: final(("expected", "elm", sigma, "command", SETTLE)) for sigma in EXPECTED_NOISE}
+    at100 = {sigma: final(("expected", "elm", sigma, "command", SETTLE), 100) for sigma in EXPECTED_NOISE}
+    run0 = by[elm][0]
+    x, base, middle = run0["x"], run0["baseline"], 50
+    return [
+        "**What the extension delivers.** With noise that grows with the motor command (sigma = 0.3) and",
+        "a cost that is only the expected error at B and at C at rest, the ELM primitive moves from its",
+        f"initial fit (R^2 {final(elm, 0).mean():.3f}) to {r2.mean():.4f} +- {r2.std():.4f} after {EPOCHS} "
+        f"epochs (five seeds, the lowest {r2.min():.4f};",
+        f"target >= 0.98), passing B within {100 * b_err:.2f} % and ending within {100 * c_err:.2f} % of the "
+        "stroke length from C (targets 2 % and 1 %).",
+        f"That is the exact optimum of its cost ({optima['elm', SETTLE, 0.3, True]:.4f}, 'pinned' above): the "
+        "search has converged. The text's",
+        f"loop on the same task falls to {final(text).mean():.3f} and misses B by "
+        f"{100 * errors(text)[0]:.1f} % (ELM, sigma = 0.005). With the earlier settle = 0.1 s the",
+        f"ELM reaches {final(earlier).mean():.4f} +- {final(earlier).std():.4f} (its optimum "
+        f"{optima['elm', 0.1, 0.3, True]:.4f}); 0.2 s, chosen for the grid",
+        "([fig6_7](fig6_7_via_point_grid.md)), serves this via point too.",
+        "",
+        f"**ELM against GBF.** The GBF rises as well, more slowly ({final(gbf, 0).mean():.3f} -> "
+        f"{final(gbf, 100).mean():.3f} after 100 epochs, ELM {final(elm, 100).mean():.3f})",
+        f"and to nearly as far: {r2_gbf.mean():.4f} +- {r2_gbf.std():.4f} after {EPOCHS} epochs (its optimum "
+        f"{optima['gbf', SETTLE, 0.3, True]:.4f}). **The thesis's",
+        "difference does not appear as the thesis reports it**: the global encoding ends a little closer",
+        "to minimum jerk and gets there sooner, but the GBF does not diverge, and both pass B at about",
+        "half the duration (the cost fixes the time of B; Tab. 6.1's GBF passes it at 0.35).",
+        "",
+        "**What the noise does.** The task fixes a handful of conditions (B, C, rest) and leaves most",
+        "directions of the read-out free. The variance that the command noise adds curves the cost in",
+        "those directions, so that its minimum is unique; in the limit of small noise it is the path",
+        "that fulfils the task with the least command variance (Harris & Wolpert's minimum-variance",
+        "path), which is why the optimum hardly depends on sigma (ELM, pinned: "
+        + ", ".join(f"{optima['elm', SETTLE, sg, True]:.4f} at {sg}" for sg in (0.5, 0.3, 0.1, 0.01)) + ").",
+        "The level sets how much task error is traded for less variance (B and C errors grow with sigma)",
+        "and how steep the cost is in the free directions: after 100 epochs the loop is at "
+        + ", ".join(f"{at100[sg].mean():.4f} (sigma = {sg})" for sg in EXPECTED_NOISE) + ",",
+        "after 1000 at " + ", ".join(f"{low[sg].mean():.4f}" for sg in EXPECTED_NOISE) + ". Without noise "
+        f"(sigma = 0, two seeds) nothing holds the free directions and the search drifts along them "
+        f"until the primitive is lost (R^2 {cell(final(silent))}), the",
+        "drift that the thesis's Sec. 6.4 reports signal-dependent noise to prevent. Two further",
+        "findings behind the design: (1) Eq. (6.4)'s noise on the hidden states does not do it: its",
+        "variance is a ridge on the read-out, and the ill-conditioned corner fit has weights of",
+        f"1e3-1e5, so the expected-cost search shrinks them and loses the task ('states' rows, R^2 "
+        f"{final(states).mean():.1f}).",
+        "Noise proportional to the command f itself prices large commands instead. (2) The onset",
+        "matters: with the first command f(s = 1) free, the cost's optimum starts with a force step and",
+        f"stays at R^2 {optima['elm', SETTLE, 0.3, False]:.3f} ('free' column); pinned at 0, the value Eq. (5.3) "
+        "gives for strokes that start at rest, it",
+        f"reaches {optima['elm', SETTLE, 0.3, True]:.3f}. Neither uses the minimum-jerk model.",
+        "",
+        f"**Speed at B and three via points.** The ELM primitive (seed 0) passes B at "
+        f"{speed(x)[middle]:.2f} task units/s",
+        f"(minimum jerk {speed(base)[middle]:.2f}; the strokes "
+        "stop there; [fig6_5_expected_cost](fig6_5_expected_cost.md)). Speed: all",
+        "candidates x noise draws of an epoch are one matrix product of the DMP's exact linear response,",
+        "read only at B and C (`benchmarks/coarticulation_speed.py`; target 100 epochs <= 2 s, the",
+        "'s / 100 epochs' column on this shared machine). Three via points: the ELM primitive goes from",
+        f"{shapes[0]['r2'][0]:.2f} to " + " and ".join(f"{r['r2'][-1]:.3f}" for r in shapes)
+        + " (sigma = 0.3 and 0.1), passing B, C, D within "
+        f"{100 * max(r['via'] for r in shapes):.1f} % of the path length",
+        "(the text's loop: [fig6_8](fig6_8_multi_via_points.md)).",
+    ]
+
 
 if __name__ == "__main__":
     main()
