@@ -37,11 +37,13 @@ def main():
     lines = ["# Fig. 6.5 on the expected-cost loop: co-articulation as practice proceeds", "",
              "Made by `experiments/fig6_5_expected_cost.py`: single via-point task, `ExpectedCostRefinement`",
              "defaults (command noise sigma = 0.3, settle 0.2 s, 20 candidates x 10 noisy roll-outs per epoch), seed 0.",
-             "Blue: the noisy roll-outs of the epoch's best candidate; black: the noise-free primitive;",
+             "Blue: the noisy roll-outs of the epoch's best candidate (spread: their mean distance from their",
+             "mean path); black: the noise-free primitive;",
              "red: minimum jerk through B at t = 50 (the",
              "yardstick, never used by the loop); dotted: the initial straight strokes.", "",
              "![paths and speed profiles](fig6_5_expected_cost.png)", "",
-             "| encoding | " + " | ".join(f"epoch {e}: R^2 / peak speed / speed at B" for e in SNAPSHOTS) + " |",
+             "| encoding | " + " | ".join(f"epoch {e}: R^2 / peak speed / speed at B / spread" for e in SNAPSHOTS)
+             + " |",
              "|---|" + "---|" * len(SNAPSHOTS)]
     middle = 50
     for column, encoding in enumerate(("elm", "gbf")):
@@ -68,13 +70,17 @@ def main():
             profile.set_ylabel("speed (task units / s)")
             profile.set_title("speed (red: minimum jerk, black: primitive)", fontsize=9)
             v = speed(x)
-            cells.append(f"{model.history_[epoch]['r2_min_jerk']:.4f} / {v.max():.2f} / {v[middle]:.2f}")
+            record = model.history_[epoch]
+            cells.append(f"{record['r2_min_jerk']:.4f} / {v.max():.2f} / {v[middle]:.2f} / {record['spread']:.4f}")
         lines.append(f"| {encoding.upper()} | " + " | ".join(cells) + " |")
     base = speed(runs["elm"][0].baseline_)
     initial = speed(runs["elm"][0].initial_)
     last = SNAPSHOTS[-1]
     elm, gbf = (speed(runs[encoding][1][last][0]) for encoding in ("elm", "gbf"))
     gbf_mid = speed(runs["gbf"][1][SNAPSHOTS[-2]][0])[middle]
+
+    def spread(encoding, epoch):
+        return runs[encoding][0].history_[epoch]["spread"]
     lines += ["", f"Minimum jerk: peak speed {base.max():.2f}, speed at B {base[middle]:.2f}; the initial strokes "
               f"stop at B (speed {initial[middle]:.2f}).", "",
               "Beside the thesis (Fig. 6.5): as there, the two strokes that stop at B become one motion",
@@ -83,9 +89,14 @@ def main():
               f"ELM (minimum jerk {base[middle]:.2f} task units/s), with a peak speed of {elm.max():.2f} (minimum jerk "
               f"{base.max():.2f}); the",
               f"GBF, slower at first ({gbf_mid:.2f} after {SNAPSHOTS[-2]} epochs), passes B at {gbf[middle]:.2f} "
-              f"with a peak of {gbf.max():.2f}. As in the",
-              "thesis's figure, the spread of the noisy roll-outs does not vanish: the noise is part of the",
-              "task. Learning curves and three via points: [fig6_9_expected_cost](fig6_9_expected_cost.md);",
+              f"with a peak of {gbf.max():.2f}. The thesis",
+              "reports that the variation of the roll-outs is reduced as learning proceeds; here their spread",
+              f"goes from {spread('elm', SNAPSHOTS[0]):.4f} to {spread('elm', last):.4f} (ELM) and from "
+              f"{spread('gbf', SNAPSHOTS[0]):.4f} to {spread('gbf', last):.4f} (GBF) task units"
+              + (": it grows, under noise that scales with the command; the thesis's reduced variation"
+                 " is not reproduced by this loop." if spread("elm", last) > spread("elm", 1)
+                 else " (reproduced)."),
+              "Learning curves and three via points: [fig6_9_expected_cost](fig6_9_expected_cost.md);",
               "the grid: [fig6_7](fig6_7_via_point_grid.md)."]
     figure.tight_layout()
     write("fig6_5_expected_cost", lines, figure)
