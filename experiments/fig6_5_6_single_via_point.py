@@ -9,17 +9,16 @@ epoch: R^2 of the noise-free primitive to the minimum-jerk trajectory through B 
 t = 50 (Eq. 6.5) and its distance to C. A second table runs 1000 epochs with each of
 the three state-harvest readings (``harvest``). Writes
 ``docs/results/fig6_5_coarticulation.{md,png}`` and ``fig6_6_learning_curves.{md,png}``.
-``MPLEARN_QUICK=1`` runs 300 epochs instead of 10 000.
+``MPLEARN_QUICK=1`` runs 300 epochs instead of 10 000. Runs on two processes, each
+run cached (``_fig6.run_jobs``).
 """
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from _fig6 import NOISE_LEVELS, TASK, quick, speed, write
+from _fig6 import NOISE_LEVELS, TASK, quick, run_jobs, speed, write
 from mplearn.coarticulation import HARVESTS, Coarticulation
 from mplearn.plot import _pyplot
 
@@ -42,22 +41,24 @@ def long_run(encoding, sigma, seed=0):
     return model, snapshots
 
 
+def job(task):
+    """One run: ``("long", encoding, sigma)`` (``long_run``) or ``(harvest, encoding, sigma)``."""
+    kind, encoding, sigma = task
+    with threadpool_limits(1, user_api="blas"):
+        if kind == "long":
+            return long_run(encoding, sigma)
+        return Coarticulation(encoding, noise=sigma, n_epochs=min(1000, EPOCHS), harvest=kind,
+                              random_state=0).fit(TASK).history_
+
+
 def main():
     plt = _pyplot()
-    runs = {}
-    with threadpool_limits(1, user_api="blas"):
-        for encoding in ("elm", "gbf"):
-            for sigma in NOISE_LEVELS:
-                clock = time.perf_counter()
-                runs[encoding, sigma] = long_run(encoding, sigma)
-                print(f"{encoding} sigma={sigma}: {time.perf_counter() - clock:.1f} s", flush=True)
-        ablation = {}
-        for harvest in HARVESTS:
-            for encoding in ("elm", "gbf"):
-                for sigma in NOISE_LEVELS:
-                    model = Coarticulation(encoding, noise=sigma, n_epochs=min(1000, EPOCHS),
-                                           harvest=harvest, random_state=0).fit(TASK)
-                    ablation[harvest, encoding, sigma] = model.history_
+    tasks = [("long", encoding, sigma) for encoding in ("elm", "gbf") for sigma in NOISE_LEVELS]
+    tasks += [(harvest, encoding, sigma) for harvest in HARVESTS for encoding in ("elm", "gbf")
+              for sigma in NOISE_LEVELS]
+    results, _ = run_jobs(job, tasks, chunksize=1)
+    runs = {task[1:]: result for task, result in zip(tasks, results) if task[0] == "long"}
+    ablation = {task: result for task, result in zip(tasks, results) if task[0] != "long"}
 
     # ---- Fig. 6.5: paths and speed profiles after 10, 500 and EPOCHS epochs
     figure, axes = plt.subplots(len(SNAPSHOTS), 4, figsize=(16, 3.6 * len(SNAPSHOTS)), squeeze=False)

@@ -93,7 +93,9 @@ def main():
              f"per epoch, sigma = {SIGMA}, epsilon = 1e-10, R = 15, harvest = 'rollout'. Expected-cost loop",
              "(extension, `ExpectedCostRefinement`): 20 candidates x 10 noisy roll-outs per epoch, command",
              "noise sigma and settle (the seconds after the end at which C must still be held, i.e. the",
-             "weight of arriving at rest) as given; the defaults are settle = 0.2 s, sigma = 0.3.", "",
+             "weight of arriving at rest) as given; the defaults are settle = 0.2 s, sigma = 0.3. In the",
+             "picture: one circle per via point, coloured by R^2, black rim where >= 0.96; red squares A and C.",
+             "",
              "![grid](fig6_7_via_point_grid.png)", "",
              "| loop | encoding | reading | trials | epoch | min R^2 | median | mean | via points >= 0.96 | >= 0.98 |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -183,7 +185,10 @@ def comment(vias, result, optima) -> list[str]:
     met = "met" if count(default[:, LONG]) >= 90 else "missed"
     earlier = loop[0.1, 0.3][:, LONG]
     low = loop[0.1, 0.1][:, LONG]
-    spread = max(abs(best[st, n].mean() - best[st, 0.3].mean()) for st, n in OPTIMA)
+    gap = best[DEFAULT].mean() - default[:, LONG].mean()
+    reached = ("the loop has reached it" if gap < 0.005 else
+               "what the loop still lacks is convergence, not a better cost")
+    behind_best = ", ".join(f"{count(best[0.1, n][behind])} at sigma = {n}" for n in (0.3, 0.1, 0.01))
     return [
         "Beside the thesis: **not reproduced by the text's loop.** The thesis's ELM explains over 96 % of",
         f"the minimum-jerk trajectory at every via point after 100 epochs; the text's loop does at {count(text)} of",
@@ -194,11 +199,13 @@ def comment(vias, result, optima) -> list[str]:
         "defaults the expected-cost loop",
         f"rises from {count(default[:, 0])} via points >= 0.96 at the start to "
         + ", ".join(f"{count(default[:, e])} ({e} epochs)" for e in CHECKPOINTS)
-        + f", median {np.median(default[:, LONG]):.3f};",
-        f"behind A (x < -1) {count(default[behind, LONG])} of {int(behind.sum())}, elsewhere "
-        f"{count(default[~behind, LONG])} of {int((~behind).sum())}. The exact optimum of the same cost passes "
-        f"at {count(best[DEFAULT])} of 100 (mean {best[DEFAULT].mean():.3f},",
-        f"the loop's {default[:, LONG].mean():.3f}): what the loop still lacks is convergence, not a better cost.",
+        + f", median {np.median(default[:, LONG]):.3f},",
+        f"lowest {default[:, LONG].min():.3f}; behind A (x < -1) {count(default[behind, LONG])} of "
+        f"{int(behind.sum())}, elsewhere {count(default[~behind, LONG])} of {int((~behind).sum())}. The exact "
+        f"optimum of the same cost passes at {count(best[DEFAULT])} of 100",
+        f"(mean {best[DEFAULT].mean():.3f}, the loop's {default[:, LONG].mean():.3f}): {reached}. "
+        "As in the thesis, the via point's place",
+        "has little effect once the loop has converged.",
         "",
         "**What made the via points behind A fail, and the default chosen.** With the earlier settle = 0.1 s",
         f"the loop passes at {count(earlier)} of 100 (2 trials; behind A {count(earlier[behind])} of "
@@ -206,23 +213,22 @@ def comment(vias, result, optima) -> list[str]:
         f"(behind A {count(best[0.1, 0.3][behind])}). The cost weighs three things: B at t = 0.5, C at the end, "
         "and C settle seconds",
         "later (the end velocity, weighted by settle^2). Under command noise every braking command adds",
-        "variance, so the optimum trades a little rest at C for less variance: it arrives at C still moving.",
+        "variance, so the optimum trades some rest at C for less variance: it arrives at C still moving",
+        "(measured while choosing, not in this script: end speed of the optimum behind A 0.26 task units/s",
+        "with 0.1 s, 0.13 with 0.2 s, seed 0).",
         "Behind A that trade is largest, because the B -> C stroke is the longest and fastest of the grid",
-        "while minimum jerk ends at rest, and R^2 there falls below 0.96. Doubling settle quadruples the",
-        f"price of the end speed: the optimum then passes at {count(best[DEFAULT])} of 100 (behind A "
-        f"{count(best[DEFAULT][behind])}), 0.3 s at {count(best[0.3, 0.3])};",
-        "larger values over-weigh the rest and pull the single via point of Sec. 6.3.2 below 0.98",
-        "([fig6_9](fig6_9_expected_cost.md)), so 0.2 s is the default, 0.1 s an option (`--settle 0.1`).",
-        "The weighting of B against C is the same lever from the other side (more weight on B: fewer",
-        "via points pass, measured at seed 0 while choosing). The noise level hardly moves the optimum",
-        f"(its mean R^2 changes by at most {spread:.4f} between sigma = 0.3 and 0.01 at any settle): in the limit",
-        "of small noise the optimum is the path that passes B and rests at C with the least command",
-        "variance, as in Harris & Wolpert; the level sets only how much task error is traded for it and",
-        "how steep the cost is in the directions the task leaves free. The experiment with command noise",
-        f"0.1 (settle 0.1 s, 1 trial): the loop passes at {count(low)} of 100, its optimum at "
-        f"{count(best[0.1, 0.1])} (behind A {count(best[0.1, 0.1][behind])});",
-        "less noise moves the optimum only a little, and the search converges more slowly on the flatter cost.",
-        "Neither reading puts the minimum-jerk model into the loop; it is only the yardstick.",
+        "while minimum jerk ends at rest, and R^2 there falls below 0.96. The optima at settle = 0.1 s",
+        f"show that it is the noise that makes the trade: behind A {behind_best} (of",
+        f"{int(behind.sum())}). Doubling settle quadruples the price of the end speed: the optimum then passes "
+        f"at {count(best[DEFAULT])} of 100 at every",
+        f"noise level (behind A {count(best[DEFAULT][behind])}), 0.3 s too (mean {best[0.3, 0.3].mean():.3f}). "
+        "On the single via point of Sec. 6.3.2 the optimum is",
+        "highest at 0.2 s and falls for longer settling ([fig6_9](fig6_9_expected_cost.md)), so 0.2 s is the",
+        "default and 0.1 s an option (`--settle 0.1`). Lowering the noise instead (sigma = 0.1, settle 0.1 s,",
+        f"1 trial) helps the optimum ({count(best[0.1, 0.1])} of 100) more than the loop ({count(low)} of 100 after "
+        f"{LONG} epochs): the cost is flatter where the",
+        "task leaves it free and the search converges more slowly. Neither reading puts the minimum-jerk",
+        "model into the loop; it is only the yardstick.",
     ]
 
 

@@ -127,7 +127,8 @@ def main():
               "| encoding | settle (s) | command noise sigma | pinned | free |", "|---|---|---|---|---|"]
     optima = {}
     for enc in ("elm", "gbf"):
-        for settle, sigma in [(SETTLE, 0.5), (SETTLE, 0.3), (SETTLE, 0.1), (SETTLE, 0.01), (0.1, 0.3), (0.1, 0.01)]:
+        for settle, sigma in [(SETTLE, 0.5), (SETTLE, 0.3), (SETTLE, 0.1), (SETTLE, 0.01), (0.1, 0.3), (0.1, 0.01),
+                              (0.3, 0.3), (0.5, 0.3), (1.0, 0.3)]:
             cells = []
             for pinned in (True, False):
                 v = np.array([optimum(enc, seed, sigma, pinned, settle) for seed in range(5)])
@@ -216,9 +217,10 @@ def comment(by, optima, shapes) -> list[str]:
         "search has converged. The text's",
         f"loop on the same task falls to {final(text).mean():.3f} and misses B by "
         f"{100 * errors(text)[0]:.1f} % (ELM, sigma = 0.005). With the earlier settle = 0.1 s the",
-        f"ELM reaches {final(earlier).mean():.4f} +- {final(earlier).std():.4f} (its optimum "
-        f"{optima['elm', 0.1, 0.3, True]:.4f}); 0.2 s, chosen for the grid",
-        "([fig6_7](fig6_7_via_point_grid.md)), serves this via point too.",
+        f"ELM reaches {final(earlier).mean():.4f} +- {final(earlier).std():.4f}. The optimum by settle (sigma = "
+        "0.3): " + ", ".join(f"{optima['elm', st, 0.3, True]:.4f} at {st} s" for st in (0.1, 0.2, 0.3, 0.5, 1.0))
+        + ";",
+        "0.2 s, the default chosen for the grid ([fig6_7](fig6_7_via_point_grid.md)), is also the best here.",
         "",
         f"**ELM against GBF.** The GBF rises as well, more slowly ({final(gbf, 0).mean():.3f} -> "
         f"{final(gbf, 100).mean():.3f} after 100 epochs, ELM {final(elm, 100).mean():.3f})",

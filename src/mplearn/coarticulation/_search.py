@@ -18,6 +18,11 @@ they are from the via points at their passage times and from the goal at the end
 about jerk or smoothness is in the cost. Because the score is the expected error
 under the noise, the variance that a larger command induces is paid for; the
 minimum-jerk model never enters the loop, it is only the yardstick of ``history_``.
+The task fixes a handful of conditions and leaves most directions of the read-out
+free; the variance curves the cost in them, so its minimum is unique: for small noise
+the path that fulfils the task with the least command variance (Harris & Wolpert's
+minimum-variance path). Without noise the search drifts along the free directions
+and loses the primitive (``docs/results/fig6_9_expected_cost.md``).
 
 One epoch (all candidates x noise samples in one batched roll-out):
 
@@ -69,8 +74,8 @@ LOOPS = ("text", "expected")
 
 #: Seconds after the end at which the goal must still be held (:func:`task_cost`). The
 #: text says only that C is reached; 0.2 s is the weight of arriving at rest that serves
-#: the grid of Fig. 6.7 (``docs/results/fig6_7_via_point_grid.md``); 0.1 s is the
-#: earlier reading, kept as an option.
+#: the grid of Fig. 6.7 (100 of 100 via points >= 0.96, against 72 with 0.1 s;
+#: ``docs/results/fig6_7_via_point_grid.md``); 0.1 s is the earlier reading, an option.
 SETTLE = 0.2
 
 
@@ -146,14 +151,15 @@ class ExpectedCostRefinement(Coarticulation):
     settle : float, default 0.2
         Seconds after the end at which the goal must still be held (see
         :func:`task_cost`): how much arriving at rest counts, against passing B and
-        reaching C. A departure from the earlier 0.1 (the text gives no value): with 0.1
-        the noise makes it cheaper to arrive at C still moving than to brake, most of all
-        for via points behind the start (the longest, fastest B -> C stroke), and the
-        cost's optimum there lies below R^2 0.96 to minimum jerk; 0.2 quadruples the price
-        of the end speed (measured over the grid of Fig. 6.7, seed 0: exact optimum of the
-        cost >= 0.96 at 70 of 100 via points with 0.1, 100 with 0.2; single via point,
-        five seeds, 0.985 and 0.988; ``docs/results/fig6_7_via_point_grid.md``). Larger
-        values (0.5, 1) over-weigh the rest and lower R^2 again.
+        reaching C. A departure from the earlier 0.1 (the text has no such term; it says
+        only that C is reached): with 0.1 the noise makes it cheaper to arrive at C still
+        moving than to brake, most of all for via points behind the start (the longest,
+        fastest B -> C stroke), and the cost's optimum there lies below R^2 0.96 to
+        minimum jerk; 0.2 quadruples the price of the end speed. Measured on the grid of
+        Fig. 6.7 after 1000 epochs: R^2 >= 0.96 at 72 of 100 via points with 0.1 (2
+        trials), 100 of 100 with 0.2 (5 trials); single via point, five seeds, 0.985 and
+        0.988 (``docs/results/fig6_7_via_point_grid.md``, ``fig6_9_expected_cost.md``).
+        Longer settling (0.5, 1) over-weighs the rest and lowers R^2 again.
     stiffness, n_steps, duration, epsilon, random_state
         As for :class:`~mplearn.coarticulation.Coarticulation`.
 
@@ -170,9 +176,12 @@ class ExpectedCostRefinement(Coarticulation):
     -----
     The initial fit uses the noise-free states (``noisy_initial=False``): the noise here
     scores candidates and is never harvested, so it does not regularise the read-out.
-    The default noise is larger than the text's: a command noise of 0.05 or less costs
-    the corner strokes too little variance to be worth smoothing away (measured R^2
-    against the noise level in ``docs/results/fig6_9_expected_cost.md``).
+    The default noise is larger than the text's: the optimum of the cost hardly depends
+    on it (single via point, ELM: R^2 0.9871-0.9878 for sigma from 0.01 to 0.5), but a
+    larger noise trades more task error for less variance and curves the cost more
+    steeply where the task leaves it flat, and the search converges sooner (after 100
+    epochs R^2 0.970 at 0.3, 0.967 at 0.1; ``docs/results/fig6_9_expected_cost.md``).
+    With ``noise=0`` the loop runs but drifts (see the module docstring).
     """
 
     harvest = "clean"
