@@ -76,7 +76,9 @@ COMMENT = [
     '(ELM mean distance 0.115, 0.161, 0.416 for sigma = 1e-4, 1e-3, 1e-2); at sigma = 0.01 the',
     'ELM shape collapses (R^2 0.52), since its noise-regularised fit of four strokes with 15',
     'nearly linear neurons is too coarse. The GBF keeps the shape better (R^2 0.93-0.95) but also',
-    'drifts away from the corners over the epochs.',
+    'drifts away from the corners over the epochs. The expected-cost loop (the extension) on the same',
+    'diamond keeps the corners within a few per cent of the path length and rises to R^2 above 0.93',
+    '([fig6_9](fig6_9_expected_cost.md)).',
 ]
 
 if __name__ == "__main__":

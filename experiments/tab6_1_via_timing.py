@@ -56,7 +56,9 @@ COMMENT = [
     'Beside the thesis: as there, the GBF primitive passes the via point earlier than the ELM one',
     'at every noise level, and the timing hardly depends on the seed. The values differ: our ELM',
     "passes B late (0.55-0.65 instead of 0.45), our GBF at 0.44-0.55 instead of 0.35. The thesis's",
-    'table lost three of its four ELM cells.',
+    'table lost three of its four ELM cells. The expected-cost loop (the extension) passes B at about',
+    'half the duration with either encoding, because its cost asks for B at t = 0.5 (via timing in',
+    '[fig6_9](fig6_9_expected_cost.md)): there the earlier GBF of the thesis does not appear.',
 ]
 
 if __name__ == "__main__":

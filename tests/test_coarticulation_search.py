@@ -149,3 +149,14 @@ def test_cma_converges_on_an_exact_cost_that_is_flat_in_some_directions():
     assert np.isfinite(search.sigma) and np.all(np.isfinite(x))
     assert values.min() >= 0.5e-14 * values.max()  # bounded condition (to the roundoff of eigvalsh)
     assert np.max(np.abs(x[:4])) < 1e-6  # it still converges where the cost sees it
+
+
+def test_settle_is_the_price_of_arriving_at_rest():
+    # a via point behind the start: the long, fast stroke B -> C is where the noise makes
+    # arriving moving cheaper than braking; a longer settle buys a slower arrival at C
+    points = np.array([[-1.0, 0.0], [-1.5, 0.1], [0.0, 0.0]])
+    end_speed = []
+    for settle in (0.1, 0.4):
+        x = ExpectedCostRefinement("elm", n_epochs=150, settle=settle, random_state=0).fit(points).trajectory()
+        end_speed.append(np.linalg.norm(x[-1] - x[-2]) * (len(x) - 1))
+    assert end_speed[1] < 0.8 * end_speed[0]
