@@ -76,8 +76,12 @@ def main():
             path.plot(*TASK.T, "ko", markersize=4)
             path.set_aspect("equal")
             path.set_title(f"{encoding.upper()}, sigma = {SNAPSHOT_NOISE}, epoch {epoch}", fontsize=9)
+            path.set_xlabel("x (task units)")
+            path.set_ylabel("y (task units)")
             profile.set_title("speed (blue: roll-outs, red: minimum jerk)", fontsize=9)
             profile.set_xlabel("time step")
+            profile.set_ylabel("speed (task units / s)")
+    figure.tight_layout()
     lines = ["# Fig. 6.5: co-articulation on the single via-point task", "",
              "Made by `experiments/fig6_5_6_single_via_point.py`: A = (-1, 0), B = (0.6510, -0.4276),",
              "C = (0, 0); Park DMP K = 7, D = 2 sqrt(K), 100 steps, fixed duration; R = 15 ELM",
@@ -106,10 +110,11 @@ def main():
             axes[2 * column].semilogx(epochs, [h["r2_min_jerk"] for h in history], label=f"sigma = {sigma}")
             axes[2 * column + 1].semilogx(epochs, [h["target_distance"] for h in history], label=f"sigma = {sigma}")
         axes[2 * column].set_ylabel(f"{encoding.upper()}: R^2 to min. jerk")
-        axes[2 * column + 1].set_ylabel(f"{encoding.upper()}: distance to C")
+        axes[2 * column + 1].set_ylabel(f"{encoding.upper()}: distance to C (task units)")
     for ax in axes:
         ax.legend(fontsize=7)
         ax.set_xlabel("epoch + 1")
+    figure.tight_layout()
     lines = ["# Fig. 6.6: learning curves, ELM against GBF", "",
              "Made by `experiments/fig6_5_6_single_via_point.py` (settings as in",
              f"[fig6_5](fig6_5_coarticulation.md)); {EPOCHS} epochs x 10 roll-outs, seed 0, harvest = 'rollout'.",
@@ -145,7 +150,8 @@ COMMENT_65 = [
     'Beside the thesis (Fig. 6.5): as there, the variation of the roll-outs shrinks with learning',
     '(spread 0.012 -> 0.004 for the ELM); unlike there, the primitive does not become the',
     'minimum-jerk motion: the ELM cuts the corner inside B from the first fit on and its speed',
-    'profile keeps a deep minimum near B. Discussion in [fig6_6](fig6_6_learning_curves.md).',
+    'profile keeps a deep minimum near B. Discussion in [fig6_6](fig6_6_learning_curves.md); the',
+    'extension on the same task: [fig6_5_expected_cost](fig6_5_expected_cost.md).',
 ]
 COMMENT_66 = [
     "Beside the thesis (Fig. 6.6): the thesis's ELM rises to R^2 = 0.98 and its GBF diverges; the",
@@ -173,7 +179,9 @@ COMMENT_66 = [
     "With harvest 'clean' the GBF diverges at sigma = 0.001 (R^2 -24 and -4600 after 1000 epochs), as",
     'the thesis reports, but the ELM is erratic too (0.93 and 0.68). No setting we tried',
     'makes the ELM converge towards the minimum-jerk path; its best values are early chance jumps.',
-    'The ceiling of the noisy-harvest reading: [fig6_6_ceiling](fig6_6_ceiling.md).',
+    'The ceiling of the noisy-harvest reading: [fig6_6_ceiling](fig6_6_ceiling.md). The extension',
+    'that does co-articulate (expected-cost loop, both encodings, the same task):',
+    '[fig6_9_expected_cost](fig6_9_expected_cost.md).',
 ]
 
 if __name__ == "__main__":

@@ -261,9 +261,9 @@ def comment(by, optima, shapes) -> list[str]:
         "read only at B and C (`benchmarks/coarticulation_speed.py`; target 100 epochs <= 2 s, the",
         "'s / 100 epochs' column on this shared machine). Three via points: the ELM primitive goes from",
         f"{shapes[0]['r2'][0]:.2f} to " + " and ".join(f"{r['r2'][-1]:.3f}" for r in shapes)
-        + " (sigma = 0.3 and 0.1), passing B, C, D within "
-        f"{100 * max(r['via'] for r in shapes):.1f} % of the path length",
-        "(the text's loop: [fig6_8](fig6_8_multi_via_points.md)).",
+        + " (sigma = 0.3 and 0.1); its mean distance to B, C, D is "
+        f"{100 * max(r['via'] for r in shapes):.1f} % of the path length at most,",
+        "but it cuts B (picture and the text's loop: [fig6_8](fig6_8_multi_via_points.md)).",
     ]
 
 
