@@ -176,6 +176,7 @@ def figure(vias, result):
 def comment(vias, result, optima) -> list[str]:
     """The page's discussion, with the numbers of this run."""
     count = lambda values: int(np.sum(values >= 0.96))
+    n = len(vias)
     text0, text = (result["text", "elm", EPOCHS, None][0][:, e] for e in (0, EPOCHS))
     gbf = result["text", "gbf", EPOCHS, None][0][:, EPOCHS]
     loop = {reading: result["expected", "elm", LONG, reading][0] for reading in READINGS}
@@ -188,27 +189,27 @@ def comment(vias, result, optima) -> list[str]:
     gap = best[DEFAULT].mean() - default[:, LONG].mean()
     reached = ("the loop has reached it" if gap < 0.005 else
                "what the loop still lacks is convergence, not a better cost")
-    behind_best = ", ".join(f"{count(best[0.1, n][behind])} at sigma = {n}" for n in (0.3, 0.1, 0.01))
+    behind_best = ", ".join(f"{count(best[0.1, noise][behind])} at sigma = {noise}" for noise in (0.3, 0.1, 0.01))
     return [
         "Beside the thesis: **not reproduced by the text's loop.** The thesis's ELM explains over 96 % of",
         f"the minimum-jerk trajectory at every via point after 100 epochs; the text's loop does at {count(text)} of",
-        f"the 100 (mean R^2 {text0.mean():.3f} after the initial fit, {text.mean():.3f} after 100 epochs; the GBF",
-        f"{count(gbf)} of 100); see [fig6_6](fig6_6_learning_curves.md) for why the loop hardly moves the primitive.",
+        f"the {n} (mean R^2 {text0.mean():.3f} after the initial fit, {text.mean():.3f} after 100 epochs; the GBF",
+        f"{count(gbf)} of {n}); see [fig6_6](fig6_6_learning_curves.md) for why the loop hardly moves the primitive.",
         "",
-        f"**The extension: {count(default[:, LONG])} of 100 after {LONG} epochs (target 90, {met}).** With its "
+        f"**The extension: {count(default[:, LONG])} of {n} after {LONG} epochs (target 90 of 100, {met}).** With its "
         "defaults the expected-cost loop",
         f"rises from {count(default[:, 0])} via points >= 0.96 at the start to "
         + ", ".join(f"{count(default[:, e])} ({e} epochs)" for e in CHECKPOINTS)
         + f", median {np.median(default[:, LONG]):.3f},",
         f"lowest {default[:, LONG].min():.3f}; behind A (x < -1) {count(default[behind, LONG])} of "
         f"{int(behind.sum())}, elsewhere {count(default[~behind, LONG])} of {int((~behind).sum())}. The exact "
-        f"optimum of the same cost passes at {count(best[DEFAULT])} of 100",
+        f"optimum of the same cost passes at {count(best[DEFAULT])} of {n}",
         f"(mean {best[DEFAULT].mean():.3f}, the loop's {default[:, LONG].mean():.3f}): {reached}. "
         "As in the thesis, the via point's place",
         "has little effect once the loop has converged.",
         "",
         "**What made the via points behind A fail, and the default chosen.** With the earlier settle = 0.1 s",
-        f"the loop passes at {count(earlier)} of 100 (2 trials; behind A {count(earlier[behind])} of "
+        f"the loop passes at {count(earlier)} of {n} (2 trials; behind A {count(earlier[behind])} of "
         f"{int(behind.sum())}) and its cost's optimum at {count(best[0.1, 0.3])}",
         f"(behind A {count(best[0.1, 0.3][behind])}). The cost weighs three things: B at t = 0.5, C at the end, "
         "and C settle seconds",
@@ -220,12 +221,12 @@ def comment(vias, result, optima) -> list[str]:
         "while minimum jerk ends at rest, and R^2 there falls below 0.96. The optima at settle = 0.1 s",
         f"show that it is the noise that makes the trade: behind A {behind_best} (of",
         f"{int(behind.sum())}). Doubling settle quadruples the price of the end speed: the optimum then passes "
-        f"at {count(best[DEFAULT])} of 100 at every",
+        f"at {count(best[DEFAULT])} of {n} at every",
         f"noise level (behind A {count(best[DEFAULT][behind])}), 0.3 s too (mean {best[0.3, 0.3].mean():.3f}). "
         "On the single via point of Sec. 6.3.2 the optimum is",
         "highest at 0.2 s and falls for longer settling ([fig6_9](fig6_9_expected_cost.md)), so 0.2 s is the",
         "default and 0.1 s an option (`--settle 0.1`). Lowering the noise instead (sigma = 0.1, settle 0.1 s,",
-        f"1 trial) helps the optimum ({count(best[0.1, 0.1])} of 100) more than the loop ({count(low)} of 100 after "
+        f"1 trial) helps the optimum ({count(best[0.1, 0.1])} of {n}) more than the loop ({count(low)} of {n} after "
         f"{LONG} epochs): the cost is flatter where the",
         "task leaves it free and the search converges more slowly. Neither reading puts the minimum-jerk",
         "model into the loop; it is only the yardstick.",
