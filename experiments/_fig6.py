@@ -9,7 +9,6 @@ commentary costs nothing, a change of the loop starts afresh.
 
 from __future__ import annotations
 
-import ast
 import hashlib
 import inspect
 import os
@@ -21,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from _nivf_common import _code  # the code of a module without docstrings and comments
 from _results import RESULTS, write  # noqa: F401  (used by the scripts)
 
 #: The single via-point task of Sec. 6.3.2: A = (-1, 0), B = (0.6510, -0.4276), C = (0, 0).
@@ -36,17 +36,6 @@ def quick() -> bool:
 
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _code(source: str) -> bytes:
-    """The code of a module without its docstrings and comments (edits of text keep the cache)."""
-    tree = ast.parse(source)
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree).encode()
 
 
 def _code_digest(function) -> bytes:
