@@ -9,17 +9,16 @@ epoch: R^2 of the noise-free primitive to the minimum-jerk trajectory through B 
 t = 50 (Eq. 6.5) and its distance to C. A second table runs 1000 epochs with each of
 the three state-harvest readings (``harvest``). Writes
 ``docs/results/fig6_5_coarticulation.{md,png}`` and ``fig6_6_learning_curves.{md,png}``.
-``MPLEARN_QUICK=1`` runs 300 epochs instead of 10 000.
+``MPLEARN_QUICK=1`` runs 300 epochs instead of 10 000. Runs on two processes, each
+run cached (``_fig6.run_jobs``).
 """
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from _fig6 import NOISE_LEVELS, TASK, quick, speed, write
+from _fig6 import NOISE_LEVELS, TASK, quick, run_jobs, speed, write
 from mplearn.coarticulation import HARVESTS, Coarticulation
 from mplearn.plot import _pyplot
 
@@ -42,22 +41,24 @@ def long_run(encoding, sigma, seed=0):
     return model, snapshots
 
 
+def job(task):
+    """One run: ``("long", encoding, sigma)`` (``long_run``) or ``(harvest, encoding, sigma)``."""
+    kind, encoding, sigma = task
+    with threadpool_limits(1, user_api="blas"):
+        if kind == "long":
+            return long_run(encoding, sigma)
+        return Coarticulation(encoding, noise=sigma, n_epochs=min(1000, EPOCHS), harvest=kind,
+                              random_state=0).fit(TASK).history_
+
+
 def main():
     plt = _pyplot()
-    runs = {}
-    with threadpool_limits(1, user_api="blas"):
-        for encoding in ("elm", "gbf"):
-            for sigma in NOISE_LEVELS:
-                clock = time.perf_counter()
-                runs[encoding, sigma] = long_run(encoding, sigma)
-                print(f"{encoding} sigma={sigma}: {time.perf_counter() - clock:.1f} s", flush=True)
-        ablation = {}
-        for harvest in HARVESTS:
-            for encoding in ("elm", "gbf"):
-                for sigma in NOISE_LEVELS:
-                    model = Coarticulation(encoding, noise=sigma, n_epochs=min(1000, EPOCHS),
-                                           harvest=harvest, random_state=0).fit(TASK)
-                    ablation[harvest, encoding, sigma] = model.history_
+    tasks = [("long", encoding, sigma) for encoding in ("elm", "gbf") for sigma in NOISE_LEVELS]
+    tasks += [(harvest, encoding, sigma) for harvest in HARVESTS for encoding in ("elm", "gbf")
+              for sigma in NOISE_LEVELS]
+    results, _ = run_jobs(job, tasks, chunksize=1)
+    runs = {task[1:]: result for task, result in zip(tasks, results) if task[0] == "long"}
+    ablation = {task: result for task, result in zip(tasks, results) if task[0] != "long"}
 
     # ---- Fig. 6.5: paths and speed profiles after 10, 500 and EPOCHS epochs
     figure, axes = plt.subplots(len(SNAPSHOTS), 4, figsize=(16, 3.6 * len(SNAPSHOTS)), squeeze=False)
@@ -75,8 +76,12 @@ def main():
             path.plot(*TASK.T, "ko", markersize=4)
             path.set_aspect("equal")
             path.set_title(f"{encoding.upper()}, sigma = {SNAPSHOT_NOISE}, epoch {epoch}", fontsize=9)
+            path.set_xlabel("x (task units)")
+            path.set_ylabel("y (task units)")
             profile.set_title("speed (blue: roll-outs, red: minimum jerk)", fontsize=9)
             profile.set_xlabel("time step")
+            profile.set_ylabel("speed (task units / s)")
+    figure.tight_layout()
     lines = ["# Fig. 6.5: co-articulation on the single via-point task", "",
              "Made by `experiments/fig6_5_6_single_via_point.py`: A = (-1, 0), B = (0.6510, -0.4276),",
              "C = (0, 0); Park DMP K = 7, D = 2 sqrt(K), 100 steps, fixed duration; R = 15 ELM",
@@ -105,10 +110,11 @@ def main():
             axes[2 * column].semilogx(epochs, [h["r2_min_jerk"] for h in history], label=f"sigma = {sigma}")
             axes[2 * column + 1].semilogx(epochs, [h["target_distance"] for h in history], label=f"sigma = {sigma}")
         axes[2 * column].set_ylabel(f"{encoding.upper()}: R^2 to min. jerk")
-        axes[2 * column + 1].set_ylabel(f"{encoding.upper()}: distance to C")
+        axes[2 * column + 1].set_ylabel(f"{encoding.upper()}: distance to C (task units)")
     for ax in axes:
         ax.legend(fontsize=7)
         ax.set_xlabel("epoch + 1")
+    figure.tight_layout()
     lines = ["# Fig. 6.6: learning curves, ELM against GBF", "",
              "Made by `experiments/fig6_5_6_single_via_point.py` (settings as in",
              f"[fig6_5](fig6_5_coarticulation.md)); {EPOCHS} epochs x 10 roll-outs, seed 0, harvest = 'rollout'.",
@@ -144,7 +150,8 @@ COMMENT_65 = [
     'Beside the thesis (Fig. 6.5): as there, the variation of the roll-outs shrinks with learning',
     '(spread 0.012 -> 0.004 for the ELM); unlike there, the primitive does not become the',
     'minimum-jerk motion: the ELM cuts the corner inside B from the first fit on and its speed',
-    'profile keeps a deep minimum near B. Discussion in [fig6_6](fig6_6_learning_curves.md).',
+    'profile keeps a deep minimum near B. Discussion in [fig6_6](fig6_6_learning_curves.md); the',
+    'extension on the same task: [fig6_5_expected_cost](fig6_5_expected_cost.md).',
 ]
 COMMENT_66 = [
     "Beside the thesis (Fig. 6.6): the thesis's ELM rises to R^2 = 0.98 and its GBF diverges; the",
@@ -172,7 +179,9 @@ COMMENT_66 = [
     "With harvest 'clean' the GBF diverges at sigma = 0.001 (R^2 -24 and -4600 after 1000 epochs), as",
     'the thesis reports, but the ELM is erratic too (0.93 and 0.68). No setting we tried',
     'makes the ELM converge towards the minimum-jerk path; its best values are early chance jumps.',
-    'The ceiling of the noisy-harvest reading: [fig6_6_ceiling](fig6_6_ceiling.md).',
+    'The ceiling of the noisy-harvest reading: [fig6_6_ceiling](fig6_6_ceiling.md). The extension',
+    'that does co-articulate (expected-cost loop, both encodings, the same task):',
+    '[fig6_9_expected_cost](fig6_9_expected_cost.md).',
 ]
 
 if __name__ == "__main__":

@@ -18,6 +18,11 @@ they are from the via points at their passage times and from the goal at the end
 about jerk or smoothness is in the cost. Because the score is the expected error
 under the noise, the variance that a larger command induces is paid for; the
 minimum-jerk model never enters the loop, it is only the yardstick of ``history_``.
+The task fixes a handful of conditions and leaves most directions of the read-out
+free; the variance curves the cost in them, so its minimum is unique: for small noise
+the path that fulfils the task with the least command variance (Harris & Wolpert's
+minimum-variance path). Without noise the search drifts along the free directions
+and loses the primitive (``docs/results/fig6_9_expected_cost.md``).
 
 One epoch (all candidates x noise samples in one batched roll-out):
 
@@ -67,8 +72,14 @@ NOISE_MODELS = ("command", "states")
 #: The refinement loops: the text's (Fig. 6.2, :class:`Coarticulation`) and this one.
 LOOPS = ("text", "expected")
 
+#: Seconds after the end at which the goal must still be held (:func:`task_cost`). The
+#: text says only that C is reached; 0.2 s is the weight of arriving at rest that serves
+#: the grid of Fig. 6.7 (100 of 100 via points >= 0.96, against 72 with 0.1 s;
+#: ``docs/results/fig6_7_via_point_grid.md``); 0.1 s is the earlier reading, an option.
+SETTLE = 0.2
 
-def task_cost(U, V, points, indices, settle: float = 0.1) -> np.ndarray:
+
+def task_cost(U, V, points, indices, settle: float = SETTLE) -> np.ndarray:
     """Squared task error of roll-outs: via points at their times, goal at the end.
 
     ``J = (sum_i |u(t_i) - p_i|^2 + |u(T) - g|^2 + |u(T) + settle v(T) - g|^2) / L^2``
@@ -84,7 +95,8 @@ def task_cost(U, V, points, indices, settle: float = 0.1) -> np.ndarray:
         Start, via points, goal.
     indices : sequence of int
         Sample index of each via point.
-    settle : float, default 0.1
+    settle : float, default :data:`SETTLE` (0.2)
+        Seconds; ``settle^2`` weighs the squared end velocity.
 
     Returns
     -------
@@ -136,9 +148,18 @@ class ExpectedCostRefinement(Coarticulation):
         Floor of the search's largest standard deviation.
     learning_rate : float, default 0.2
         Share of the recombined step the read-out takes per epoch.
-    settle : float, default 0.1
+    settle : float, default 0.2
         Seconds after the end at which the goal must still be held (see
-        :func:`task_cost`).
+        :func:`task_cost`): how much arriving at rest counts, against passing B and
+        reaching C. A departure from the earlier 0.1 (the text has no such term; it says
+        only that C is reached): with 0.1 the noise makes it cheaper to arrive at C still
+        moving than to brake, most of all for via points behind the start (the longest,
+        fastest B -> C stroke), and the cost's optimum there lies below R^2 0.96 to
+        minimum jerk; 0.2 quadruples the price of the end speed. Measured on the grid of
+        Fig. 6.7 after 1000 epochs: R^2 >= 0.96 at 72 of 100 via points with 0.1 (2
+        trials), 100 of 100 with 0.2 (5 trials); single via point, five seeds, 0.985 and
+        0.988 (``docs/results/fig6_7_via_point_grid.md``, ``fig6_9_expected_cost.md``).
+        Longer settling (0.5, 1) over-weighs the rest and lowers R^2 again.
     stiffness, n_steps, duration, epsilon, random_state
         As for :class:`~mplearn.coarticulation.Coarticulation`.
 
@@ -155,9 +176,12 @@ class ExpectedCostRefinement(Coarticulation):
     -----
     The initial fit uses the noise-free states (``noisy_initial=False``): the noise here
     scores candidates and is never harvested, so it does not regularise the read-out.
-    The default noise is larger than the text's: a command noise of 0.05 or less costs
-    the corner strokes too little variance to be worth smoothing away (measured R^2
-    against the noise level in ``docs/results/fig6_9_expected_cost.md``).
+    The default noise is larger than the text's: the optimum of the cost hardly depends
+    on it (single via point, ELM: R^2 0.9871-0.9878 for sigma from 0.01 to 0.5), but a
+    larger noise trades more task error for less variance and curves the cost more
+    steeply where the task leaves it flat, and the search converges sooner (after 100
+    epochs R^2 0.970 at 0.3, 0.967 at 0.1; ``docs/results/fig6_9_expected_cost.md``).
+    With ``noise=0`` the loop runs but drifts (see the module docstring).
     """
 
     harvest = "clean"
@@ -166,7 +190,7 @@ class ExpectedCostRefinement(Coarticulation):
     def __init__(self, encoding: str = "elm", *, n_features: int = 15, n_epochs: int = 100,
                  n_rollouts: int = 20, n_samples: int = 10, noise: float = 0.3,
                  noise_model: str = "command", exploration: float = 0.5, min_exploration: float = 0.005,
-                 learning_rate: float = 0.2, settle: float = 0.1,
+                 learning_rate: float = 0.2, settle: float = SETTLE,
                  stiffness: float = 7.0, n_steps: int = 100, duration: float = 1.0,
                  epsilon: float = REGULARISATION, random_state=None):
         # not super().__init__: harvest and noisy_initial are fixed here (class attributes),
