@@ -9,9 +9,9 @@ import pytest
 #: package of mplearn except those in NOT_YET
 MODULES = ["mplearn", "mplearn.io", "mplearn.plot", "mplearn.data", "mplearn._extras", "mplearn.trajectory",
            "mplearn.metrics", "mplearn.demo", "mplearn.baselines", "mplearn.benchmark", "mplearn.bootstrap",
-           "mplearn.decompose", "mplearn.dmp", "mplearn.elm", "mplearn.robot", "mplearn.serve"]
+           "mplearn.decompose", "mplearn.dmp", "mplearn.elm", "mplearn.robot", "mplearn.serve", "mplearn.coarticulation"]
 #: temporary: packages whose annotations are still to be completed; each joins MODULES when done
-NOT_YET = ["mplearn.stable", "mplearn.coarticulation"]
+NOT_YET = ["mplearn.stable"]
 
 
 def _unannotated(function, name):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import Seed
 from mplearn.dmp import ELMFeatures, GaussianBasis
 from mplearn.elm import draw_hidden_layer
 
@@ -35,7 +36,7 @@ def _n_features(n_features) -> int:
     return int(n_features)
 
 
-def elm_encoding(n_features: int = 15, *, weight_range: float = 1.0, random_state=None) -> ELMFeatures:
+def elm_encoding(n_features: int = 15, *, weight_range: float = 1.0, random_state: Seed = None) -> ELMFeatures:
     """The global encoding: an ELM hidden layer on the phase, Eq. (6.2).
 
     Parameters
@@ -80,7 +81,7 @@ def gbf_encoding(n_features: int = 15, *, variance: float = 0.1) -> GaussianBasi
     return GaussianBasis(np.linspace(1.0, 0.0, n), np.full(n, 1.0 / (2.0 * variance)))
 
 
-def make_encoding(encoding: str, n_features: int = 15, random_state=None):
+def make_encoding(encoding: str, n_features: int = 15, random_state: Seed = None) -> ELMFeatures | GaussianBasis:
     """``elm_encoding`` or ``gbf_encoding`` by name (``"elm"`` or ``"gbf"``)."""
     if encoding == "elm":
         return elm_encoding(n_features, random_state=random_state)

@@ -23,11 +23,12 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.coarticulation._encoding import ENCODINGS, REGULARISATION, make_encoding
 from mplearn.coarticulation._measures import target_distance, via_timing
 from mplearn.coarticulation._noise import _check_sigma, noise_scale
 from mplearn.data._synthetic import compose_strokes, minimum_jerk_via_points
-from mplearn.dmp import coupling, forcing_residual, integrate, phase, system_gains
+from mplearn.dmp import ELMFeatures, GaussianBasis, coupling, forcing_residual, integrate, phase, system_gains
 from mplearn.elm import OnlineReadout
 from mplearn.metrics import r_squared
 
@@ -36,8 +37,9 @@ __all__ = ["Coarticulation", "HARVESTS", "forcing_targets", "integrate_forcing",
 HARVESTS = ("rollout", "fresh", "clean")
 
 
-def noisy_rollouts(features, coef, start, goal, theta, n_rollouts: int, *, n_steps: int = 100,
-                   duration: float = 1.0, stiffness: float = 7.0, random_state=None):
+def noisy_rollouts(features: ELMFeatures | GaussianBasis, coef: ArrayLike, start: ArrayLike, goal: ArrayLike,
+                   theta: ArrayLike, n_rollouts: int, *, n_steps: int = 100, duration: float = 1.0,
+                   stiffness: float = 7.0, random_state: Seed = None) -> tuple[np.ndarray, np.ndarray]:
     """``M`` roll-outs of a Park DMP with signal-dependent noise on its hidden states.
 
     At every time step and for every roll-out the forcing term is ``f = h^(s) W`` with
@@ -91,7 +93,8 @@ def noisy_rollouts(features, coef, start, goal, theta, n_rollouts: int, *, n_ste
     return np.swapaxes(U, 0, 1), states
 
 
-def integrate_forcing(f, start, goal, duration: float = 1.0, stiffness: float = 7.0):
+def integrate_forcing(f: ArrayLike, start: ArrayLike, goal: ArrayLike, duration: float = 1.0,
+                      stiffness: float = 7.0) -> tuple[np.ndarray, np.ndarray]:
     """Roll Park's DMP (Eq. 5.1) out for given forcing values, all paths at once.
 
     ``tau^2 u'' = K (g - u) - D tau u' + K (f(s) - s (g - u0))`` from rest at ``start``,
@@ -119,7 +122,7 @@ def integrate_forcing(f, start, goal, duration: float = 1.0, stiffness: float = 
     return integrate(starts, np.zeros_like(starts), q, t[1] - t[0], K, D, duration)
 
 
-def forcing_targets(U, duration: float = 1.0, stiffness: float = 7.0) -> np.ndarray:
+def forcing_targets(U: ArrayLike, duration: float = 1.0, stiffness: float = 7.0) -> np.ndarray:
     """Forcing-term targets of Eq. (5.3) for Park's system from recorded paths.
 
     ``f = (tau^2 u'' - K (g - u) + D tau u') / K + s (g - u0)`` with velocity and
@@ -254,7 +257,7 @@ class Coarticulation(BaseEstimator):
     def __init__(self, encoding: str = "elm", *, n_features: int = 15, n_epochs: int = 100,
                  n_rollouts: int = 10, noise: float = 0.005, stiffness: float = 7.0,
                  n_steps: int = 100, duration: float = 1.0, epsilon: float = REGULARISATION,
-                 harvest: str = "rollout", noisy_initial: bool = True, random_state=None):
+                 harvest: str = "rollout", noisy_initial: bool = True, random_state: Seed = None):
         self._store_loop_params(encoding, n_features, n_epochs, n_rollouts, noise, stiffness, n_steps,
                                 duration, epsilon, random_state)
         self.harvest = harvest
@@ -291,7 +294,7 @@ class Coarticulation(BaseEstimator):
 
     # ----------------------------------------------------------------- fitting
     @single_threaded
-    def fit(self, points, times=None) -> Coarticulation:
+    def fit(self, points: ArrayLike, times: ArrayLike | None = None) -> Coarticulation:
         """Initial data and fit (Fig. 6.2 (1)-(2)), then ``n_epochs`` epochs.
 
         Parameters
@@ -379,7 +382,8 @@ class Coarticulation(BaseEstimator):
                               n_rollouts, n_steps=self.n_steps, duration=self.duration,
                               stiffness=self.stiffness, random_state=rng)
 
-    def rollout(self, n_rollouts: int | None = None, noise: float | None = None, random_state=None):
+    def rollout(self, n_rollouts: int | None = None, noise: float | None = None,
+                random_state: Seed = None) -> np.ndarray:
         """Roll the current primitive out; the model is not changed.
 
         Parameters

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike
 
 __all__ = ["target_distance", "via_timing"]
 
@@ -19,7 +20,7 @@ def _paths(x, name: str) -> np.ndarray:
     return x
 
 
-def via_timing(x, via) -> np.ndarray:
+def via_timing(x: ArrayLike, via: ArrayLike) -> np.ndarray:
     """When a path passes a via point, as a fraction of the duration (Tab. 6.1).
 
     The sample closest to ``via`` is the "estimated" via point; its index divided by
@@ -41,7 +42,7 @@ def via_timing(x, via) -> np.ndarray:
     return float(value) if x.ndim == 2 else value
 
 
-def target_distance(x, target) -> np.ndarray:
+def target_distance(x: ArrayLike, target: ArrayLike) -> np.ndarray:
     """Euclidean distance of the last sample of each path to the target (units of ``x``)."""
     x = _paths(x, "x")
     distance = np.linalg.norm(x[..., -1, :] - np.asarray(target, dtype=float), axis=-1)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, Seed
 
 __all__ = ["noise_scale", "signal_dependent_noise"]
 
@@ -23,7 +24,7 @@ def _check_sigma(sigma) -> float:
     return float(sigma)
 
 
-def noise_scale(H, sigma: float) -> np.ndarray:
+def noise_scale(H: ArrayLike, sigma: float) -> np.ndarray:
     """``theta = sigma * std(H)``, the per-neuron noise level of Eq. (6.4).
 
     Parameters
@@ -43,7 +44,8 @@ def noise_scale(H, sigma: float) -> np.ndarray:
     return _check_sigma(sigma) * H.std(axis=0)
 
 
-def signal_dependent_noise(H, sigma: float, random_state=None, *, size=None, theta=None) -> np.ndarray:
+def signal_dependent_noise(H: ArrayLike, sigma: float, random_state: Seed = None, *,
+                           size: int | tuple[int, ...] | None = None, theta: ArrayLike | None = None) -> np.ndarray:
     """Noisy states ``h^ = h + epsilon``, ``epsilon ~ N(0, diag(theta^2))``, Eq. (6.4).
 
     Parameters

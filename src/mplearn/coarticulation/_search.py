@@ -58,6 +58,7 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import check_fitted
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, Seed
 from mplearn.coarticulation._cma import Exploration
 from mplearn.coarticulation._encoding import REGULARISATION
 from mplearn.coarticulation._loop import Coarticulation
@@ -79,7 +80,8 @@ LOOPS = ("text", "expected")
 SETTLE = 0.2
 
 
-def task_cost(U, V, points, indices, settle: float = SETTLE) -> np.ndarray:
+def task_cost(U: np.ndarray, V: np.ndarray, points: ArrayLike, indices: ArrayLike,
+              settle: float = SETTLE) -> np.ndarray:
     """Squared task error of roll-outs: via points at their times, goal at the end.
 
     ``J = (sum_i |u(t_i) - p_i|^2 + |u(T) - g|^2 + |u(T) + settle v(T) - g|^2) / L^2``
@@ -192,7 +194,7 @@ class ExpectedCostRefinement(Coarticulation):
                  noise_model: str = "command", exploration: float = 0.5, min_exploration: float = 0.005,
                  learning_rate: float = 0.2, settle: float = SETTLE,
                  stiffness: float = 7.0, n_steps: int = 100, duration: float = 1.0,
-                 epsilon: float = REGULARISATION, random_state=None):
+                 epsilon: float = REGULARISATION, random_state: Seed = None):
         # not super().__init__: harvest and noisy_initial are fixed here (class attributes),
         # and a scikit-learn estimator's __init__ sets its own parameters only
         self._store_loop_params(encoding, n_features, n_epochs, n_rollouts, noise, stiffness, n_steps,
@@ -266,7 +268,8 @@ class ExpectedCostRefinement(Coarticulation):
         self.seconds_ += time.perf_counter() - clock
         return self
 
-    def rollout(self, n_rollouts: int | None = None, noise: float | None = None, random_state=None):
+    def rollout(self, n_rollouts: int | None = None, noise: float | None = None,
+                random_state: Seed = None) -> np.ndarray:
         """Roll the current primitive out under this loop's noise model; the model is not changed.
 
         As :meth:`Coarticulation.rollout`, but with ``noise_model="command"`` the noise
