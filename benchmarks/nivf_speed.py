@@ -41,36 +41,32 @@ from mplearn.data import LASA_SHAPES
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 MODELS = ("L_P", "L_ELM", "SEDS")
 NOTES = [
-    "- Times: the machine was shared with six other jobs (load 10-16 on 2 cores) and two fits "
-    "ran at once, so the medians are several times an idle machine's (before this sweep, "
-    "idle: L_P 0.20 s, L_ELM 0.40 s); the time targets cannot be judged from this run.",
-    "- L_ELM's field uses input scaling 2 (NiVF's default for L_ELM since issue 16): with 1, "
-    "the logistic features are nearly linear on the data and Leaf_2 ranged 0.006-0.021 over "
-    "seeds (reproductions from some demo starts cut straight to the target); with 2 it is "
-    "0.0078 ± 0.0010 over 10 seeds. The mean over shapes moved from 0.0144 (3 seeds, scaling "
-    "1) to the value above; Angle and J-2 got slightly worse (0.0143 -> 0.0160, 0.0178 -> 0.0196).",
-    "- A fit that fails its own stability check is redone with the next draw (at most twice): "
-    "4 of the L_ELM fits here (CShape 0, Line 2, DoubleBendedLine 3, Sshape 3) failed at their "
-    "first draw and were rerun with that rule; the others never trigger it.",
-    "- Why some L_ELM seeds score much better or worse (DoubleBendedLine, BendedLine; 10 seeds, "
-    "one draw, measured before this table was regenerated): the spread of E_traj is the spread "
-    "between reproductions that stop or cut straight to the target and those that follow the "
-    "shape. DoubleBendedLine's demos start 11 mm from the target and run 86-107 mm: seed 3 "
-    "(E_traj 0.0028, the best) stops within 40-150 steps below 1 mm/s from every start (E_rev "
-    "0.186), seed 8 (E_traj 0.053, the worst) follows 37-48 mm of the shape (E_rev 0.082). The "
-    "candidate's M (0.15-0.26 over seeds) does not predict which (seed 3: 0.167, seed 8: 0.233); "
-    "with one candidate fixed, the field's hidden layer alone moves E_rev from 0.098 to 0.158. "
-    "So E_traj as printed rewards the draws that skip the shape, and a small std of it on these "
-    "shapes is no sign of a better model. Over 10 seeds the reproductions cover 10 % "
-    "(DoubleBendedLine) and 37 % (BendedLine) of the demos' path length; the choice among 3 draws "
-    "(`n_draws=3`) cuts E_traj's std/mean from 0.70 to 0.18 and 0.41 to 0.30 and lowers E_rev, "
-    "but raises E_traj and triples the fit time (docs/results/tab3_2_seed_spread.md).",
-    "- E_rev much larger than E_traj (BendedLine, DoubleBendedLine, Leaf_1, Snake) means "
-    "reproductions that stop early (Alg. 4.3's rule: speed below 1 mm/s) in a slow region "
-    "before the target: Eq. 3.22 as printed does not charge the part they skip.",
+    "- Times: the machine was shared with other jobs (load 8-12 on 2 cores) and two fits ran "
+    "at once, so the medians are several times an idle machine's (docs/results/performance.md "
+    "times the fits on an idle machine); the time targets cannot be judged from this run.",
+    "- E_traj and E_rev are measured on reproductions that run the whole horizon (5 times the "
+    "longest demo; Sec. 3.5 runs its trajectories for N_max steps), the default of "
+    "`evaluate_field` since issue 16; the columns 'stop rule' are the same fits with the "
+    "reproductions stopped by Alg. 4.3's rule (below 1 mm/s after 40 steps), the reading of "
+    "the tables before. Where the field is slow near the demos' starts (they start at rest, "
+    "or move against the candidate), whether a run stops there after 40 steps or runs on "
+    "depends on the draw, and a stopped run scores well forward because it touches only the "
+    "demos' first points: that was most of the spread over seeds on BendedLine, "
+    "DoubleBendedLine and Snake. SEDS hardly moves between the two readings.",
+    "- L_ELM's field uses input scaling 2 (NiVF's default for L_ELM): with 1, the logistic "
+    "features are nearly linear on the data and Leaf_2's reproductions from some demo starts "
+    "cut straight to the target.",
+    "- A fit that fails its own stability check is redone with the next draw (at most twice).",
+    "- What is left of the spread (docs/results/tab3_2_seed_spread.md): the field leaving one "
+    "demo where the candidate disagrees with it (Leaf_2: one demo starts slowly against the "
+    "candidate; the field leaves its start at a draw-dependent angle), and reproductions that "
+    "cut straight to the target where the demos first move away from it (DoubleBendedLine, "
+    "BendedLine: E_rev several times E_traj). Neither a larger inward margin, epsilon 1e-5 or "
+    "1e-3, nor 200 hidden neurons removes it.",
 ]
 KEYS = (("time", "t[s]", 2), ("stability", "S", 2), ("e_traj", "E_traj", 4),
-        ("e_traj_reverse", "E_rev", 4), ("M", "M", 3))
+        ("e_traj_reverse", "E_rev", 4), ("e_traj_stop", "E_traj stop rule", 4),
+        ("e_traj_reverse_stop", "E_rev stop rule", 4), ("M", "M", 3))
 
 
 def _cell(results, model, shape, key, digits):
@@ -86,21 +82,26 @@ def summary(results, shapes) -> list[str]:
     def means(model, key="e_traj"):
         return np.array([seed_stats(results, model, s, key)[0] for s in shapes])
 
-    def cvs(model):
-        return np.array([seed_stats(results, model, s)[1] / seed_stats(results, model, s)[0] for s in shapes])
+    def cvs(model, key="e_traj"):
+        return np.array([seed_stats(results, model, s, key)[1] / seed_stats(results, model, s, key)[0]
+                         for s in shapes])
 
     lines = ["## Summary", "",
              "Mean over shapes of the per-shape means over seeds (± std over the seeds that every "
              "shape has of the mean over shapes); time: median of all fits.", "",
-             "| model | median time [s] | min stability | fits with S=1 | mean E_traj | mean E_traj reverse | mean E_velo | mean M | worst std/mean of E_traj |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| model | median time [s] | min stability | fits with S=1 | mean E_traj | mean E_traj reverse | "
+             "mean E_velo | mean M | worst std/mean of E_traj | shapes with std/mean <= 0.15 | "
+             "same, stop rule: mean E_traj, shapes with std/mean <= 0.15 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in MODELS:
         stability, cv = every(m, "stability"), cvs(m)
         mean, std = over_shapes(results, m, shapes)
         lines.append(f"| {m} | {np.median(every(m, 'time')):.2f} | {np.nanmin(stability):.2f} | "
                      f"{int(np.sum(stability == 1.0))}/{len(stability)} | {mean:.4f} ± {std:.4f} | "
                      f"{means(m, 'e_traj_reverse').mean():.4f} | {means(m, 'e_velo').mean():.3f} | "
-                     f"{np.nanmean(means(m, 'M')):.4f} | {cv.max():.2f} ({shapes[int(np.argmax(cv))]}) |")
+                     f"{np.nanmean(means(m, 'M')):.4f} | {cv.max():.2f} ({shapes[int(np.argmax(cv))]}) | "
+                     f"{int(np.sum(cv <= 0.15))}/{len(shapes)} | {means(m, 'e_traj_stop').mean():.4f}, "
+                     f"{int(np.sum(cvs(m, 'e_traj_stop') <= 0.15))}/{len(shapes)} |")
     e, cv = means("L_ELM"), cvs("L_ELM")
     checks = [(f"min stability ratio {m}", np.nanmin(every(m, "stability")), 1.0, ">=") for m in MODELS]
     checks.append(("mean E_traj L_ELM vs thesis 0.0145", e.mean(), 0.0145, "<="))
@@ -109,6 +110,8 @@ def summary(results, shapes) -> list[str]:
             checks.append((f"E_traj L_ELM {shape} vs thesis {thesis}", e[shapes.index(shape)], thesis, "<="))
     checks.append(("shapes with L_ELM std/mean <= 0.15", float(np.sum(cv <= 0.15)), float(len(shapes)), ">="))
     checks.append(("worst L_ELM std/mean of E_traj", cv.max(), 0.15, "<="))
+    checks.append(("shapes with L_ELM std/mean <= 0.15, reproductions stopped by Alg. 4.3 (before)",
+                   float(np.sum(cvs("L_ELM", "e_traj_stop") <= 0.15)), float(len(shapes)), ">="))
     checks.append(("median time L_P [s]", np.median(every("L_P", "time")), 0.5, "<="))
     checks.append(("median time L_ELM [s]", np.median(every("L_ELM", "time")), 1.0, "<="))
     lines += ["", "## Targets (issue 16)", "", "| check | measured | target | ratio | met |",
@@ -116,6 +119,11 @@ def summary(results, shapes) -> list[str]:
     for name, value, target, how in checks:
         met = value >= target if how == ">=" else value <= target
         lines.append(f"| {name} | {value:.4g} | {how} {target:.4g} | {value / target:.3f} | {'yes' if met else 'NO'} |")
+    lines.append("")
+    for key, reading in (("e_traj", "whole horizon"), ("e_traj_stop", "stop rule")):
+        over = [f"{s} {c:.2f}" for s, c in zip(shapes, cvs("L_ELM", key)) if c > 0.15]
+        lines.append(f"- L_ELM shapes with std/mean of E_traj above 0.15, {reading}: "
+                     + (", ".join(over) or "none") + ".")
     return lines
 
 

@@ -49,7 +49,7 @@ def fit_nivf(demos, lyapunov, seed, *, use_control=True, **params) -> dict:
         measures = evaluate_field(model.predict, demos, model.workspace_.low, model.workspace_.high,
                                   control=model.control if use_control else model.predict,
                                   gradient=model.lyapunov_gradient, target=model.target_,
-                                  radius=model.radius, tolerance=model.radius, random_state=seed)
+                                  radius=model.radius, random_state=seed)
     return {"model": model, "time": model.train_seconds_, "M": model.violation_,
             "U1": model.n_constraints_["lyapunov"], "U2": model.n_constraints_["border"],
             "stable": model.stable_, "eval_time": time.perf_counter() - started, **measures}
@@ -90,11 +90,11 @@ ROOT = Path(__file__).resolve().parents[1]
 _CODE = [*sorted((ROOT / "src" / "mplearn" / "stable").glob("*.py")),
          ROOT / "src" / "mplearn" / "baselines" / "_seds.py"]
 # readings of Eq. 3.22 measured from the same reproductions (tab3_2_measure_readings.md)
-READINGS = {"e_traj": "Eq. 3.22 as printed: reproduction -> own demo, resampled, stop rule",
+READINGS = {"e_traj": "Eq. 3.22 as printed: reproduction -> own demo, resampled, the whole horizon",
             "e_traj_reverse": "demonstration -> reproduction (charges skipped parts)",
             "e_traj_all": "reproduction -> nearest point of any demo",
-            "e_traj_raw": "reproduction -> own demo, raw Euler points (no resampling)",
-            "e_traj_no_stop": "as printed, but reproductions run the whole horizon (no stop rule)"}
+            "e_traj_raw": "reproduction -> own demo, raw Euler points (no resampling), stop rule",
+            "e_traj_stop": "as printed, reproductions stopped by Alg. 4.3's rule (below 1 mm/s after 40 steps)"}
 
 
 def _code(source: str) -> bytes:
@@ -152,13 +152,16 @@ def measure(job) -> dict:
                            target=target, random_state=seed, n_starts=100 if model_name == "SEDS" else 0)
         paths = r["paths"]
         finite = all(np.all(np.isfinite(path)) for path in paths)
-        free = reproduce(control, demos, tolerance=0.0)
+        stopped = reproduce(control, demos, tolerance=1.0)
+        stopped_finite = all(np.all(np.isfinite(p)) for p in stopped)
     row = {"time": float(seconds), "stability": r["stability_ratio"], "M": r["violation"],
            "e_velo": r["e_velo"], "e_traj": r["e_traj"], "e_traj_reverse": r["e_traj_reverse"],
            "e_traj_all": trajectory_error(paths, demos, reference="all") if finite else float("inf"),
-           "e_traj_raw": trajectory_error(paths, demos, resample=False) if finite else float("inf"),
-           "e_traj_no_stop": (trajectory_error(free, demos)
-                              if all(np.all(np.isfinite(p)) for p in free) else float("inf")),
+           # raw points of a run that never stops pile up at the target: stopped runs
+           "e_traj_raw": trajectory_error(stopped, demos, resample=False) if stopped_finite else float("inf"),
+           "e_traj_stop": trajectory_error(stopped, demos) if stopped_finite else float("inf"),
+           "e_traj_reverse_stop": (trajectory_error(stopped, demos, reverse=True)
+                                   if stopped_finite else float("inf")),
            **extra}
     return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in row.items()}
 

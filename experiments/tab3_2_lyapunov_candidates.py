@@ -40,8 +40,8 @@ READINGS_TEXT = [
     "SEDS is 1.6x (A-shape) and 2.1x (J-2-shape) the thesis's. Without resampling (`e_traj_raw`) "
     "J-2 matches (slow SEDS reproductions put many raw points near the target, where they cost "
     "little) but A-shape does not; the nearest point of any demo (`e_traj_all`) brings A-shape "
-    "below the thesis's value and leaves J-2 above it; the stop rule changes nothing "
-    "(`e_traj_no_stop`). The normalisation 1/(T N_ds) only scales all models alike and cannot "
+    "below the thesis's value and leaves J-2 above it; Alg. 4.3's stop rule hardly changes "
+    "SEDS (`e_traj_stop`; `e_traj` runs the whole horizon, as Sec. 3.5 does). The normalisation 1/(T N_ds) only scales all models alike and cannot "
     "fix a ratio that differs between shapes.",
     "- **The data differ, not only the measure.** M(L_q) depends on the data alone and is "
     "0.203 on our A-shape against the thesis's 0.008, 0.335 against 0.198 on J-2 "
@@ -53,9 +53,9 @@ READINGS_TEXT = [
     "an hour for 26 shapes) reached 0.0190 on A-shape under the printed reading, ours 0.028; "
     "3000 L-BFGS-B iterations instead of 500 gave 0.0275 and 0.0243 on seeds 0 and 1 (500: "
     "0.0299, 0.0242).",
-    "- **Comparison reading**: Eq. 3.22 as printed (`e_traj`) is used in every table, with "
-    "`e_traj_reverse` beside it (a reproduction that stops early or cuts a corner scores well "
-    "forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
+    "- **Comparison reading**: Eq. 3.22 as printed on reproductions over the whole horizon "
+    "(`e_traj`) is used in every table, with `e_traj_reverse` beside it (a reproduction that "
+    "stops early or cuts a corner scores well forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
     "(`reference=\"all\"`, `resample=False`, `reverse=True`).",
 ]
 THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj

@@ -95,3 +95,25 @@ def test_violation_of_lasa_data_by_the_quadratic_candidate():
     # the J-2 shape first moves away from the target: L_q is violated (Fig. 3.8a)
     assert lyapunov_violation(lambda x: 2 * x, load("lasa:JShape_2")) > 0.1
     assert lyapunov_violation(lambda x: 2 * x, load("lasa:Worm")) < 0.05
+
+
+def test_evaluate_field_reproductions_run_past_a_slow_start_unless_the_stop_rule_is_asked():
+    # demos from (10, 0) and (0, 20) straight to the origin; the field crawls (0.5 units/s,
+    # below the stop rule's 1) within 0.5 units of each start, then converges as -5 x
+    from mplearn.stable import evaluate_field
+    demos = straight_demos()
+    starts = np.array([d.x[0] for d in demos])
+
+    def field(x):
+        slow = np.min(np.linalg.norm(x[:, None, :] - starts[None], axis=2), axis=1) < 0.5
+        crawl = -0.5 * x / (np.linalg.norm(x, axis=1, keepdims=True) + 1e-12)
+        return np.where(slow[:, None], crawl, -5.0 * x)
+
+    low, high = np.array([-5.0, -5.0]), np.array([15.0, 25.0])
+    whole = evaluate_field(field, demos, low, high, n_starts=0)
+    stopped = evaluate_field(field, demos, low, high, n_starts=0, tolerance=1.0)
+    assert whole["end_distance"] < 0.5 < 8.0 < stopped["end_distance"]
+    # the stopped runs lie on the demos' first points: forward E_traj hardly charges them,
+    # the reverse one charges the skipped rest
+    assert stopped["e_traj"] < 0.01 < 0.1 < stopped["e_traj_reverse"]
+    assert whole["e_traj_reverse"] < 0.01

@@ -169,7 +169,7 @@ def reproduce(field, demos, *, tolerance: float = 1.0, min_steps: int = 40,
 
 
 def evaluate_field(field, demos, low, high, *, control=None, gradient=None, target=None,
-                   n_starts: int = 100, radius: float = 1.0, tolerance: float = 1.0, dt=None,
+                   n_starts: int = 100, radius: float = 1.0, tolerance: float = 0.0, dt=None,
                    n_steps=None, random_state=0) -> dict:
     """The measures of Sec. 3.5 / 3.5.3 for any field ``(n, d) -> (n, d)`` (NiVF, SEDS).
 
@@ -192,8 +192,15 @@ def evaluate_field(field, demos, low, high, *, control=None, gradient=None, targ
         e.g. for an NiVF whose fit already ran them (``verification_``).
     radius : float, default 1
         Convergence radius of the stability runs (LASA: 1 mm).
-    tolerance : float, default 1
+    tolerance : float, default 0
         Stop rule of the reproductions (Alg. 4.3; LASA: 1 mm/s; data in metres: 0.001).
+        0, the default, runs every reproduction for the whole horizon, as Sec. 3.5 runs
+        its stability runs for ``N_max`` steps: a field that is slow far from the target
+        (demos that start at rest or move against the candidate there) then still
+        reaches the target, and E_traj charges the path it takes, instead of crediting
+        a run that stops after 40 steps near its start with the few demo points it
+        touched (LASA DoubleBendedLine, L_ELM, 10 seeds: std/mean of E_traj 0.70 with
+        the stop rule, 0.23 without; docs/results/nivf_speed.md).
     dt, n_steps : optional
         Stability runs; default :func:`simulation_settings`.
 
