@@ -56,13 +56,20 @@ NOTES = [
     "- L_ELM's field uses input scaling 2 (NiVF's default for L_ELM): with 1, the logistic "
     "features are nearly linear on the data and Leaf_2's reproductions from some demo starts "
     "cut straight to the target.",
-    "- A fit that fails its own stability check is redone with the next draw (at most twice).",
-    "- What is left of the spread (docs/results/tab3_2_seed_spread.md): the field leaving one "
-    "demo where the candidate disagrees with it (Leaf_2: one demo starts slowly against the "
-    "candidate; the field leaves its start at a draw-dependent angle), and reproductions that "
-    "cut straight to the target where the demos first move away from it (DoubleBendedLine, "
-    "BendedLine: E_rev several times E_traj). Neither a larger inward margin, epsilon 1e-5 or "
-    "1e-3, nor 200 hidden neurons removes it.",
+    "- A fit that fails its own stability check is redone with the next draw (at most twice); "
+    "so is, once, a fit whose reproduction of one demo is more than 5 times as far from it "
+    "(E_traj per demo) as the median demo's (`outlier_ratio`, since issue 16). Such a draw "
+    "follows all demos but one, which it leaves where the candidate disagrees with that demo "
+    "(Leaf_2: one demo starts slowly against the candidate, and the field leaves its start at "
+    "a draw-dependent angle; LShape: one demo is left mid-way); a larger inward margin, "
+    "epsilon 1e-5 or 1e-3 and 200 hidden neurons do not remove it "
+    "(docs/results/tab3_2_seed_spread.md: LShape std/mean 0.25, Leaf_2 0.18 without the redraw). "
+    "The check is one reproduction from the demos' starts per fit, the redraw a second fit.",
+    "- What is left of the spread: reproductions that cut straight to the target where the "
+    "demos first move away from it against the candidate (DoubleBendedLine, BendedLine: E_rev "
+    "several times E_traj, every demo alike, so no draw is an outlier), and heee.",
+    "- SEDS rows were computed with the code of the commit before `outlier_ratio` (SEDS does "
+    "not use NiVF; the same cache files, copied).",
 ]
 KEYS = (("time", "t[s]", 2), ("stability", "S", 2), ("e_traj", "E_traj", 4),
         ("e_traj_reverse", "E_rev", 4), ("e_traj_stop", "E_traj stop rule", 4),

@@ -264,6 +264,26 @@ def test_choice_among_draws_keeps_the_first_that_covers_the_demos():
         NiVF(n_draws=0).fit(demos)
 
 
+def test_a_draw_that_leaves_one_demo_is_redone_once(monkeypatch):
+    demos = lasa("Sshape", n_demos=4)
+    params = dict(n_candidates=500, n_starts=20, random_state=0)
+    plain = NiVF("pquadratic", **params).fit(demos)
+    # an Sshape fit reproduces its demos alike: checked once, not redone
+    assert plain.sampling_["attempts"] == 1 and len(plain.sampling_["demo_spread"]) == 1
+    assert plain.sampling_["demo_spread"][0] < plain.outlier_ratio
+    # every draw reported as leaving one demo: redone once (not until one passes), both listed
+    monkeypatch.setattr(NiVF, "_demo_spread", lambda self, demos: 100.0)
+    redone = NiVF("pquadratic", **params).fit(demos)
+    assert redone.sampling_["attempts"] == 2 and redone.sampling_["demo_spread"] == [100.0, 100.0]
+    assert not np.allclose(redone.coef_, plain.coef_)   # the next draw, not the same one again
+    off = NiVF("pquadratic", outlier_ratio=None, **params).fit(demos)
+    assert off.sampling_["attempts"] == 1 and off.sampling_["demo_spread"] == []
+    np.testing.assert_allclose(off.coef_, plain.coef_)
+    for bad in (-1.0, "5", True):
+        with pytest.raises(ValueError, match="outlier_ratio"):
+            NiVF(outlier_ratio=bad).fit(demos)
+
+
 def test_refinement_that_makes_the_qp_infeasible_keeps_the_last_pass():
     # LASA Line, L_ELM, seed 1: a grid refinement left the next pass's QP infeasible
     model = NiVF("elm", random_state=1).fit(load("lasa:Line"))

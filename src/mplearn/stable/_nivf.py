@@ -16,7 +16,9 @@ constraints, and Alg. 3.1 runs again (at most 4 passes; the last pass is Alg. 3.
 alone, so its stop criterion decides ``sampling_["converged"]``); (4) the ex-post check
 (grid scan and random starts, :mod:`mplearn.stable._verify`) is stored with the model;
 a fit that fails it is redone with the next random draw, at most twice
-(``sampling_["attempts"]``; LASA CShape and Line had one failing L_ELM seed in 26 x 3).
+(``sampling_["attempts"]``; LASA CShape and Line had one failing L_ELM seed in 26 x 3);
+so is, once, a fit that reproduces one demo much worse than the others
+(``outlier_ratio``).
 Optionally (``n_draws``), several initialisations are fitted and the first whose
 reproductions cover the demonstrations is kept, before the check.
 A model that misses its stability target is flagged (``stable_`` is False, a warning
@@ -152,6 +154,15 @@ class NiVF(Persistent, BaseEstimator):
         mean E_traj 0.013 with one draw, 0.009 with up to 5). Each draw costs a fit;
         only the kept one is verified; ``sampling_["draws"]`` lists each draw's
         (forward, reverse) E_traj.
+    outlier_ratio : float or None, default 5
+        Beyond the thesis. After a fit, the reproductions from the demos' starts (Alg.
+        4.3) are compared with their demos (E_traj per demo, Eq. 3.22); when the worst
+        demo's error exceeds ``outlier_ratio`` times the median demo's, the fit is redone
+        once with the next draw (``sampling_["demo_spread"]`` lists each draw's ratio).
+        Such a draw follows all demos but one, which it leaves where the candidate
+        disagrees with that demo, at an angle that depends on the draw (LASA L_ELM, 10
+        seeds: std/mean of E_traj LShape 0.25 -> 0.07, Leaf_2 0.18 -> 0.08; about one fit
+        in nine is redone; docs/results/nivf_speed.md). None or 0 switches it off.
     random_state : int, Generator or None
         Seeds every draw: the candidate's, the hidden layer, the constraint samples.
 
@@ -187,7 +198,7 @@ class NiVF(Persistent, BaseEstimator):
                  refine_batch: int = 2, border: bool = True,
                  constraint_region=None, fixed_point: bool = True, lyapunov_margin: float = 0.003,
                  solver=None, verify: bool = True, n_starts: int = 100, radius: float = 1.0,
-                 on_unstable: str = "warn", n_draws=None, random_state=None):
+                 on_unstable: str = "warn", n_draws=None, outlier_ratio=5.0, random_state=None):
         self.lyapunov = lyapunov
         self.n_hidden = n_hidden
         self.epsilon = epsilon
@@ -212,6 +223,7 @@ class NiVF(Persistent, BaseEstimator):
         self.radius = radius
         self.on_unstable = on_unstable
         self.n_draws = n_draws
+        self.outlier_ratio = outlier_ratio
         self.random_state = random_state
 
     # ----------------------------------------------------------------- fitting
@@ -234,6 +246,10 @@ class NiVF(Persistent, BaseEstimator):
                                          or not isinstance(self.n_draws, (int, np.integer))
                                          or self.n_draws < 1):
             raise MplearnValueError(f"n_draws must be a positive integer or None, got {self.n_draws!r}")
+        ratio = self.outlier_ratio
+        if ratio is not None and (isinstance(ratio, bool) or not isinstance(ratio, (int, float, np.number))
+                                  or not ratio >= 0):
+            raise MplearnValueError(f"outlier_ratio must be a number >= 0 or None, got {ratio!r}")
         return learner
 
     def _candidate(self, X, V, box, rng):
@@ -264,8 +280,10 @@ class NiVF(Persistent, BaseEstimator):
         started = time.perf_counter()
         n_draws = 1 if self.n_draws is None else int(self.n_draws)
         rng = np.random.default_rng(self.random_state)
-        for attempt in range(_RETRIES + 1):  # noqa: B007 - the count is reported after the loop
-            # a draw that fails its own check is replaced by the next one (at most _RETRIES)
+        spreads: list[float] = []
+        for attempt in range(_RETRIES + 1):
+            # a draw that fails its own check is replaced by the next one (at most _RETRIES),
+            # and once a draw that leaves one demo (outlier_ratio)
             if n_draws == 1:
                 self._fit_draw(demos, rng)
             else:
@@ -275,12 +293,30 @@ class NiVF(Persistent, BaseEstimator):
                 from mplearn.stable._verify import verify_field
                 self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
                                                   random_state=0)
-            if not self.verify or not self._problems():
-                break
-        self.sampling_ = {**self.sampling_, "attempts": attempt + 1}
+            if self.verify and self._problems():
+                continue
+            if self.outlier_ratio and len(spreads) == 0 and attempt < _RETRIES and len(demos) > 2:
+                spreads.append(self._demo_spread(demos))
+                if spreads[-1] > self.outlier_ratio:
+                    continue
+            break
+        if spreads and len(spreads) < attempt + 1:
+            spreads.append(self._demo_spread(demos))
+        self.sampling_ = {**self.sampling_, "attempts": attempt + 1, "demo_spread": spreads}
         self.train_seconds_ = time.perf_counter() - started
         self._judge()
         return self
+
+    def _demo_spread(self, demos) -> float:
+        """Worst over median of the demos' E_traj (Eq. 3.22) of reproductions from their starts."""
+        from mplearn.stable._measures import reproduce, trajectory_error
+        with np.errstate(all="ignore"):
+            paths = reproduce(self.control, demos, tolerance=self.radius)
+        if not all(np.all(np.isfinite(path)) for path in paths):
+            return float("inf")
+        errors = np.array([trajectory_error([path], [demo]) for path, demo in zip(paths, demos)])
+        median = float(np.median(errors))
+        return float(errors.max() / median) if median > 0 else 1.0
 
     def _fit_best_draw(self, demos, rng, n_draws: int) -> None:
         """Fit up to ``n_draws`` initialisations; keep the first that covers the demos.
