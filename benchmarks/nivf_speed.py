@@ -41,7 +41,7 @@ from mplearn.data import LASA_SHAPES
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 MODELS = ("L_P", "L_ELM", "SEDS")
 NOTES = [
-    "- Times: the machine was shared with other jobs (load 8-12 on 2 cores) and two fits ran "
+    "- Times: the machine was shared with other jobs (load 2-12 on 2 cores during the runs) and two fits ran "
     "at once, so the medians are several times an idle machine's (docs/results/performance.md "
     "times the fits on an idle machine); the time targets cannot be judged from this run.",
     "- E_traj and E_rev are measured on reproductions that run the whole horizon (5 times the "
