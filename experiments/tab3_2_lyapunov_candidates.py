@@ -101,14 +101,14 @@ def reading(results, shapes) -> list[str]:
         "model, SEDS included, is 1.6-3x the thesis's on these two shapes, which points at the "
         "data (previous point) and the protocol rather than at NiVF; no reading of Eq. 3.22 "
         "reproduces the thesis's SEDS values on both shapes (tab3_2_measure_readings.md). "
-        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15). The field's "
-        "hidden layer of L_ELM uses input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 "
-        "ranged 0.006-0.021 over seeds (reproductions from some demo starts cut straight to the "
-        "target).",
-        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with six other "
-        "jobs (load 10-16) with two fits at once; they are several times the idle machine's "
-        "(earlier idle medians: L_P 0.20 s, L_ELM 0.40 s), and not comparable to the thesis's "
-        "MATLAB times. N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
+        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15; what is left and "
+        "why: nivf_speed.md, tab3_2_seed_spread.md). The field's hidden layer of L_ELM uses "
+        "input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 ranged 0.006-0.021 over "
+        "seeds (reproductions from some demo starts cut straight to the target).",
+        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with other jobs "
+        "(load 2-12) with two fits at once; they are several times the idle machine's "
+        "(docs/results/performance.md), and not comparable to the thesis's MATLAB times. "
+        "N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
         "- **Stability**: 'min S/N_s' is the smallest share of the 100 random starts that reach "
         "the target (NiVF: those of its ex-post verification).",
     ]
@@ -172,7 +172,8 @@ def main():
              "starts, 1 mm) over shapes and seeds. "
              f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes of the seed "
              "means, ± std over the seeds every shape has of the mean over shapes. "
-             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration); E_traj reverse "
+             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration) on reproductions "
+             "over the whole horizon (Sec. 3.5; no Alg. 4.3 stop rule); E_traj reverse "
              "charges the parts of the demos a reproduction skips. Other readings of Eq. 3.22: "
              "tab3_2_measure_readings.md.", ""]
     lines += block("A-shape", results, ["Angle"]) + [""]
