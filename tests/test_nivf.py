@@ -264,7 +264,7 @@ def test_choice_among_draws_keeps_the_first_that_covers_the_demos():
         NiVF(n_draws=0).fit(demos)
 
 
-def test_a_draw_that_leaves_one_demo_is_redone_once(monkeypatch):
+def test_a_draw_that_leaves_one_demo_is_redone_once(monkeypatch, tmp_path):
     demos = lasa("Sshape", n_demos=4)
     params = dict(n_candidates=500, n_starts=20, random_state=0)
     plain = NiVF("pquadratic", **params).fit(demos)
@@ -279,6 +279,8 @@ def test_a_draw_that_leaves_one_demo_is_redone_once(monkeypatch):
     off = NiVF("pquadratic", outlier_ratio=None, **params).fit(demos)
     assert off.sampling_["attempts"] == 1 and off.sampling_["demo_spread"] == []
     np.testing.assert_allclose(off.coef_, plain.coef_)
+    off.save(tmp_path / "off.npz")
+    assert not NiVF.load(tmp_path / "off.npz").outlier_ratio   # still off (None is saved as 0)
     for bad in (-1.0, "5", True):
         with pytest.raises(ValueError, match="outlier_ratio"):
             NiVF(outlier_ratio=bad).fit(demos)

@@ -645,6 +645,7 @@ class NiVF(Persistent, BaseEstimator):
         if self.workspace is not None:
             params["workspace"] = [np.asarray(bound, dtype=float).tolist() for bound in self.workspace]
         params["random_state"] = self.random_state if isinstance(self.random_state, int) else None
+        params["outlier_ratio"] = float(self.outlier_ratio or 0.0)  # None (off) is saved as 0 (off)
         candidate_params = learner.get_params() if not isinstance(learner, FixedCandidate) else {}
         meta = {"params": params, "candidate": self.lyapunov_.kind, "candidate_params": candidate_params,
                 "stats": {"violation": self.violation_, "n_constraints": self.n_constraints_,
