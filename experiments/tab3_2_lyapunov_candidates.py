@@ -40,8 +40,8 @@ READINGS_TEXT = [
     "SEDS is 1.6x (A-shape) and 2.1x (J-2-shape) the thesis's. Without resampling (`e_traj_raw`) "
     "J-2 matches (slow SEDS reproductions put many raw points near the target, where they cost "
     "little) but A-shape does not; the nearest point of any demo (`e_traj_all`) brings A-shape "
-    "below the thesis's value and leaves J-2 above it; the stop rule changes nothing "
-    "(`e_traj_no_stop`). The normalisation 1/(T N_ds) only scales all models alike and cannot "
+    "below the thesis's value and leaves J-2 above it; Alg. 4.3's stop rule hardly changes "
+    "SEDS (`e_traj_stop`; `e_traj` runs the whole horizon, as Sec. 3.5 does). The normalisation 1/(T N_ds) only scales all models alike and cannot "
     "fix a ratio that differs between shapes.",
     "- **The data differ, not only the measure.** M(L_q) depends on the data alone and is "
     "0.203 on our A-shape against the thesis's 0.008, 0.335 against 0.198 on J-2 "
@@ -53,9 +53,9 @@ READINGS_TEXT = [
     "an hour for 26 shapes) reached 0.0190 on A-shape under the printed reading, ours 0.028; "
     "3000 L-BFGS-B iterations instead of 500 gave 0.0275 and 0.0243 on seeds 0 and 1 (500: "
     "0.0299, 0.0242).",
-    "- **Comparison reading**: Eq. 3.22 as printed (`e_traj`) is used in every table, with "
-    "`e_traj_reverse` beside it (a reproduction that stops early or cuts a corner scores well "
-    "forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
+    "- **Comparison reading**: Eq. 3.22 as printed on reproductions over the whole horizon "
+    "(`e_traj`) is used in every table, with `e_traj_reverse` beside it (a reproduction that "
+    "stops early or cuts a corner scores well forward, not in reverse); the others are options of `mplearn.stable.trajectory_error` "
     "(`reference=\"all\"`, `resample=False`, `reverse=True`).",
 ]
 THESIS = {  # Tab. 3.2: time, M, E_velo, E_traj
@@ -101,14 +101,14 @@ def reading(results, shapes) -> list[str]:
         "model, SEDS included, is 1.6-3x the thesis's on these two shapes, which points at the "
         "data (previous point) and the protocol rather than at NiVF; no reading of Eq. 3.22 "
         "reproduces the thesis's SEDS values on both shapes (tab3_2_measure_readings.md). "
-        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15). The field's "
-        "hidden layer of L_ELM uses input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 "
-        "ranged 0.006-0.021 over seeds (reproductions from some demo starts cut straight to the "
-        "target).",
-        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with six other "
-        "jobs (load 10-16) with two fits at once; they are several times the idle machine's "
-        "(earlier idle medians: L_P 0.20 s, L_ELM 0.40 s), and not comparable to the thesis's "
-        "MATLAB times. N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
+        f"Largest std / mean over seeds of any shape: {cv:.2f} (target 0.15; what is left and "
+        "why: nivf_speed.md, tab3_2_seed_spread.md). The field's hidden layer of L_ELM uses "
+        "input scaling 2 (NiVF's default for L_ELM): with 1, Leaf_2 ranged 0.006-0.021 over "
+        "seeds (reproductions from some demo starts cut straight to the target).",
+        "- **Times** are wall-clock seconds of fits on a 2-core machine shared with other jobs "
+        "(load 2-12) with two fits at once; they are several times the idle machine's "
+        "(docs/results/performance.md), and not comparable to the thesis's MATLAB times. "
+        "N_C = 5000 (Tab. 4.2) instead of the 1e5 of Sec. 3.5.3.",
         "- **Stability**: 'min S/N_s' is the smallest share of the 100 random starts that reach "
         "the target (NiVF: those of its ex-post verification).",
     ]
@@ -172,7 +172,8 @@ def main():
              "starts, 1 mm) over shapes and seeds. "
              f"'LASA all': {len(shapes)} single-pattern shapes; mean over shapes of the seed "
              "means, ± std over the seeds every shape has of the mean over shapes. "
-             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration); E_traj reverse "
+             "E_traj is Eq. 3.22 as printed (reproduction -> demonstration) on reproductions "
+             "over the whole horizon (Sec. 3.5; no Alg. 4.3 stop rule); E_traj reverse "
              "charges the parts of the demos a reproduction skips. Other readings of Eq. 3.22: "
              "tab3_2_measure_readings.md.", ""]
     lines += block("A-shape", results, ["Angle"]) + [""]
