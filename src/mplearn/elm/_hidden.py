@@ -15,6 +15,7 @@ all stay fixed after the draw.
 from __future__ import annotations
 
 from collections.abc import Mapping
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,6 +97,18 @@ class HiddenLayer:
         """``a_j W_ij g_i``: the slope and input gain folded into the weights, (R, d)."""
         return self.slopes[:, None] * self.weights * self.input_gain[None, :]
 
+    @functools.cached_property
+    def _scaled_cache(self) -> dict:
+        return {}
+
+    def _scaled(self, factor: float) -> tuple[np.ndarray, np.ndarray]:
+        """``factor`` times the effective weights, transposed (d, R), and the biases (R,), kept:
+        a layer never changes, and a roll-out evaluates it at every step."""
+        if factor not in self._scaled_cache:
+            self._scaled_cache[factor] = ((factor * self._effective_weights()).T.copy(),
+                                          factor * self.biases)
+        return self._scaled_cache[factor]
+
     def activations(self, x: ArrayLike) -> np.ndarray:
         """Net inputs ``a * (W x~) + b``, shape (n_samples, n_hidden)."""
         return self._net(x, 1.0)
@@ -107,7 +120,7 @@ class HiddenLayer:
         (bias, and the logistic with ``squash``) while it is in the cache.
         """
         x = self._check(x)
-        weights, bias = (factor * self._effective_weights()).T, factor * self.biases
+        weights, bias = self._scaled(factor)
         net = np.empty((len(x), self.n_hidden))
         for start in range(0, len(x), BLOCK_ROWS):
             block = net[start:start + BLOCK_ROWS]

@@ -50,7 +50,10 @@ def integrate(field, starts, dt: float, n_steps: int, tolerance: float = 0.0,
     path[0] = x
     moving = np.ones(len(x), dtype=bool)
     for step in range(1, int(n_steps) + 1):
-        if moving.any():
+        if moving.all():  # no gather and scatter while every run moves
+            v = field(x)
+            x = x + dt * v
+        elif moving.any():
             v = field(x[moving])
             x[moving] = x[moving] + dt * v
             if tolerance > 0 and step >= min_steps:

@@ -326,7 +326,7 @@ class NiVF(Persistent, BaseEstimator):
         """Worst over median of the demos' E_traj (Eq. 3.22) of reproductions from their starts."""
         from mplearn.stable._measures import reproduce, trajectory_error
         with np.errstate(all="ignore"):
-            paths = reproduce(self.control, demos, tolerance=self.radius)
+            paths = reproduce(self._control, demos, tolerance=self.radius)
         if not all(np.all(np.isfinite(path)) for path in paths):
             return float("inf")
         errors = np.array([trajectory_error([path], [demo]) for path, demo in zip(paths, demos)])
@@ -347,7 +347,7 @@ class NiVF(Persistent, BaseEstimator):
             draw = clone(self).set_params(n_draws=1, verify=False)
             draw._fit_draw(demos, np.random.default_rng(seed))
             with np.errstate(all="ignore"):
-                paths = reproduce(draw.control, demos, tolerance=self.radius)
+                paths = reproduce(draw._control, demos, tolerance=self.radius)
             forward, reverse = np.inf, np.inf
             if all(np.all(np.isfinite(path)) for path in paths):
                 forward = trajectory_error(paths, demos)
@@ -636,6 +636,11 @@ class NiVF(Persistent, BaseEstimator):
         self._check_fitted()
         goal = self.target_ if goal is None else np.asarray(goal, dtype=float)
         return controlled_velocity(self.predict_relative, self.box_, self._positions(x), goal)
+
+    def _control(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`control` toward the target without the checks, for the fit's own roll-outs
+        (positions (n, d) already validated; the checks cost a third of a 100-start step)."""
+        return controlled_velocity(self.predict_relative, self.box_, x, self.target_)
 
     def lyapunov_value(self, x) -> np.ndarray:
         """The candidate ``L(x - x*)``, shape (n,), at absolute positions (n, d)."""

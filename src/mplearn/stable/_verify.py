@@ -118,7 +118,7 @@ def verify_field(model, *, n_grid: int | None = None, n_starts: int = 100, radiu
     flux = np.sum(normals * model.predict_relative(border), axis=1)
     report["border_points"] = int(len(border))
     report["border_violations"] = int(np.sum(flux > 1e-9 * model.speed_scale_))
-    share, distances = convergence_share(model.control, model.workspace_, model.target_,
+    share, distances = convergence_share(model._control, model.workspace_, model.target_,
                                          dt=model.sim_dt_, n_steps=model.sim_steps_,
                                          n_starts=n_starts, radius=radius, random_state=random_state)
     report.update(convergence_share=share, max_end_distance=float(distances.max()),
