@@ -14,8 +14,8 @@ all stay fixed after the draw.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np

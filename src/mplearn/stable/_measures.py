@@ -56,10 +56,10 @@ def integrate(field, starts, dt: float, n_steps: int, tolerance: float = 0.0,
         elif moving.any():
             v = field(x[moving])
             x[moving] = x[moving] + dt * v
-            if tolerance > 0 and step >= min_steps:
-                speed = np.linalg.norm(v, axis=1)
-                still = np.flatnonzero(moving)[speed < tolerance]
-                moving[still] = False
+        if tolerance > 0 and step >= min_steps and moving.any():
+            speed = np.linalg.norm(v, axis=1)
+            still = np.flatnonzero(moving)[speed < tolerance]
+            moving[still] = False
         path[step] = x
     return path
 
