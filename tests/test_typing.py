@@ -6,12 +6,10 @@ import inspect
 import pytest
 
 #: the modules whose exports are checked (everything reachable from a package's ``__all__``): every
-#: package of mplearn except those in NOT_YET
+#: package of mplearn
 MODULES = ["mplearn", "mplearn.io", "mplearn.plot", "mplearn.data", "mplearn._extras", "mplearn.trajectory",
            "mplearn.metrics", "mplearn.demo", "mplearn.baselines", "mplearn.benchmark", "mplearn.bootstrap",
-           "mplearn.decompose", "mplearn.dmp", "mplearn.elm", "mplearn.robot", "mplearn.serve", "mplearn.coarticulation"]
-#: temporary: packages whose annotations are still to be completed; each joins MODULES when done
-NOT_YET = ["mplearn.stable"]
+           "mplearn.decompose", "mplearn.dmp", "mplearn.elm", "mplearn.robot", "mplearn.serve", "mplearn.coarticulation", "mplearn.stable"]
 
 
 def _unannotated(function, name):
@@ -45,14 +43,13 @@ def test_every_exported_function_and_method_is_annotated(module):
     assert missing == []
 
 
-def test_every_package_is_checked_or_listed_as_not_yet():
+def test_every_package_is_checked():
     import pkgutil
 
     import mplearn
     packages = {f"mplearn.{info.name}" for info in pkgutil.iter_modules(mplearn.__path__)
                 if info.ispkg and info.name != "cli"}       # the CLI's commands are typer functions
-    assert packages <= set(MODULES) | set(NOT_YET)
-    assert not set(MODULES) & set(NOT_YET)
+    assert packages <= set(MODULES)
 
 
 def test_the_package_says_it_is_typed():

@@ -7,11 +7,17 @@ a plain function. LASA units: millimetres and mm/s.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.metrics import rmse, trajectory_error
-from mplearn.trajectory import as_trajectories
+from mplearn.trajectory import Trajectory, as_trajectories
+
+#: demonstrations as the measures take them
+Demos = Trajectory | Sequence[Trajectory]
 
 __all__ = ["evaluate_field", "integrate", "lyapunov_violation", "reproduce", "simulation_settings",
            "stability_ratio", "trajectory_error", "velocity_error", "training_rmse"]
@@ -22,7 +28,7 @@ def _stack(demos) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([demo.x for demo in demos]), np.vstack([demo.v for demo in demos])
 
 
-def integrate(field, starts, dt: float, n_steps: int, tolerance: float = 0.0,
+def integrate(field: VectorField, starts: ArrayLike, dt: float, n_steps: int, tolerance: float = 0.0,
               min_steps: int = 0) -> np.ndarray:
     """Euler integration ``x(t+1) = x(t) + dt v(x(t))`` (Eq. 3.3) of a batch of starts.
 
@@ -64,7 +70,7 @@ def integrate(field, starts, dt: float, n_steps: int, tolerance: float = 0.0,
     return path
 
 
-def velocity_error(field, demos, r: float = 0.6, q: float = 0.4, epsilon: float = 1e-6) -> float:
+def velocity_error(field: VectorField, demos: Demos, r: float = 0.6, q: float = 0.4, epsilon: float = 1e-6) -> float:
     """Velocity error E_velo of Khansari-Zadeh & Billard 2011 (Eq. 3.21).
 
     ``mean_k sqrt( r (1 - v^T v^ / (|v| |v^| + eps))^2 + q |v - v^|^2 / (|v|^2 + eps) )``
@@ -81,14 +87,15 @@ def velocity_error(field, demos, r: float = 0.6, q: float = 0.4, epsilon: float 
     return float(np.mean(np.sqrt(r * (1.0 - cosine) ** 2 + q * magnitude)))
 
 
-def training_rmse(field, demos) -> float:
+def training_rmse(field: VectorField, demos: Demos) -> float:
     """E_tr of Sec. 3.5: ``sqrt(mean_k ||v(k) - v^(x(k))||^2)`` (units of v)."""
     X, V = _stack(demos)
     return rmse(V, field(X))
 
 
-def stability_ratio(field, low, high, dt: float, n_steps: int, n_starts: int = 100,
-                    radius: float = 1.0, target=None, random_state=None) -> tuple[float, np.ndarray]:
+def stability_ratio(field: VectorField, low: ArrayLike, high: ArrayLike, dt: float, n_steps: int,
+                    n_starts: int = 100, radius: float = 1.0, target: ArrayLike | None = None,
+                    random_state: Seed = None) -> tuple[float, np.ndarray]:
     """Share S / N_s of random starts in the box Omega that end near the target (Sec. 3.5).
 
     ``n_starts`` starts are drawn uniformly in ``[low, high]``, integrated for
@@ -114,7 +121,7 @@ def stability_ratio(field, low, high, dt: float, n_steps: int, n_starts: int = 1
     return float(np.mean(distances < radius)), distances
 
 
-def lyapunov_violation(gradient, demos) -> float:
+def lyapunov_violation(gradient: VectorField, demos: Demos) -> float:
     """Violation M(L) of the training data by a Lyapunov candidate (Eq. 3.17).
 
     The share of training samples whose velocity makes an angle above 90 degrees with
@@ -131,7 +138,7 @@ def lyapunov_violation(gradient, demos) -> float:
     return float(np.mean(np.sum(gradient(X) * V, axis=1) > 0.0))
 
 
-def simulation_settings(demos) -> tuple[float, int]:
+def simulation_settings(demos: Demos) -> tuple[float, int]:
     """Step and horizon for stability runs: ``dt = T_mean / 250``, ``20 T_mean`` long.
 
     ``T_mean`` is the mean demo duration (LASA: 2-5 s, so ``dt`` of 10-20 ms and a
@@ -143,7 +150,7 @@ def simulation_settings(demos) -> tuple[float, int]:
     return duration / 250.0, 5000
 
 
-def reproduce(field, demos, *, tolerance: float = 1.0, min_steps: int = 40,
+def reproduce(field: VectorField, demos: Sequence[Trajectory], *, tolerance: float = 1.0, min_steps: int = 40,
               max_factor: float = 5.0) -> list[np.ndarray]:
     """Reproductions from every demo's start (Euler, Eq. 3.3, with Alg. 4.3's stop rule).
 
@@ -171,9 +178,11 @@ def reproduce(field, demos, *, tolerance: float = 1.0, min_steps: int = 40,
     return paths
 
 
-def evaluate_field(field, demos, low, high, *, control=None, gradient=None, target=None,
-                   n_starts: int = 100, radius: float = 1.0, tolerance: float = 0.0, dt=None,
-                   n_steps=None, random_state=0) -> dict:
+def evaluate_field(field: VectorField, demos: Demos, low: ArrayLike, high: ArrayLike, *,
+                   control: VectorField | None = None, gradient: VectorField | None = None,
+                   target: ArrayLike | None = None, n_starts: int = 100, radius: float = 1.0,
+                   tolerance: float = 0.0, dt: float | None = None, n_steps: int | None = None,
+                   random_state: Seed = 0) -> dict:
     """The measures of Sec. 3.5 / 3.5.3 for any field ``(n, d) -> (n, d)`` (NiVF, SEDS).
 
     Parameters

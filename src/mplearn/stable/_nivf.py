@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -37,6 +38,7 @@ from mplearn._estimator import BaseEstimator, check_fitted, clone
 from mplearn._limits import check_limit, limit
 from mplearn._persist import Persistent, array_entry, check_params, meta_number
 from mplearn._threads import single_threaded
+from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 from mplearn.elm._qp import QPSolverError, output_constraint_rows
 from mplearn.stable._candidates import (
@@ -50,7 +52,7 @@ from mplearn.stable._control import controlled_velocity
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov, violation
 from mplearn.stable._measures import simulation_settings
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints, workspace_box
-from mplearn.trajectory import as_trajectories
+from mplearn.trajectory import Trajectory, as_trajectories
 
 __all__ = ["NiVF", "UnstableModelError", "LYAPUNOV_CANDIDATES"]
 
@@ -205,15 +207,16 @@ class NiVF(Persistent, BaseEstimator):
 
     _KIND = _KIND
 
-    def __init__(self, lyapunov="pquadratic", *, n_hidden: int = 100, epsilon: float | None = None,
-                 input_scaling=None, slope=1.0, bias_range=(-1.0, 1.0),
-                 workspace_margin: float = 0.4, workspace=None, n_candidates: int = 5000,
-                 p: float = 1.0, max_rounds: int = 2000, constraints_per_round: int = 10,
-                 refine_rounds: int = 10,
-                 refine_batch: int = 2, border: bool = True,
-                 constraint_region=None, fixed_point: bool = True, lyapunov_margin: float = 0.003,
-                 solver=None, verify: bool = True, n_starts: int = 100, radius: float = 1.0,
-                 on_unstable: str = "warn", n_draws=None, outlier_ratio=5.0, random_state=None):
+    def __init__(self, lyapunov: str | BaseEstimator | LyapunovFunction = "pquadratic", *, n_hidden: int = 100,
+                 epsilon: float | None = None, input_scaling: float | None = None,
+                 slope: float | tuple[float, float] = 1.0, bias_range: float | tuple[float, float] = (-1.0, 1.0),
+                 workspace_margin: float = 0.4, workspace: tuple[ArrayLike, ArrayLike] | None = None,
+                 n_candidates: int = 5000, p: float = 1.0, max_rounds: int = 2000, constraints_per_round: int = 10,
+                 refine_rounds: int = 10, refine_batch: int = 2, border: bool = True,
+                 constraint_region: Callable[[np.ndarray], ArrayLike] | None = None, fixed_point: bool = True,
+                 lyapunov_margin: float = 0.003, solver: str | None = None, verify: bool = True,
+                 n_starts: int = 100, radius: float = 1.0, on_unstable: str = "warn", n_draws: int | None = None,
+                 outlier_ratio: float | None = 5.0, random_state: Seed = None):
         self.lyapunov = lyapunov
         self.n_hidden = n_hidden
         self.epsilon = epsilon
@@ -277,7 +280,7 @@ class NiVF(Persistent, BaseEstimator):
         return learner.candidate_, learner.info_
 
     @single_threaded
-    def fit(self, demos) -> NiVF:
+    def fit(self, demos: Trajectory | Sequence[Trajectory]) -> NiVF:
         """Learn the field from demonstrations (Alg. 3.1, preceded by Alg. 3.2 for L_ELM).
 
         Parameters
@@ -613,11 +616,11 @@ class NiVF(Persistent, BaseEstimator):
             raise MplearnValueError(f"{name} must have shape (n, {self.n_dims_}), got {x.shape}")
         return x
 
-    def predict_relative(self, u) -> np.ndarray:
+    def predict_relative(self, u: ArrayLike) -> np.ndarray:
         """``v(u) = W^T h(u)`` for positions ``u`` (n, d) relative to the target."""
         return self.layer_.states(u) @ self.coef_
 
-    def predict(self, x) -> np.ndarray:
+    def predict(self, x: ArrayLike) -> np.ndarray:
         """The learned field ``v(x)`` (Eq. 3.2.2), shape (n, d), at absolute positions ``x`` (n, d).
 
         No projection: outside Omega the raw network output is returned (see :meth:`control`).
@@ -627,7 +630,7 @@ class NiVF(Persistent, BaseEstimator):
 
     __call__ = predict
 
-    def control(self, x, goal=None) -> np.ndarray:
+    def control(self, x: ArrayLike, goal: ArrayLike | None = None) -> np.ndarray:
         """Alg. 4.3 lines 1-5: velocity at ``x`` (n, d) toward ``goal`` (default ``target_``).
 
         The position relative to the goal is projected onto Omega's border when it
@@ -642,12 +645,12 @@ class NiVF(Persistent, BaseEstimator):
         (positions (n, d) already validated; the checks cost a third of a 100-start step)."""
         return controlled_velocity(self.predict_relative, self.box_, x, self.target_)
 
-    def lyapunov_value(self, x) -> np.ndarray:
+    def lyapunov_value(self, x: ArrayLike) -> np.ndarray:
         """The candidate ``L(x - x*)``, shape (n,), at absolute positions (n, d)."""
         self._check_fitted()
         return self.lyapunov_.value(self._positions(x) - self.target_)
 
-    def lyapunov_gradient(self, x) -> np.ndarray:
+    def lyapunov_gradient(self, x: ArrayLike) -> np.ndarray:
         """``grad L(x - x*)``, shape (n, d), at absolute positions (n, d)."""
         self._check_fitted()
         return self.lyapunov_.gradient(self._positions(x) - self.target_)

@@ -29,7 +29,7 @@ and 200 variables takes well under 1 ms.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -37,6 +37,7 @@ import numpy as np
 from scipy.linalg import qr, solve_triangular
 
 from mplearn._errors import MplearnValueError
+from mplearn._typing import ArrayLike, Seed
 from mplearn.elm._qp import ConstrainedReadout, QPSolverError
 
 __all__ = ["Box", "ConstraintType", "SamplingResult", "WhitenedReadout", "sample_constraints",
@@ -74,16 +75,16 @@ class Box:
     def span(self) -> np.ndarray:
         return self.high - self.low
 
-    def contains(self, x) -> np.ndarray:
+    def contains(self, x: ArrayLike) -> np.ndarray:
         """Boolean mask, shape (n,), of the points of ``x`` (n, d) inside the closed box."""
         x = np.asarray(x, dtype=float)
         return np.all((x >= self.low) & (x <= self.high), axis=-1)
 
-    def project(self, x) -> np.ndarray:
+    def project(self, x: ArrayLike) -> np.ndarray:
         """Closest points of the box (Alg. 4.3, line 3): outside points go onto the border."""
         return np.clip(np.asarray(x, dtype=float), self.low, self.high)
 
-    def sample_interior(self, rng, n: int) -> np.ndarray:
+    def sample_interior(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` points uniform in the box, shape (n, d)."""
         return rng.uniform(self.low, self.high, size=(int(n), self.n_dims))
 
@@ -93,7 +94,7 @@ class Box:
         area = np.array([np.prod(np.delete(self.span, axis)) for axis in range(d)])
         return np.repeat(area, 2), np.repeat(np.arange(d), 2), np.tile([0, 1], d)
 
-    def sample_border(self, rng, n: int) -> tuple[np.ndarray, np.ndarray]:
+    def sample_border(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``n`` points uniform on the surface ``dOmega`` and their outward unit normals.
 
         Returns
@@ -194,7 +195,7 @@ def _primes(count: int) -> list[int]:
     return found
 
 
-def workspace_box(points, margin: float = 0.4, include=None) -> Box:
+def workspace_box(points: ArrayLike, margin: float = 0.4, include: ArrayLike | None = None) -> Box:
     """The workspace Omega: the bounding box of ``points`` enlarged by ``margin``.
 
     Tab. 4.2: "the workspace is 40% bigger than the area covered by the training
@@ -240,7 +241,7 @@ class WhitenedReadout:
         A qpsolvers name; default ``mplearn.elm._qp.DEFAULT_QP_SOLVER``.
     """
 
-    def __init__(self, H, T, epsilon: float, solver: str | None = None):
+    def __init__(self, H: ArrayLike, T: ArrayLike, epsilon: float, solver: str | None = None):
         H, T = np.asarray(H, dtype=float), np.asarray(T, dtype=float)
         if T.ndim == 1:
             T = T[:, None]
@@ -265,7 +266,7 @@ class WhitenedReadout:
         G = np.asarray(G, dtype=float).reshape(len(G), self.n_outputs, self.n_hidden)
         return (G @ self._R_inv).reshape(len(G), -1)
 
-    def add_inequalities(self, G, h) -> None:
+    def add_inequalities(self, G: ArrayLike, h: ArrayLike) -> None:
         """Append rows ``G vec(W) <= h``; G (k, n_outputs * n_hidden), h (k,)."""
         G = np.atleast_2d(np.asarray(G, dtype=float))
         scale = np.linalg.norm(self._rows(G), axis=1, keepdims=True)
@@ -273,7 +274,7 @@ class WhitenedReadout:
         # Rows are normalised so that margins are comparable across constraint points.
         self._qp.add_inequalities(self._rows(G) / scale, np.asarray(h, dtype=float) / scale[:, 0])
 
-    def set_equalities(self, A, b) -> None:
+    def set_equalities(self, A: ArrayLike, b: ArrayLike) -> None:
         """Equalities ``A vec(W) = b``; A (k, n_outputs * n_hidden), b (k,)."""
         self._qp.set_equalities(self._rows(np.atleast_2d(A)), np.asarray(b, dtype=float))
 
@@ -348,9 +349,9 @@ class SamplingResult:
     message: str = ""
 
 
-def sample_constraints(readout: WhitenedReadout, types, *, n_candidates: int = 5000, p: float = 1.0,
-                       max_rounds: int = 1000, random_state=None, point_of=None,
-                       batch: int = 1) -> SamplingResult:
+def sample_constraints(readout: WhitenedReadout, types: Sequence[ConstraintType], *, n_candidates: int = 5000,
+                       p: float = 1.0, max_rounds: int = 1000, random_state: Seed = None,
+                       point_of: Callable | None = None, batch: int = 1) -> SamplingResult:
     """Adaptive constraint sampling, Alg. 3.1 (and Alg. 3.2 with its constraint types).
 
     Round ``k``: solve the QP with the pools ``U_i^k`` (round 0: no constraints, ridge

@@ -10,18 +10,25 @@ Taylor-bound proof of Neumann et al. 2013.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.elm._hidden import BLOCK_ROWS
+from mplearn.stable._sampling import Box
+
+if TYPE_CHECKING:
+    from mplearn.stable._nivf import NiVF
 
 __all__ = ["convergence_share", "verify_field"]
 
 _GRID = {1: 2001, 2: 201, 3: 41}
 
 
-def convergence_share(control, box, target, *, dt: float, n_steps: int, n_starts: int = 100,
-                      radius: float = 1.0, random_state=0, check_every: int = 20,
-                      return_ends: bool = False):
+def convergence_share(control: VectorField, box: Box, target: ArrayLike, *, dt: float, n_steps: int,
+                      n_starts: int = 100, radius: float = 1.0, random_state: Seed = 0,
+                      check_every: int = 20, return_ends: bool = False) -> tuple:
     """Share of ``n_starts`` uniform starts in Omega ending within ``radius`` of the target.
 
     Euler steps (Eq. 3.3) of the controlled field, without the stop rule, for at most
@@ -70,8 +77,8 @@ def convergence_share(control, box, target, *, dt: float, n_steps: int, n_starts
     return float(np.mean(distances < radius)), distances
 
 
-def verify_field(model, *, n_grid: int | None = None, n_starts: int = 100, radius: float = 1.0,
-                 random_state=0) -> dict:
+def verify_field(model: NiVF, *, n_grid: int | None = None, n_starts: int = 100, radius: float = 1.0,
+                 random_state: Seed = 0) -> dict:
     """Grid scan of ``dL/dt`` and ``n^T v`` and the convergence share of a fitted NiVF.
 
     Parameters
