@@ -96,7 +96,7 @@ def job_nivf(spec):
     _sampling.WhitenedReadout.solve = keep
     model = NiVF(spec.get("lyapunov", "pquadratic"), n_candidates=spec.get("n_candidates", 5000),
                  n_starts=spec.get("n_starts", 100), verify=spec.get("verify", True),
-                 constraints_per_round=spec.get("per_round", 10), epsilon=spec.get("epsilon", 1e-8),
+                 constraints_per_round=spec.get("per_round", 10), epsilon=spec.get("epsilon"),
                  on_unstable="ignore", random_state=spec.get("seed", 0))
     started, cpu = start(), time.process_time()
     model.fit(demos)

@@ -289,8 +289,10 @@ def scaling(quick: bool) -> tuple[list[str], list]:
               "curve an exact nearest-point search visits more of the tree the denser the curve is",
               f"(time ~ n^{exponent:.1f} between 10^4 and 10^5 samples here): extrapolated from this curve, "
               f"10^6-sample demos take about {at_million:.0f} s (target <= 10 s: "
-              f"{'met' if at_million <= 10 else 'MISSED'}; extrapolation, not measured: the run would take "
-              "minutes); memory stays linear."]
+              f"{'met' if at_million <= 10 else 'MISSED'}) and, memory growing linearly, about "
+              f"{etraj[4][-1] * 10**6 / etraj[2][-1]:.0f} MB (target <= 1 GB: "
+              f"{'met' if etraj[4][-1] * 10**6 / etraj[2][-1] <= 1024 else 'MISSED'}); extrapolations, not "
+              "measured: the run would take minutes."]
     d_last = dim_outs[-1]
     lines += ["", "NiVF's cost in the dimension: the regular grids of the refinement and the ex-post",
               "check (9^d and 11^d points; 11 GB at 7-D) are replaced beyond 100 000 points by 5000 d",
@@ -337,7 +339,10 @@ def figure(curves):
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
             ax.set_ylim(bottom=0, top=max(max(values) * 1.15, 1e-3))
-            ax.set_xticks(xs if len(xs) <= 4 else ax.get_xticks())
+            if max(xs) > 20 * min(xs):  # sizes over decades: equal steps per decade
+                ax.set_xscale("log")
+                ax.minorticks_off()
+            ax.set_xticks(xs if len(xs) <= 4 else ax.get_xticks(), [f"{x:g}" for x in xs] if len(xs) <= 4 else None)
             ax.grid(alpha=0.3)
             if row == 0:
                 ax.set_title("\n".join(_wrap(title, 40)), fontsize=8)
@@ -357,8 +362,8 @@ def main(argv=None):
     from _results import write
     load = os.getloadavg()[0]
     began = time.perf_counter()
-    cli = threads_speed.cli_comparison(3)
-    body = threads_speed.lines(cli, threads_speed.job_comparison(1)) + [""]
+    cli = threads_speed.cli_comparison(5)
+    body = threads_speed.lines(cli, threads_speed.job_comparison(3)) + [""]
     shapes = PEER_SHAPES[:1] if args.quick else PEER_SHAPES
     nivf_lines, bounds = nivf_against_seds(shapes)
     dmp_lines, dmp_outs = dmp_against_reference(("Angle",) if args.quick else ("Angle", "Sshape"))
