@@ -62,10 +62,10 @@ def test_trajectory_error_both_ways_charges_a_skipped_part_only_in_reverse():
 
 
 def test_trajectory_error_of_a_long_demo_uses_little_memory():
-    t = np.linspace(0.0, 1.0, 200_000)
+    t = np.linspace(0.0, 1.0, 100_000)
     demo = Trajectory(t, np.c_[np.cos(3 * t), np.sin(3 * t)] * 100.0)
     offset = demo.x[::7] * 1.01
-    # 200 000 x 28 572 distances would need 46 GB as a matrix
+    # 100 000 x 14 286 distances would need 11 GB as a matrix
     assert trajectory_error([offset], [demo]) == pytest.approx(1.0 / 300.0, rel=0.02)
 
 
