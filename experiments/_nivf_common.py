@@ -5,8 +5,8 @@
 ``sweep`` runs (model, LASA shape, seed) jobs on at most 2 processes and caches every
 result in ``.cache/ch3/<code hash>/`` (gitignored; a change of the fitting or measuring
 code starts a fresh cache), so that Tab. 3.2 and ``benchmarks/nivf_speed.py`` share one
-10-seed sweep and rerun cheaply. Run every experiment with OPENBLAS_NUM_THREADS=1 on the
-shared 2-core machine.
+10-seed sweep and rerun cheaply. Run the experiments in a plain shell: mplearn keeps its
+fits on one BLAS thread itself (``mplearn._threads``), so no thread variable is needed.
 """
 
 from __future__ import annotations

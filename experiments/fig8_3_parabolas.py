@@ -2,7 +2,7 @@
 
 Panels: (a) the decomposition after 20 iterations (trial 0), (b) its library, (c) the
 used primitives, library size and RMSE per iteration (mean ± std over 10 trials).
-Run with ``OPENBLAS_NUM_THREADS=1``.
+Run in a plain shell (no thread variable: mplearn keeps its fits on one BLAS thread).
 """
 
 import sys

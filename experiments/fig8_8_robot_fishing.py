@@ -6,9 +6,10 @@ point), bootstraps a library from its PCA-plane path for 4 iterations
 (epsilon = 0.075, Tab. 8.1) and executes the primitive sequence through the learned
 task expansion and the IK on the iCub. The figures are seed 0. Writes
 ``docs/results/fig8_8_robot_fishing.md``, ``.png`` and ``fig8_8_icub_postures.png``.
-Run with ``OPENBLAS_NUM_THREADS=1 nice -n 10 python experiments/fig8_8_robot_fishing.py``.
+Run with ``nice -n 10 python experiments/fig8_8_robot_fishing.py`` in a plain shell.
 """
 
+import os
 import sys
 import time
 
@@ -64,7 +65,8 @@ def main():
     lines = [
         "# Fig. 8.8-8.9: learning how to fish (Sec. 8.4) on the iCub model",
         "",
-        "Made by `OPENBLAS_NUM_THREADS=1 python experiments/fig8_8_robot_fishing.py` in "
+        "Made by `python experiments/fig8_8_robot_fishing.py` "
+        f"(OPENBLAS_NUM_THREADS {os.environ.get('OPENBLAS_NUM_THREADS', 'not set')}) in "
         f"{time.perf_counter() - started:.0f} s on a shared 2-core machine: {len(rows)} seeded teach-ins "
         f"simulated on `{robot.name}` (chain `{robot.chain}`, {robot.n_joints} joints: torso and right arm; a "
         "0.35 m rod in the hand, its hook the tool point, held at a constant orientation; joint speed limit "

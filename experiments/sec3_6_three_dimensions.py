@@ -11,7 +11,7 @@ Omega) is learned from them; its reproductions from the demonstrations' starts a
 from 75 random starts are executed by the iCub through IK. Several seeds (teach-ins,
 networks and starts together). Writes ``docs/results/sec3_6_three_dimensions.md``,
 ``.png`` (Fig. 3.12) and ``sec3_6_icub_postures.png``. Run with
-``OPENBLAS_NUM_THREADS=1 nice -n 10 python experiments/sec3_6_three_dimensions.py``.
+``nice -n 10 python experiments/sec3_6_three_dimensions.py`` (a plain shell).
 """
 
 from __future__ import annotations
