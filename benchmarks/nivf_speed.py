@@ -25,7 +25,6 @@ formats. Run in a plain shell (mplearn keeps its fits on one BLAS thread itself,
 from __future__ import annotations
 
 import argparse
-import os
 import platform
 import sys
 import warnings
@@ -35,15 +34,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 
-from _nivf_common import failures, over_shapes, seed_stats, seed_values, seeds_note, sweep
+from _nivf_common import failures, over_shapes, seed_stats, seed_values, seeds_note, shell, sweep
 from mplearn.data import LASA_SHAPES
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 MODELS = ("L_P", "L_ELM", "SEDS")
 NOTES = [
-    "- Times: the machine was shared with other jobs (load 2-12 on 2 cores during the runs) and two fits ran "
-    "at once, so the medians are several times an idle machine's (docs/results/performance.md "
-    "times the fits on an idle machine); the time targets cannot be judged from this run.",
+    "- Times: the fits of the sweep share the cores (two at once, see the header's load), so its "
+    "medians are a little above a lone fit's; docs/results/performance.md times single fits, each "
+    "in a fresh process.",
     "- E_traj and E_rev are measured on reproductions that run the whole horizon (5 times the "
     "longest demo; Sec. 3.5 runs its trajectories for N_max steps), the default of "
     "`evaluate_field` since issue 16; the columns 'stop rule' are the same fits with the "
@@ -155,13 +154,10 @@ def main(argv=None) -> int:
         for m in MODELS:
             table.append(f"| {shape} | {m} | " + " | ".join(
                 _cell(results, m, shape, key, digits) for key, _, digits in KEYS) + " |")
-    threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
+    command = f"python benchmarks/nivf_speed.py --seeds {args.seeds}{' --cached' if args.cached else ''}"
     text = ["# nivf_speed: NiVF (L_P, L_ELM) and SEDS on the single-pattern LASA shapes", "",
-            f"`OPENBLAS_NUM_THREADS={threads} python benchmarks/nivf_speed.py --seeds {args.seeds}"
-            f"{' --cached' if args.cached else ''}` ({len(args.shapes)} shapes, "
-            f"{seeds_note(results, MODELS, args.shapes)}, {platform.machine()}, "
-            f"{os.cpu_count()} cores shared with other jobs: times are wall-clock and inflated "
-            "by the load; two fits ran at once). Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
+            f"{shell(command)}, {len(args.shapes)} shapes, {seeds_note(results, MODELS, args.shapes)}, "
+            f"{platform.machine()}; times are wall-clock, with {args.jobs} fits at once. Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
             "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
             "## Notes", "", *NOTES, "",

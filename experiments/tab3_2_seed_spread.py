@@ -21,12 +21,11 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing
-import os
 import warnings
 
 import numpy as np
 
-from _nivf_common import cache_dir
+from _nivf_common import cache_dir, shell
 from _results import write
 from mplearn.data import load
 from mplearn.stable import NiVF, reproduce, trajectory_error
@@ -95,11 +94,10 @@ def main(argv=None) -> int:
             rows.append(row)
             print(f"{len(rows)}/{len(jobs)} {row['shape']} seed {row['seed']} {row['config']}", flush=True)
     lines = ["# Tab. 3.2, L_ELM: spread over seeds, and what moves it (issue 16)", "",
-             "`python experiments/tab3_2_seed_spread.py "
-             + ("" if args.shapes == list(SHAPES) else f"--shapes {' '.join(args.shapes)} ")
-             + f"--seeds {args.seeds}` "
-             f"(OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, 2 cores "
-             "shared with other jobs: times are wall-clock and inflated by the load). All "
+             shell("python experiments/tab3_2_seed_spread.py "
+                   + ("" if args.shapes == list(SHAPES) else f"--shapes {' '.join(args.shapes)} ")
+                   + f"--seeds {args.seeds}")
+             + "; times are wall-clock. All "
              "configurations in the same run, seeds 0 .. N-1; mean ± std over seeds. E_traj, "
              "E_rev: reproductions over the whole horizon (Sec. 3.5; the default); 'stop rule': "
              "the same fits, reproductions stopped by Alg. 4.3 (below 1 mm/s after 40 steps). "
