@@ -16,7 +16,7 @@ Jobs (keys of the spec besides ``job``):
 - ``seds``: ``data``;
 - ``dmp``: ``data``, ``n_starts``, ``n_basis``, ``reference`` (also time movement_primitives);
 - ``decompose``: ``word``, ``repeat``, ``n_samples`` (0: as loaded);
-- ``etraj``: ``n_samples`` (per demo, 3 demos; E_traj both ways);
+- ``etraj``: ``n_samples`` (per demo, 3 demos; E_traj both ways), ``kd_tree``;
 - ``bootstrap``: ``word``, ``iterations``;
 - ``benchmark``: ``models``, ``shapes``, ``draws``, ``workers``.
 """
@@ -230,10 +230,15 @@ def job_decompose(spec):
 
 
 def job_etraj(spec):
-    """E_traj (Eq. 3.22) both ways on 3 LASA Angle demos upsampled to ``n_samples`` each."""
-    from mplearn import Trajectory
+    """E_traj (Eq. 3.22) both ways on 3 LASA Angle demos upsampled to ``n_samples`` each.
+
+    ``kd_tree``: search nearest points with the KD-tree alone, as without the ``fast`` extra.
+    """
+    from mplearn import Trajectory, _curve_index
     from mplearn.data import load
     from mplearn.metrics import trajectory_error
+    if spec.get("kd_tree"):
+        _curve_index.available = lambda: False
     n = int(spec.get("n_samples", 10**6))
     demos, reproductions = [], []
     for demo in load("lasa:Angle")[:3]:

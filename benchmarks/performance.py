@@ -263,10 +263,13 @@ def scaling(quick: bool) -> tuple[list[str], list]:
     t, m, outs = sweep([{"job": "bootstrap", "word": w, "iterations": 5} for w in words])
     curves.append(("bootstrapping, 5 iterations, words:Hi / Hello / Hello world",
                    "path length [samples]", [o["n_steps"] for o in outs], t, m))
-    etraj_sizes = (1000, 10000, 100000)
+    etraj_sizes = (1000, 10000, 100000, 1000000)
     t, m, _ = sweep([{"job": "etraj", "n_samples": n} for n in etraj_sizes])
+    kd_sizes = (1000, 10000, 100000)
+    kd_t, kd_m, _ = sweep([{"job": "etraj", "n_samples": n, "kd_tree": True} for n in kd_sizes])
     curves.append(("E_traj both ways, 3 lasa:Angle demos upsampled, reproductions 1 mm beside them",
-                   "samples per demonstration", etraj_sizes, t, m))
+                   "samples per demonstration", etraj_sizes, t, m,
+                   [("KD-tree only (without the fast extra)", kd_sizes, kd_t, kd_m)]))
     draws = (2, 4, 8)
     t, m, _ = sweep([{"job": "benchmark", "draws": n, "workers": 1} for n in draws])
     curves.append(("benchmark, linear model, lasa:Angle, 4 scenarios, 1 worker (memory: client)", "draws",
@@ -278,21 +281,25 @@ def scaling(quick: bool) -> tuple[list[str], list]:
              "Time of the work and the peak resident memory it added (fresh process per point);",
              "`b` is the exponent of a least-squares fit time ~ size^b.", "",
              "| job | size | sizes | seconds | peak MB | b |", "|---|---|---|---|---|---|"]
-    for title, xlabel, xs, t, m in curves:
-        b = np.polyfit(np.log(xs), np.log(t), 1)[0] if len(xs) > 1 else float("nan")
-        lines.append(f"| {title} | {xlabel} | {', '.join(map(str, xs))} | "
-                     f"{', '.join(f'{v:.2f}' for v in t)} | {', '.join(f'{v:.0f}' for v in m)} | {b:.2f} |")
+    for title, xlabel, series in map(_series, curves):
+        for label, sizes, seconds, memory in series:
+            name = title if label == "mplearn" else f"{title}: {label}"
+            b = np.polyfit(np.log(sizes), np.log(seconds), 1)[0] if len(sizes) > 1 else float("nan")
+            lines.append(f"| {name} | {xlabel} | {', '.join(map(str, sizes))} | "
+                         f"{', '.join(f'{v:.2f}' for v in seconds)} | {', '.join(f'{v:.0f}' for v in memory)} | "
+                         f"{b:.2f} |")
     etraj = next(curve for curve in curves if curve[0].startswith("E_traj"))
-    exponent = np.polyfit(np.log(etraj[2][1:]), np.log(etraj[3][1:]), 1)[0]
-    at_million = etraj[3][-1] * (10**6 / etraj[2][-1]) ** exponent
-    lines += ["", "E_traj's nearest points come from a KD-tree (no n x n matrix), yet on a densely sampled",
-              "curve an exact nearest-point search visits more of the tree the denser the curve is",
-              f"(time ~ n^{exponent:.1f} between 10^4 and 10^5 samples here): extrapolated from this curve, "
-              f"10^6-sample demos take about {at_million:.0f} s (target <= 10 s: "
-              f"{'met' if at_million <= 10 else 'MISSED'}) and, memory growing linearly, about "
-              f"{etraj[4][-1] * 10**6 / etraj[2][-1]:.0f} MB (target <= 1 GB: "
-              f"{'met' if etraj[4][-1] * 10**6 / etraj[2][-1] <= 1024 else 'MISSED'}); extrapolations, not "
-              "measured: the run would take minutes."]
+    _, kd_sizes, kd_seconds, _ = etraj[5][0]
+    lines += ["", "E_traj's nearest points: on a densely sampled curve a KD-tree visits more of its leaves",
+              "the denser the curve (its boxes come within the best distance all around the foot point):",
+              f"time ~ n^{np.polyfit(np.log(kd_sizes[1:]), np.log(kd_seconds[1:]), 1)[0]:.1f} between "
+              "10^4 and 10^5 samples. mplearn's curve index (`mplearn._curve_index`, the `fast` extra) "
+              "bounds runs of consecutive samples by their chords and searches from the previous query's "
+              f"answer: {kd_seconds[-1] / etraj[3][2]:.0f}x faster than the KD-tree at 10^5 samples, same values. "
+              f"At 10^6 samples per demo: {etraj[3][-1]:.1f} s (target <= 10 s: "
+              f"{'met' if etraj[3][-1] <= 10 else 'MISSED'}) and {etraj[4][-1]:.0f} MB (target <= 1 GB: "
+              f"{'met' if etraj[4][-1] <= 1024 else 'MISSED'}), measured, with numba's import and the "
+              "loading of its cached compilation."]
     d_last = dim_outs[-1]
     lines += ["", "NiVF's cost in the dimension: the regular grids of the refinement and the ex-post",
               "check (9^d and 11^d points; 11 GB at 7-D) are replaced beyond 100 000 points by 5000 d",
@@ -322,6 +329,12 @@ def scaling(quick: bool) -> tuple[list[str], list]:
     return lines, curves
 
 
+def _series(curve):
+    """``(title, xlabel, [(label, sizes, seconds, peak_mb), ...])``: mplearn's series, then any others."""
+    title, xlabel, sizes, seconds, memory, *others = curve
+    return title, xlabel, [("mplearn", sizes, seconds, memory)] + (others[0] if others else [])
+
+
 def figure(curves):
     import matplotlib
     matplotlib.use("Agg")
@@ -331,14 +344,20 @@ def figure(curves):
     fig, axes = plt.subplots(n_rows, columns, figsize=(3.4 * columns, 2.6 * n_rows), squeeze=False)
     for ax in axes.ravel():
         ax.set_visible(False)
-    for k, (title, xlabel, xs, t, m) in enumerate(curves):
-        for row, (values, ylabel) in enumerate(((t, "time [s]"), (m, "peak memory added [MB]"))):
+    for k, (title, xlabel, series) in enumerate(map(_series, curves)):
+        xs = series[0][1]
+        for row, ylabel in enumerate(("time [s]", "peak memory added [MB]")):
             ax = axes[2 * (k // columns) + row, k % columns]
             ax.set_visible(True)
-            ax.plot(xs, values, "o-")
+            top = 1e-3
+            for label, sizes, *values in series:
+                ax.plot(sizes, values[row], "o-" if label == "mplearn" else "s--", label=label)
+                top = max(top, max(values[row]) * 1.15)
+            if len(series) > 1 and row == 0:
+                ax.legend(fontsize=7)
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
-            ax.set_ylim(bottom=0, top=max(max(values) * 1.15, 1e-3))
+            ax.set_ylim(bottom=0, top=top)
             if max(xs) > 20 * min(xs):  # sizes over decades: equal steps per decade
                 ax.set_xscale("log")
                 ax.minorticks_off()

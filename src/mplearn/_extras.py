@@ -4,7 +4,9 @@
 NiVF, DMPs, the ELM, decomposition, bootstrapping, co-articulation, the plots and the
 CLI. The rest comes with an extra: ``pip install 'mplearn[bench]'`` (the benchmark of
 Ch. 4: tables, DTW/Frechet, the GMR participant, Dask sweeps), ``[robot]`` (URDF
-kinematics and the iCub's models), ``[serve]`` (the drawing pad), ``[all]`` (every one).
+kinematics and the iCub's models), ``[serve]`` (the drawing pad), ``[fast]`` (the compiled
+nearest-sample search of E_traj on long curves; without it a KD-tree does the same, slowly),
+``[all]`` (every one).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "bench": ("pandas", "pyarrow", "similaritymeasures", "gmr", "dask"),
     "robot": ("pinocchio", "icub_models"),
     "serve": ("fastapi", "uvicorn"),  # pydantic, also in the extra, comes with the core (typer)
+    "fast": ("numba",),
 }
 
 

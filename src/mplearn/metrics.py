@@ -150,7 +150,7 @@ def decomposition_error(decompositions: Decomposition | Sequence[Decomposition],
 
 
 _REFERENCES = ("own", "all")
-_SPLINE_LIMIT = 100_000  # longer reproductions are resampled linearly (dense enough already)
+_SPLINE_LIMIT = 20_000  # longer reproductions are resampled linearly (dense enough already)
 
 
 def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndarray:
@@ -169,6 +169,19 @@ def _reproduction_points(reproduction, n_points: int, resample: bool) -> np.ndar
     return np.column_stack([np.interp(at, chord, column) for column in reproduction.T])
 
 
+_CURVE_INDEX_FROM = 20_000  # samples: from here the curve index beats the KD-tree
+
+
+def _nearest_index(samples: np.ndarray):
+    """``queries -> distances to the nearest of samples``: a KD-tree, or the curve index for long curves."""
+    from mplearn import _curve_index
+    if len(samples) >= _CURVE_INDEX_FROM and _curve_index.available():
+        return _curve_index.CurveIndex(samples).distances
+    from scipy.spatial import cKDTree
+    tree = cKDTree(samples)
+    return lambda queries: tree.query(queries)[0]
+
+
 def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Trajectory], *, reverse: bool = False,
                      reference: str = "own",
                      resample: bool = True) -> float:
@@ -179,9 +192,12 @@ def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Traject
     points as demo ``i``; each of its points is charged its distance to the nearest
     point of the demo; the sum is divided by the number of points ``N_ds`` and by the
     mean path length ``T`` of the demos, so the measure is dimensionless. Nearest points
-    are found with a KD-tree (``scipy.spatial.cKDTree``) and reproductions of more than
-    100 000 points are resampled by linear rather than spline interpolation: O(n log n)
-    time and O(n) memory, so demos of 10^6 samples take seconds.
+    are found with a KD-tree (``scipy.spatial.cKDTree``) on curves of up to 20 000
+    samples and by :class:`mplearn._curve_index.CurveIndex` on longer ones, where a
+    KD-tree's time grows as about n^1.6 (the ``fast`` extra; without it the KD-tree
+    again); reproductions of more than 20 000 points are resampled by linear rather
+    than spline interpolation. O(n log n) time and O(n) memory: demos of 10^6 samples
+    take about a second.
 
     Parameters
     ----------
@@ -200,7 +216,6 @@ def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Traject
         False: the raw reproduction points are used (their count replaces ``N^i`` in
         the forward sum; ``N_ds`` is then the number of reproduction points).
     """
-    from scipy.spatial import cKDTree
     demos = list(demos)
     if len(reproductions) != len(demos):
         raise MplearnValueError(f"got {len(reproductions)} reproductions for {len(demos)} demos")
@@ -208,17 +223,17 @@ def trajectory_error(reproductions: Sequence[ArrayLike], demos: Sequence[Traject
         raise MplearnValueError("demos must hold at least one demonstration")
     if reference not in _REFERENCES:
         raise MplearnValueError(f"reference must be one of {_REFERENCES}, got {reference!r}")
-    shared = cKDTree(np.vstack([demo.x for demo in demos])) if reference == "all" else None
+    shared = _nearest_index(np.vstack([demo.x for demo in demos])) if reference == "all" else None
     total, count = 0.0, 0
     for reproduction, demo in zip(reproductions, demos):
         points = _reproduction_points(reproduction, demo.n_steps, resample)
         if points.shape[1] != demo.n_dims:
             raise MplearnValueError(f"a reproduction has {points.shape[1]} dimensions, its demo {demo.n_dims}")
         if reverse:
-            queries, tree = demo.x, cKDTree(points)
+            queries, nearest = demo.x, _nearest_index(points)
         else:
-            queries, tree = points, shared if shared is not None else cKDTree(demo.x)
-        total += float(np.sum(tree.query(queries)[0]))
+            queries, nearest = points, shared if shared is not None else _nearest_index(demo.x)
+        total += float(np.sum(nearest(queries)))
         count += len(queries)
     mean_length = np.mean([demo.path_length() for demo in demos])
     return float(total / (mean_length * count))
