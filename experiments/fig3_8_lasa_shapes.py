@@ -4,53 +4,83 @@
 eps in {1e-8, 1e-5, 1e-2}: (b) constraints needed without border constraints, (c) with
 border constraints (#U_1 + #U_2), (d) the training error E_tr, (e) the training time
 with both constraint types. The thesis shows 20 shapes of the earlier dataset release;
-here the 26 single-pattern shapes, one initialisation (seed 0) each.
-Writes ``docs/results/fig3_8_lasa_shapes.md`` and ``.png``.
+here the 26 single-pattern shapes, ``--seeds N`` initialisations each (default 10, as
+the thesis's Sec. 3.5.3; mean ± std over seeds, bars with the std as error bars), fitted
+on two processes. The stability ratio is each model's own ex-post check (100 random starts
+in Omega, :func:`~mplearn.stable.verify_field`). Writes
+``docs/results/fig3_8_lasa_shapes.md`` and ``.png``.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import time
+import warnings
+
 import numpy as np
 
-from _nivf_common import RESULTS, fit_nivf, header
+from _nivf_common import RESULTS, header, mean_std
 from _results import write
 from mplearn.data import LASA_SHAPES, load
 from mplearn.plot import _pyplot, save_figure
-from mplearn.stable import QuadraticLyapunov, violation
+from mplearn.stable import NiVF, QuadraticLyapunov, training_rmse, violation
 
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 EPSILONS = (1e-8, 1e-5, 1e-2)
 
 
-def main():
+def _fit(demos, seed, **params) -> dict:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = NiVF("pquadratic", random_state=seed, on_unstable="ignore", **params).fit(demos)
+    return {"U": model.n_constraints_["lyapunov"] + model.n_constraints_["border"], "M": model.violation_,
+            "S": model.verification_["convergence_share"], "time": model.train_seconds_,
+            "e_tr": training_rmse(model.predict, demos)}
+
+
+def shape_seed(job) -> dict:
+    """Every measure of one shape and seed: M of L_q and L_P, and per epsilon the fits
+    without and with border constraints."""
+    shape, seed = job
+    demos = load(f"lasa:{shape}")
+    X = np.vstack([d.x for d in demos]) - np.mean([d.goal for d in demos], axis=0)
+    V = np.vstack([d.v for d in demos])
+    rms_speed = float(np.sqrt(np.mean(np.sum(V ** 2, axis=1))))
+    row = {"M_q": violation(QuadraticLyapunov.identity(2), X, V)}
+    for eps in EPSILONS:
+        no_border, both = _fit(demos, seed, epsilon=eps, border=False), _fit(demos, seed, epsilon=eps)
+        row["M_P"] = both["M"]
+        row[eps] = {"n_no_border": no_border["U"], "S_no_border": no_border["S"], "n_both": both["U"],
+                    "e_tr": both["e_tr"] / rms_speed, "time": both["time"], "S": both["S"]}
+    return row
+
+
+def main(n_seeds: int = 10):
+    started = time.perf_counter()
+    jobs = [(shape, seed) for shape in SINGLE for seed in range(n_seeds)]
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        fits = dict(zip(jobs, pool.map(shape_seed, jobs)))
     rows = {}
     for shape in SINGLE:
-        demos = load(f"lasa:{shape}")
-        X = np.vstack([d.x for d in demos]) - np.mean([d.goal for d in demos], axis=0)
-        V = np.vstack([d.v for d in demos])
-        row = {"M_q": violation(QuadraticLyapunov.identity(2), X, V)}
-        rms_speed = float(np.sqrt(np.mean(np.sum(V ** 2, axis=1))))
-        for eps in EPSILONS:
-            no_border = fit_nivf(demos, "pquadratic", 0, epsilon=eps, border=False)
-            both = fit_nivf(demos, "pquadratic", 0, epsilon=eps)
-            row["M_P"] = both["M"]
-            row[eps] = {"n_no_border": no_border["U1"], "S_no_border": no_border["stability_ratio"],
-                        "n_both": both["U1"] + both["U2"], "e_tr": both["e_tr"] / rms_speed, "time": both["time"],
-                        "S": both["stability_ratio"]}
-        rows[shape] = row
-        print(shape, round(row["M_q"], 3), round(row["M_P"], 3),
-              [(row[e]["n_no_border"], row[e]["n_both"], round(row[e]["time"], 2)) for e in EPSILONS], flush=True)
+        runs = [fits[shape, seed] for seed in range(n_seeds)]
+        pick = lambda f: np.array([f(r) for r in runs], dtype=float)
+        rows[shape] = {"M_q": pick(lambda r: r["M_q"]), "M_P": pick(lambda r: r["M_P"]),
+                       **{eps: {key: pick(lambda r, k=key, e=eps: r[e][k]) for key in runs[0][eps]}
+                          for eps in EPSILONS}}
+        print(shape, rows[shape]["M_q"].mean().round(3), rows[shape]["M_P"].mean().round(3), flush=True)
     plt = _pyplot()
     figure, axes = plt.subplots(5, 1, figsize=(11, 13), sharex=True)
     x = np.arange(len(SINGLE))
-    axes[0].bar(x - 0.2, [rows[s]["M_q"] for s in SINGLE], 0.4, label="L_q")
-    axes[0].bar(x + 0.2, [rows[s]["M_P"] for s in SINGLE], 0.4, label="L_P")
+    axes[0].bar(x - 0.2, [rows[s]["M_q"].mean() for s in SINGLE], 0.4, label="L_q")
+    axes[0].bar(x + 0.2, [rows[s]["M_P"].mean() for s in SINGLE], 0.4, yerr=[rows[s]["M_P"].std() for s in SINGLE],
+                label="L_P")
     axes[0].set_ylabel("(a) M")
     axes[0].legend(fontsize=8)
     for k, (key, label) in enumerate((("n_no_border", "(b) #U, no border"), ("n_both", "(c) #U1+#U2"),
                                       ("e_tr", "(d) E_tr / rms speed"), ("time", "(e) time [s]")), start=1):
         for j, eps in enumerate(EPSILONS):
-            axes[k].bar(x + (j - 1) * 0.27, [rows[s][eps][key] for s in SINGLE], 0.27, label=f"ε={eps:g}")
+            axes[k].bar(x + (j - 1) * 0.27, [rows[s][eps][key].mean() for s in SINGLE], 0.27,
+                        yerr=[rows[s][eps][key].std() for s in SINGLE], label=f"ε={eps:g}")
         axes[k].set_ylabel(label)
     axes[1].legend(fontsize=8)
     axes[-1].set_xticks(x)
@@ -58,20 +88,27 @@ def main():
     save_figure(figure, RESULTS / "fig3_8_lasa_shapes.png")
 
     lines = ["# Fig. 3.8: L_q against L_P on every LASA shape", "", header("fig3_8_lasa_shapes.py"), "",
+             f"{n_seeds} initialisations (seeds 0 .. {n_seeds - 1}) per shape, mean ± std over them; made in "
+             f"{time.perf_counter() - started:.0f} s on two processes of the shared 2-core machine. The "
+             "thesis's Fig. 3.8 is a bar chart of 20 shapes without numbers: the page compares its "
+             "statements (Reading).", "",
              "![fig](fig3_8_lasa_shapes.png)", "",
              "| shape | M(L_q) | M(L_P) | " + " | ".join(
                  f"#U no border ε={e:g} | #U1+#U2 ε={e:g} | rel. E_tr ε={e:g} | time ε={e:g}" for e in EPSILONS) + " | min S/N_s |",
              "|---|---|---|" + "---|" * (4 * len(EPSILONS)) + "---|"]
     for s in SINGLE:
         r = rows[s]
-        cells = [f"{r['M_q']:.3f}", f"{r['M_P']:.3f}"]
+        cells = [f"{r['M_q'].mean():.3f}", mean_std(r["M_P"], 3)]
         for e in EPSILONS:
-            cells += [str(r[e]["n_no_border"]), str(r[e]["n_both"]), f"{r[e]['e_tr']:.3f}", f"{r[e]['time']:.2f}"]
-        cells.append(f"{min(min(r[e]['S'], r[e]['S_no_border']) for e in EPSILONS):.2f}")
+            cells += [mean_std(r[e]["n_no_border"], 1), mean_std(r[e]["n_both"], 1), mean_std(r[e]["e_tr"], 3),
+                      mean_std(r[e]["time"], 2)]
+        cells.append(f"{min(min(r[e]['S'].min(), r[e]['S_no_border'].min()) for e in EPSILONS):.2f}")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    mean = lambda f: np.mean([f(rows[s]) for s in SINGLE])
-    corr = np.corrcoef([rows[s]["M_P"] for s in SINGLE], [rows[s][1e-8]["n_both"] for s in SINGLE])[0, 1]
-    corr_e = np.corrcoef([rows[s]["M_P"] for s in SINGLE], [rows[s][1e-8]["e_tr"] for s in SINGLE])[0, 1]
+    mean = lambda f: np.mean([np.mean(f(rows[s])) for s in SINGLE])
+    m_p = [rows[s]["M_P"].mean() for s in SINGLE]
+    corr = np.corrcoef(m_p, [rows[s][1e-8]["n_both"].mean() for s in SINGLE])[0, 1]
+    corr_e = np.corrcoef(m_p, [rows[s][1e-8]["e_tr"].mean() for s in SINGLE])[0, 1]
+    min_s = _min_stability(rows)
     lines += ["", f"Means: M(L_q) = {mean(lambda r: r['M_q']):.3f}, M(L_P) = {mean(lambda r: r['M_P']):.3f}; "
               + "; ".join(f"ε={e:g}: #U (no border) {mean(lambda r: r[e]['n_no_border']):.1f}, "
                           f"#U1+#U2 {mean(lambda r: r[e]['n_both']):.1f}, rel. E_tr {mean(lambda r: r[e]['e_tr']):.3f}, "
@@ -88,9 +125,17 @@ def main():
               "correlation above for how far the thesis's 'high M, high training error' holds "
               "here. Our M values are higher than the thesis's throughout (see "
               "tab3_2_violation_check.md).",
-              "- Every model here is stable (last column: smallest stability ratio of the six fits)."]
+              f"- {'Every' if min_s == 1 else 'NOT every'} model here is stable (last column: smallest "
+              f"stability ratio of the six fits over all seeds; smallest over all shapes {min_s:.2f})."]
     write("fig3_8_lasa_shapes", lines)
 
 
+def _min_stability(rows) -> float:
+    return min(min(r[e]["S"].min(), r[e]["S_no_border"].min()) for r in rows.values() for e in EPSILONS)
+
+
 if __name__ == "__main__":
-    main()
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="initialisations per shape (thesis: 10)")
+    main(parser.parse_args().seeds)

@@ -8,8 +8,8 @@ guided along minimum-jerk paths around the tower with a slight tremor, the joint
 angles recorded at 100 Hz, the hand positions taken from them by forward kinematics.
 Each candidate's NiVF (R = 100, eps_RR = 1e-5 for the field and L_ELM, the thesis's
 Omega) is learned from them; its reproductions from the demonstrations' starts and
-from 75 random starts are executed by the iCub through IK. Several seeds (teach-ins,
-networks and starts together). Writes ``docs/results/sec3_6_three_dimensions.md``,
+from 75 random starts are executed by the iCub through IK. ``--seeds N`` seeds (default
+10; teach-ins, networks and starts together), mean ± std. Writes ``docs/results/sec3_6_three_dimensions.md``,
 ``.png`` (Fig. 3.12) and ``sec3_6_icub_postures.png``. Run with
 ``nice -n 10 python experiments/sec3_6_three_dimensions.py`` (a plain shell).
 """
@@ -32,10 +32,10 @@ from mplearn.robot import (
     plot_postures,
     plot_reaching,
 )
+from mplearn.stable import reproduce, trajectory_error
 
-SEEDS = range(5)
 CANDIDATES = (("L_q", "quadratic"), ("L_P", "pquadratic"), ("L_ELM", "elm"))
-COLUMNS = (("e_traj", "E_traj", 4), ("violation", "M", 3), ("stability_ratio", "converged, 75 executed starts", 2),
+COLUMNS = (("e_traj_whole", "E_traj", 4), ("e_rev_whole", "E_rev", 4), ("e_traj", "E_traj stop rule", 4), ("violation", "M", 3), ("stability_ratio", "converged, 75 executed starts", 2),
            ("stability_ratio_omega", "converged, 75 starts in all of Omega", 2), ("ik_rmse_mm", "IK RMS [mm]", 4),
            ("ik_max_mm", "IK max [mm]", 3), ("ik_share_over_1mm", "samples > 1 mm", 4), ("joint_limit_margin_rad", "joint-limit margin [rad]", 4),
            ("joint_speed_used", "speed used", 2), ("time_scaling", "time scaling", 3),
@@ -47,13 +47,22 @@ def mean_std(values, digits):
     return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
-def main():
+def whole_horizon(skill) -> tuple[float, float]:
+    """E_traj (Eq. 3.22) both ways of the field's reproductions from the demos' starts, run
+    over the whole horizon (5 times the longest demo, as ``evaluate_field``), not executed."""
+    with np.errstate(all="ignore"):
+        paths = reproduce(skill.model_.control, skill.demos_, tolerance=0.0)
+    return trajectory_error(paths, skill.demos_), trajectory_error(paths, skill.demos_, reverse=True)
+
+
+def main(n_seeds: int = 10):
+    seeds = range(n_seeds)
     started = time.perf_counter()
     robot = Robot()
     rows = {name: [] for _, name in CANDIDATES}
     pipeline = []
     figure_skills, figure_results = [], []
-    for seed in SEEDS:
+    for seed in seeds:
         began, cpu_began = time.perf_counter(), time.process_time()
         demos = obstacle_demonstrations(seed, robot=robot)
         for label, name in CANDIDATES:
@@ -61,6 +70,7 @@ def main():
             skill = ReachingSkill(name, robot=robot, random_state=seed).fit(demos)
             result = skill.evaluate(return_runs=seed == 0)
             result["cpu_seconds"] = time.process_time() - cpu
+            result["e_traj_whole"], result["e_rev_whole"] = whole_horizon(skill)
             rows[name].append(result)
             if seed == 0:
                 figure_skills.append(skill)
@@ -79,14 +89,17 @@ def main():
     low, high = REACHABLE_OMEGA
     lines = ["# Sec. 3.6: a 3-D motion around an obstacle, learned and executed on the iCub model", "",
              header("sec3_6_three_dimensions.py"), "",
-             f"Made in {time.perf_counter() - started:.0f} s on a shared 2-core machine: {len(SEEDS)} seeds, "
+             f"Made in {time.perf_counter() - started:.0f} s on a shared 2-core machine: {n_seeds} seeds, "
              f"each three teach-ins simulated on `{robot.name}` (chain `{robot.chain}`, {robot.n_joints} joints: "
              "torso and right arm; joint speed limit 100°/s), seed 0 with "
              f"{n_samples} samples at 100 Hz (the thesis's: 542-644). The field learns the hand positions that "
              "the recorded joint angles give (forward kinematics), in the task frame relative to the target "
              "(x forwards, y left, z up). R = 100, ε_RR = 1e-5 for the field and for L_ELM, Omega = "
              "[-0.05, 0.1] × [-0.5, 0.25] × [-0.05, 0.2] m as in the thesis. 'converged': share of the random "
-             "starts ending within 1 mm of the target. E_traj: Eq. (3.22), reproductions stopped below 1 mm/s. "
+             "starts ending within 1 mm of the target. E_traj: Eq. (3.22), the field's reproductions from the "
+             "demos' starts over the whole horizon (5 times the longest demo; the reading of nivf_speed.md), "
+             "E_rev the same demonstration -> reproduction; 'stop rule': the executed reproductions, stopped "
+             "below 1 mm/s (Alg. 4.3), the reading of this page before. "
              "Every reproduction, from the three demonstrations' starts and from the 75 random starts, is "
              "executed by the iCub through IK (damped least squares, joint limits clamped, the speed limits "
              "kept by slowing down: 'time scaling' is the slowest execution's duration over the field's); "
@@ -104,7 +117,8 @@ def main():
     wall, cpu = np.array(pipeline).T
     margin = min(r["joint_limit_margin_rad"] for r in all_rows)
     converged = all(r["stability_ratio"] == 1.0 for r in all_rows)
-    e_traj = {name: np.mean([r["e_traj"] for r in rows[name]]) for _, name in CANDIDATES}
+    e_traj = {name: np.mean([r["e_traj_whole"] for r in rows[name]]) for _, name in CANDIDATES}
+    lowest = min(e_traj, key=e_traj.get)
     lines += [
         "", "## Beside the thesis", "",
         "| | thesis (Fig. 3.12, iCub recordings) | ours (iCub model, simulated teach-ins) |",
@@ -112,7 +126,8 @@ def main():
         "| L_q | 'not able to capture the complex shape' | E_traj "
         f"{e_traj['quadratic']:.4f}: cuts the corner to the target |",
         f"| L_P | 'a better performance' | E_traj {e_traj['pquadratic']:.4f} |",
-        f"| L_ELM | 'a good estimate' | E_traj {e_traj['elm']:.4f}, the lowest |",
+        f"| L_ELM | 'a good estimate' | E_traj {e_traj['elm']:.4f}"
+        f"{', the lowest' if lowest == 'elm' else ''} |",
         "| 75 random starts (Fig. 3.12(b), L_ELM) | all converge | "
         f"{'all converge for every candidate and seed' if converged else 'NOT all converge'} |",
         f"| executed by the robot | yes (no numbers) | IK RMS at most {worst_ik:.4f} mm per candidate and seed "
@@ -138,4 +153,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="seeds: teach-ins, networks and starts (thesis: 10)")
+    main(parser.parse_args().seeds)

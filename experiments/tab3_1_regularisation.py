@@ -13,7 +13,8 @@ the data box 40 % larger, N_C = 5000, p = 1; three variants with constraints:
   refinement and rollout repair after Alg. 3.1),
 - "thesis": Alg. 3.1 alone (no v(x*) = 0 equality, no refinement), as in the thesis.
 
-Writes ``docs/results/tab3_1_regularisation.md``.
+Writes ``docs/results/tab3_1_regularisation.md``; ``--seeds N`` sets the initialisations
+per row (default 10, as in the thesis).
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def main(n_seeds: int = 10):
              "with the thesis's radius of 1 unit (= Omega's size / (2.6, 3.6), about "
              "UNIT mm here; dist in thesis units). E_tr is in mm/s, not comparable to the "
              "thesis's units.", ""]
-    unit = 0.0
+    unit, stats = 0.0, {}
     lines.append("| variant | lg ε | dist (1 mm / thesis δ) | S/N_s (1 mm / thesis δ) | E_tr | #U_1 | #U_2 | time [s] | flagged unstable |")
     lines.append("|---|---|---|---|---|---|---|---|---|")
     for variant, params in VARIANTS.items():
@@ -72,6 +73,10 @@ def main(n_seeds: int = 10):
                            if np.any(r["distances"] < unit)]
             dist = [r["dist"] for r in runs if np.isfinite(r["dist"])]
             flagged = sum(not r["stable"] for r in runs) if key == "with" else "-"
+            stats[variant, lg] = {"U1": np.mean([r["U1"] for r in runs]), "U2": np.mean([r["U2"] for r in runs]),
+                                  "missed": sum(np.sum(r["distances"] >= unit) for r in runs),
+                                  "flagged": flagged, "dist": np.mean(dist) if dist else np.nan,
+                                  "dist_t": np.mean(dist_thesis) if dist_thesis else np.nan}
             lines.append(f"| {variant} | {lg} | {mean_std(dist, 3)} / {mean_std(dist_thesis, 3)} | "
                          f"{mean_std([r['stability_ratio'] for r in runs], 3)} / {mean_std(ratio_thesis, 3)} | "
                          f"{mean_std([r['e_tr'] for r in runs], 2)} | "
@@ -81,27 +86,39 @@ def main(n_seeds: int = 10):
             t = THESIS[key][lg]
             lines.append(f"| thesis | {lg} | {t[0]} | {t[1]} | {t[2]} | {t[3]} | {t[4]} | {t[5]} | |")
             print(lines[-2], flush=True)
+    thesis_variant, ours = list(VARIANTS)[1:]
+    missed = {v: sum(stats[v, lg]["missed"] for lg in (-8, -6, -4, -2)) for v in (thesis_variant, ours)}
+    flagged = {v: sum(stats[v, lg]["flagged"] for lg in (-8, -6, -4, -2)) for v in (thesis_variant, ours)}
+    counts = {v: [f"{stats[v, lg][k]:.0f}" for k in ("U1", "U2") for lg in (-8, -2)] for v in (thesis_variant, ours)}
+    span = {k: [f"{f([stats[thesis_variant, lg][k] for lg in (-8, -6, -4, -2)]):{w}}" for f in (min, max)]
+            for k, w in (("dist", ".1f"), ("dist_t", ".2f"))}
     lines += ["", "## Reading", "",
               "- As in the thesis, no unconstrained ELM is stable (with our 1 mm radius none of "
-              "the 100 starts ends at the target, with the thesis's radius about half do); our "
-              "constrained networks reach S/N_s = 1 for every ε and seed, Alg. 3.1 alone misses "
-              "one start in 1000 at lg ε = -4 (thesis radius). The "
+              "the 100 starts ends at the target, with the thesis's radius about half do). The "
               "thesis's rise of the unconstrained ratio with ε is not reproduced: at lg ε = -2 "
               "our (input-normalised) ELM is smoother and places its spurious attractor "
               "farther from the target.",
-              "- Alg. 3.1 alone leaves the attractor next to the target (dist 0.02-0.04 thesis "
-              "units, the thesis's 0.02-0.05), which is outside a 1 mm radius for some seeds: "
-              "those models are flagged unstable (last column), never passed silently. With "
-              "the equality v(x*) = 0 and the refinement (our default) every seed converges "
-              "within 1 mm.",
+              f"- Constrained: Alg. 3.1 alone misses {missed[thesis_variant]} of "
+              f"{4 * 100 * n_seeds} starts (thesis radius) and leaves the attractor next to the "
+              f"target (dist {span['dist'][0]}-{span['dist'][1]} mm, {span['dist_t'][0]}-"
+              f"{span['dist_t'][1]} thesis units; the thesis's 0.02-0.05); {flagged[thesis_variant]} of its {4 * n_seeds} models are flagged "
+              "unstable (last column; a flagged model is never passed silently). With the "
+              "equality v(x*) = 0 and the refinement (our default) every start of every seed "
+              f"converges within 1 mm ({flagged[ours]} models flagged), the "
+              "end points within 0.01 mm of the target.",
               "- Training error grows with ε and with constraints, as in the thesis. Fewer "
-              "constraints are needed with stronger regularisation (#U_1 32 -> 5, #U_2 24 -> 8), "
-              "as in the thesis (52 -> 8.5, 48 -> 14); our counts are lower, and the training "
-              "times are three orders of magnitude below the MATLAB ones (QP in whitened "
-              "coordinates by DAQP, under a millisecond per round)."]
+              "constraints are needed with stronger regularisation (ours: #U_1 "
+              f"{counts[ours][0]} -> {counts[ours][1]}, #U_2 {counts[ours][2]} -> {counts[ours][3]}; "
+              f"Alg. 3.1 alone: {counts[thesis_variant][0]} -> {counts[thesis_variant][1]}, "
+              f"{counts[thesis_variant][2]} -> {counts[thesis_variant][3]}), as in the thesis "
+              "(52 -> 8.5, 48 -> 14); the training times are three orders of magnitude below "
+              "the MATLAB ones (QP in whitened coordinates by DAQP, under a millisecond per round)."]
     lines = [line.replace("UNIT", f"{unit:.0f}") for line in lines]
     write("tab3_1_regularisation", lines)
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="initialisations per row (thesis: 10)")
+    main(parser.parse_args().seeds)

@@ -28,15 +28,20 @@ import numpy as np
 from _nivf_common import cache_dir, shell
 from _results import write
 from mplearn.data import load
-from mplearn.stable import NiVF, reproduce, trajectory_error
+from mplearn.stable import ELMCandidate, NiVF, reproduce, trajectory_error
 
-SHAPES = ("LShape", "Leaf_2", "heee", "BendedLine")
+SHAPES = ("LShape", "Leaf_2", "heee", "BendedLine", "DoubleBendedLine", "Khamesh")
 # name -> NiVF parameters, each without the redraw of a draw that leaves one demo (the
-# levers on the field itself); the first is the default otherwise
+# levers on the field and on the candidate); the first is the default otherwise.
+# "lyapunov" names the candidate learner's parameters; FIELD_ONLY fixes the candidate
 CONFIGS = {name: {"outlier_ratio": None, **params} for name, params in {
     "no redraw": {}, "lyapunov_margin=0.05": {"lyapunov_margin": 0.05},
     "epsilon=1e-5": {"epsilon": 1e-5}, "epsilon=1e-3": {"epsilon": 1e-3},
-    "n_hidden=200": {"n_hidden": 200}}.items()}
+    "n_hidden=200": {"n_hidden": 200},
+    "L_ELM targets=velocity": {"lyapunov": {"targets": "velocity"}},
+    "L_ELM n_hidden=300": {"lyapunov": {"n_hidden": 300}},
+    "L_ELM of seed 0": {}}.items()}
+FIELD_ONLY = "L_ELM of seed 0"  # every seed's field with seed 0's candidate: the field's share of the spread
 
 
 def _length(path) -> float:
@@ -58,9 +63,14 @@ def run(job) -> dict:
 def _measure(shape, seed, name) -> dict:
     """E_traj both ways with and without the stop rule, reproduction length, stability and time."""
     demos = load(f"lasa:{shape}")
+    params = dict(CONFIGS[name])
+    lyapunov = ELMCandidate(**params.pop("lyapunov", {}))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        model = NiVF("elm", random_state=seed, on_unstable="ignore", **CONFIGS[name]).fit(demos)
+        if name == FIELD_ONLY:  # seed 0's candidate (the first draw of its generator), the field of `seed`
+            lyapunov = NiVF(lyapunov, random_state=0, on_unstable="ignore", **params).fit(demos).lyapunov_
+            params["input_scaling"] = 2.0  # NiVF's field scaling for L_ELM, which a fixed candidate does not imply
+        model = NiVF(lyapunov, random_state=seed, on_unstable="ignore", **params).fit(demos)
     row = {"shape": shape, "seed": seed, "config": name,
            "stability": float(model.verification_["convergence_share"]),
            "time": float(model.train_seconds_)}

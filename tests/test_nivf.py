@@ -12,6 +12,7 @@ from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable import (
     Box,
     ConstraintType,
+    ELMCandidate,
     ELMLyapunov,
     NiVF,
     QuadraticLyapunov,
@@ -210,6 +211,32 @@ def test_elm_candidate_satisfies_the_conditions_of_eq_3_19():
     reference = np.einsum("j,nji->ni", candidate.weights, candidate.layer.jacobian(u))
     scale = np.einsum("j,nji->ni", np.abs(candidate.weights), np.abs(candidate.layer.jacobian(u)))
     assert np.all(np.abs(candidate.gradient(u) - reference) <= 1e-12 * scale)
+
+
+def test_elm_candidate_targets_weigh_samples_by_speed_unless_told_directions():
+    # in one sector, fast samples head inward and turn left, slow ones (as demos that
+    # start at rest) head inward and turn right, at interleaved points
+    rng = np.random.default_rng(0)
+    angle, radius = rng.uniform(0.2, 1.2, 400), rng.uniform(10, 30, 400)
+    inward = -np.c_[np.cos(angle), np.sin(angle)]
+    left = np.c_[-np.sin(angle), np.cos(angle)]
+    slow = np.arange(400) % 2 == 1
+    X = -radius[:, None] * inward
+    V = np.where(slow[:, None], 0.05 * (inward - 0.5 * left), inward + 0.5 * left)
+    box = workspace_box(X, 0.4, include=np.zeros(2))
+    along = {}
+    for targets in ("velocity", "direction"):
+        candidate, info = learn_elm_lyapunov(X, V, box, n_candidates=500, input_scaling=4.0,
+                                             targets=targets, random_state=0)
+        assert info["converged"]
+        g = -candidate.gradient(X[~slow])
+        along[targets] = np.mean(np.sum(g * V[~slow], axis=1) / np.linalg.norm(g, axis=1)
+                                 / np.linalg.norm(V[~slow], axis=1))
+    # velocities: -grad L follows the fast samples; directions: the mean of both groups
+    assert along["velocity"] > along["direction"] + 0.05
+    assert ELMCandidate().targets == "direction"
+    with pytest.raises(ValueError, match="targets"):
+        learn_elm_lyapunov(X, V, box, targets="speed")
 
 
 # ----------------------------------------------------------------------- NiVF

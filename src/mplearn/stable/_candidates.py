@@ -71,14 +71,25 @@ class ELMCandidate(BaseEstimator):
         ``s = 1`` the candidate is too smooth to follow curved demonstrations (J-2:
         ``M`` 0.08 against 0.01 with ``s = 4``); the thesis's inputs were not normalised
         to ``[-1, 1]`` (Omega of Sec. 3.5 spans 2.6 x 3.6).
+    targets : {"direction", "velocity"}, default "direction"
+        What ``-grad L`` regresses on in Eq. (3.18): the unit directions of the
+        velocities (every sample alike, as in ``M``) or the velocities as printed
+        (samples weigh by their speed, so the slow starts of demos that begin at rest
+        count less). Measured over 10 seeds on 13 LASA shapes (issue 16): "velocity"
+        lowers the std/mean of L_ELM's E_traj on BendedLine (0.21 -> 0.12) and
+        DoubleBendedLine (0.22 -> 0.15) but raises it on Khamesh (0.05 -> 0.33) and
+        Leaf_2 (0.08 -> 0.46), so the default stays "direction"
+        (docs/results/tab3_2_seed_spread.md).
     """
 
     kind = "elm"
 
-    def __init__(self, n_hidden: int = 100, epsilon: float = 1e-8, input_scaling: float = 4.0):
+    def __init__(self, n_hidden: int = 100, epsilon: float = 1e-8, input_scaling: float = 4.0,
+                 targets: str = "direction"):
         self.n_hidden = n_hidden
         self.epsilon = epsilon
         self.input_scaling = input_scaling
+        self.targets = targets
 
     def fit(self, X: ArrayLike, V: ArrayLike, box: Box, *, random_state: Seed = None,
             **shared: object) -> ELMCandidate:
@@ -86,7 +97,7 @@ class ELMCandidate(BaseEstimator):
         n_candidates, p, max_rounds, constraints_per_round, solver``."""
         self.candidate_, self.info_ = learn_elm_lyapunov(
             X, V, box, n_hidden=self.n_hidden, epsilon=self.epsilon,
-            input_scaling=self.input_scaling, random_state=random_state, **shared)
+            input_scaling=self.input_scaling, targets=self.targets, random_state=random_state, **shared)
         return self
 
 
