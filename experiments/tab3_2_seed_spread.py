@@ -106,7 +106,8 @@ def main(argv=None) -> int:
     lines = ["# Tab. 3.2, L_ELM: spread over seeds, and what moves it (issue 16)", "",
              shell("python experiments/tab3_2_seed_spread.py "
                    + ("" if args.shapes == list(SHAPES) else f"--shapes {' '.join(args.shapes)} ")
-                   + f"--seeds {args.seeds}")
+                   + f"--seeds {args.seeds}"
+                   + ("" if args.configs == list(CONFIGS) else " --configs " + " ".join(f"'{c}'" for c in args.configs)))
              + "; times are wall-clock. All "
              "configurations in the same run, seeds 0 .. N-1; mean ± std over seeds. E_traj, "
              "E_rev: reproductions over the whole horizon (Sec. 3.5; the default); 'stop rule': "
@@ -139,29 +140,51 @@ def main(argv=None) -> int:
 READING = [
     "## Reading",
     "",
+    "- Rows 'L_ELM of seed 0' take seed 0's candidate for every seed and draw only the "
+    "field (its hidden layer and constraint samples) anew: E_traj's std/mean falls to "
+    "0.02-0.11 on every shape here (BendedLine 0.20 -> 0.04, DoubleBendedLine 0.23 -> 0.02, "
+    "heee 0.15 -> 0.09, LShape 0.25 -> 0.04). Most of the spread over seeds is the "
+    "candidate's draw (L_ELM's random network, Alg. 3.2), not the field's; a fixed "
+    "candidate is no remedy (which one is fixed decides the level: heee with seed 4's "
+    "candidate gives 0.029-0.034 for every field draw, with seed 0's 0.020-0.025).",
+    "- What the candidate's draw decides differs by shape. heee: where the reproductions "
+    "round the big lower loop, some candidates' level sets push them inside it (E_traj "
+    "0.029-0.033 against 0.020-0.022, every demo alike); the candidate's violation M on "
+    "the demos (0.03-0.07) does not tell the good draws from the bad (correlation with "
+    "E_traj -0.01 over 10 seeds), nor does its fit to the demo directions. BendedLine: "
+    "the demos first move almost straight away from the target (cosine of x and v 0.97 on "
+    "the violated samples, 42 % of the samples move outward), against condition (d) of "
+    "Eq. 3.19 (L grows along every ray), which every candidate must meet; M stays at "
+    "0.23-0.27 whatever the draw, and about one draw in three lets the reproductions cut "
+    "straight to the target (E_rev 0.17 against 0.04-0.10; seeds 3, 7, 9), which scores "
+    "lower forward: the spread is two kinds of draws. DoubleBendedLine: the same conflict "
+    "for every draw (E_rev 4 times E_traj), and one seed (9) whose field and candidate "
+    "together leave all demos (E_traj 0.055; its candidate with other fields gives "
+    "0.030-0.037).",
+    "- Eq. 3.18 as printed (targets=velocity: the samples weigh by their speed, so the "
+    "slow starts count less) narrows BendedLine (0.20 -> 0.18) and DoubleBendedLine "
+    "(0.23 -> 0.15) but widens Leaf_2 (0.18 -> 0.55) and Khamesh (0.05 -> 0.30, mean "
+    "0.015 -> 0.050); the default stays 'direction' (`ELMCandidate(targets=...)`).",
+    "- Tried beside this page, 8-10 seeds each (not tabulated): a candidate of 300 "
+    "neurons (DoubleBendedLine std/mean 0.005, heee 0.19, fits 3-4 times slower); "
+    "candidate input scaling 2 (heee 0.09, but E_rev 0.030 -> 0.056: the reproductions "
+    "skip parts); candidate epsilon 1e-4 (heee 0.11, E_rev 0.070); regression targets "
+    "with their outward part removed (condition (d)'s direction): BendedLine M 0.25 -> "
+    "0.26, no gain; keeping the best of 3 draws by the geometric mean of E_traj both ways "
+    "when M > 0.02 (heee 0.16, BendedLine 0.17, 3 fits each, and slow: the selection "
+    "picks shortcuts as often as not).",
     "- The stop rule was the largest source of spread where the demos start at rest or "
-    "move against the candidate (BendedLine, DoubleBendedLine, Snake): there the field is "
-    "slow (below 1 mm/s) near the starts, and whether a reproduction stops after 40 steps "
-    "or runs on depends on the draw; E_traj as printed credits a stopped run with the few "
-    "demo points it touched. Over the whole horizon those runs reach the target and are "
-    "charged for the path they take (nivf_speed.md has both readings of every fit).",
-    "- What is left is the field leaving a demo where the candidate disagrees with it. "
-    "Leaf_2 (seeds 1 and 4 against 0): six of the seven demos are reproduced alike "
-    "(E_traj per demo 0.005-0.009); demo 3 starts slowly (about 2 mm/s) in a direction "
-    "against the candidate (cosine with -grad L about -0.2, its first 20 samples violate "
-    "it), the field leaves its start at a draw-dependent angle (cosine with the demo "
-    "0.22-0.60), and that demo's E_traj is 0.016 (seed 0), 0.037 and 0.039. LShape "
-    "(seed 4 against 0): demo 3 leaves the others mid-way (0.094 against 0.020) although "
-    "its start direction is right (cosine 0.98).",
-    "- None of the parameters above removes it: a larger inward margin forces runs toward "
-    "the target at the starts (Leaf_2 std/mean 1.11), a smaller or larger epsilon and a "
-    "larger hidden layer trade one shape's spread for another's (epsilon 1e-3: heee's mean "
-    "0.028 -> 0.015, Leaf_2's 0.008 -> 0.016).",
-    "- What does remove it on LShape and Leaf_2 is to notice such a draw and take the next "
-    "one: on such a draw the worst demo's E_traj is several times the median demo's "
-    "(`NiVF(\"elm\").fit(...).sampling_[\"demo_spread\"]`: LShape seed 4 9.4, Leaf_2 seed 1 "
-    "6.4; Angle seed 0 1.7). NiVF now redoes such a fit once (`outlier_ratio=5`, the default; "
-    "these rows switch it off); nivf_speed.md measures the default over 26 shapes.",
+    "move against the candidate (stop-rule columns: BendedLine 0.48, DoubleBendedLine "
+    "0.70): there the field is slow near the starts, and whether a run stops after 40 "
+    "steps or runs on depends on the draw; over the whole horizon (the default) those runs "
+    "reach the target and are charged for the path they take.",
+    "- Leaf_2 and LShape: one demo left by an otherwise good draw (Leaf_2 seed 1: demo 3 "
+    "starts slowly against the candidate; LShape seed 4: demo 3 leaves the others "
+    "mid-way). NiVF redoes such a fit once (`outlier_ratio=5`, the default; these rows "
+    "switch it off): nivf_speed.md, std/mean LShape 0.25 -> 0.07, Leaf_2 0.18 -> 0.08. "
+    "The previous version of this page (same code for these rows) found no field parameter "
+    "that removes the spread: lyapunov_margin=0.05 (Leaf_2 std/mean 1.11), epsilon 1e-5 "
+    "or 1e-3 and 200 hidden neurons trade one shape's spread for another's.",
 ]
 
 
