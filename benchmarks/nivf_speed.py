@@ -64,9 +64,16 @@ NOTES = [
     "epsilon 1e-5 or 1e-3 and 200 hidden neurons do not remove it "
     "(docs/results/tab3_2_seed_spread.md: LShape std/mean 0.25, Leaf_2 0.18 without the redraw). "
     "The check is one reproduction from the demos' starts per fit, the redraw a second fit.",
-    "- What is left of the spread: reproductions that cut straight to the target where the "
-    "demos first move away from it against the candidate (DoubleBendedLine, BendedLine: E_rev "
-    "several times E_traj, every demo alike, so no draw is an outlier), and heee.",
+    "- What is left of the spread is mostly the candidate's draw: with seed 0's L_ELM for every "
+    "seed (only the field drawn anew), std/mean is 0.02-0.11 on BendedLine, DoubleBendedLine, "
+    "heee, LShape, Leaf_2 and Khamesh (docs/results/tab3_2_seed_spread.md). BendedLine: the "
+    "demos first move straight away from the target, against condition (d) of Eq. 3.19 that "
+    "every candidate meets (M 0.23-0.27 for every draw), and about one draw in three lets the "
+    "reproductions cut straight to the target (E_rev 0.17), which scores lower forward; "
+    "DoubleBendedLine: one seed whose field and candidate together leave every demo; heee: "
+    "some candidates' level sets push the reproductions inside the lower loop. Neither the "
+    "candidate's M nor its fit to the demos tells such draws apart, and a choice among "
+    "several candidates costs a candidate fit each (about 0.1 s of Angle's 0.4 s).",
     "- SEDS rows were computed with the code of the commit before `outlier_ratio` (SEDS does "
     "not use NiVF; the same cache files, copied).",
 ]
