@@ -114,6 +114,8 @@ def main(n_seeds: int = 10):
     worst_ik = max(r["ik_rmse_mm"] for r in all_rows)
     worst_max = max(r["ik_max_mm"] for r in all_rows)
     worst_share = max(r["ik_share_over_1mm"] for r in all_rows)
+    worst_label, worst_seed = max(((label, seed) for label, name in CANDIDATES for seed in seeds),
+                                  key=lambda k: rows[dict(CANDIDATES)[k[0]]][k[1]]["ik_max_mm"])
     wall, cpu = np.array(pipeline).T
     margin = min(r["joint_limit_margin_rad"] for r in all_rows)
     converged = all(r["stability_ratio"] == 1.0 for r in all_rows)
@@ -132,8 +134,8 @@ def main(n_seeds: int = 10):
         f"{'all converge for every candidate and seed' if converged else 'NOT all converge'} |",
         f"| executed by the robot | yes (no numbers) | IK RMS at most {worst_ik:.4f} mm per candidate and seed "
         f"(target 1 mm); the largest single deviation {worst_max:.1f} mm, at most {worst_share:.2%} of the "
-        "samples beyond 1 mm: a field's run from a start at the edge of the reach swings out of the hand's "
-        f"reach before it turns to the target; joint limits never left (smallest margin {margin:.4f} rad) |",
+        f"samples beyond 1 mm (the worst: {worst_label}, seed {worst_seed}; see Departures); joint limits "
+        f"never left (smallest margin {margin:.4f} rad) |",
         f"| pipeline (teach-ins, 3 candidates, 78 executions each) | - | {wall.mean():.0f} ± {wall.std():.0f} s "
         f"wall-clock per seed on the shared machine, {cpu.mean():.0f} ± {cpu.std():.0f} s of CPU (one thread) |",
         "", "## Departures", "",
@@ -148,6 +150,12 @@ def main(n_seeds: int = 10):
         "- The iCub's Cartesian controller (Pattacini et al. 2010) is replaced by damped least-squares IK on "
         "the URDF's kinematics (pinocchio); a joint that reaches its limit is held there, so the "
         "smallest margin can be 0 (at the limit, never beyond it).",
+        "- Where the executed hand leaves the reproduced path, it is the IK, not the field: with 10 seeds "
+        "(issue 16), L_ELM seed 1 has one of its 75 random starts at y = -0.446 m relative to the target, "
+        "on the edge of `REACHABLE_OMEGA` (-0.45 m); the IK's hand stays up to 459 mm from the field's "
+        "path for 98.5 % of that run's samples (a posture damped least squares does not leave), while "
+        "the field's run itself converges. The other 77 runs of that model follow within 1 mm. "
+        "(Measured once for this page; the robot module's IK owns the fix.)",
     ]
     write("sec3_6_three_dimensions", lines)
 
