@@ -75,10 +75,10 @@ class ELMCandidate(BaseEstimator):
         What ``-grad L`` regresses on in Eq. (3.18): the unit directions of the
         velocities (every sample alike, as in ``M``) or the velocities as printed
         (samples weigh by their speed, so the slow starts of demos that begin at rest
-        count less). Measured over 10 seeds on 13 LASA shapes (issue 16): "velocity"
-        lowers the std/mean of L_ELM's E_traj on BendedLine (0.21 -> 0.12) and
-        DoubleBendedLine (0.22 -> 0.15) but raises it on Khamesh (0.05 -> 0.33) and
-        Leaf_2 (0.08 -> 0.46), so the default stays "direction"
+        count less). Measured over 10 seeds without the outlier redraw (issue 16):
+        "velocity" narrows the std/mean of L_ELM's E_traj on DoubleBendedLine (0.23 ->
+        0.15) but widens it on Leaf_2 (0.18 -> 0.55) and Khamesh (0.05 -> 0.30, mean
+        0.015 -> 0.050), so the default stays "direction"
         (docs/results/tab3_2_seed_spread.md).
     """
 
