@@ -82,6 +82,7 @@ def main(n_seeds: int = 10):
             axes[k].bar(x + (j - 1) * 0.27, [rows[s][eps][key].mean() for s in SINGLE], 0.27,
                         yerr=[rows[s][eps][key].std() for s in SINGLE], label=f"ε={eps:g}")
         axes[k].set_ylabel(label)
+        axes[k].set_ylim(bottom=0)  # a std above the mean (a fit slowed by the shared machine) stays on the axis
     axes[1].legend(fontsize=8)
     axes[-1].set_xticks(x)
     axes[-1].set_xticklabels(SINGLE, rotation=60, fontsize=8)
@@ -94,21 +95,21 @@ def main(n_seeds: int = 10):
              "statements (Reading).", "",
              "![fig](fig3_8_lasa_shapes.png)", "",
              "| shape | M(L_q) | M(L_P) | " + " | ".join(
-                 f"#U no border ε={e:g} | #U1+#U2 ε={e:g} | rel. E_tr ε={e:g} | time ε={e:g}" for e in EPSILONS) + " | min S/N_s |",
-             "|---|---|---|" + "---|" * (4 * len(EPSILONS)) + "---|"]
+                 f"#U no border ε={e:g} | #U1+#U2 ε={e:g} | rel. E_tr ε={e:g} | time ε={e:g}" for e in EPSILONS) + " | min S/N_s with border | min S/N_s no border |",
+             "|---|---|---|" + "---|" * (4 * len(EPSILONS)) + "---|---|"]
     for s in SINGLE:
         r = rows[s]
         cells = [f"{r['M_q'].mean():.3f}", mean_std(r["M_P"], 3)]
         for e in EPSILONS:
             cells += [mean_std(r[e]["n_no_border"], 1), mean_std(r[e]["n_both"], 1), mean_std(r[e]["e_tr"], 3),
                       mean_std(r[e]["time"], 2)]
-        cells.append(f"{min(min(r[e]['S'].min(), r[e]['S_no_border'].min()) for e in EPSILONS):.2f}")
+        cells += [f"{min(r[e][key].min() for e in EPSILONS):.2f}" for key in ("S", "S_no_border")]
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     mean = lambda f: np.mean([np.mean(f(rows[s])) for s in SINGLE])
     m_p = [rows[s]["M_P"].mean() for s in SINGLE]
     corr = np.corrcoef(m_p, [rows[s][1e-8]["n_both"].mean() for s in SINGLE])[0, 1]
     corr_e = np.corrcoef(m_p, [rows[s][1e-8]["e_tr"].mean() for s in SINGLE])[0, 1]
-    min_s = _min_stability(rows)
+    min_s, min_free = _min_stability(rows, "S"), _min_stability(rows, "S_no_border")
     lines += ["", f"Means: M(L_q) = {mean(lambda r: r['M_q']):.3f}, M(L_P) = {mean(lambda r: r['M_P']):.3f}; "
               + "; ".join(f"ε={e:g}: #U (no border) {mean(lambda r: r[e]['n_no_border']):.1f}, "
                           f"#U1+#U2 {mean(lambda r: r[e]['n_both']):.1f}, rel. E_tr {mean(lambda r: r[e]['e_tr']):.3f}, "
@@ -116,8 +117,8 @@ def main(n_seeds: int = 10):
               f"Correlation over shapes (ε = 1e-8) of M(L_P) with the constraints needed: {corr:.2f}, "
               f"with the training error: {corr_e:.2f}.", "",
               "## Reading", "",
-              "- As in Fig. 3.8(a), L_P relaxes the violation of L_q on most shapes (e.g. Sharpc, "
-              "CShape, Angle drop to almost 0), while shapes whose demos turn around the target "
+              "- As in Fig. 3.8(a), L_P relaxes the violation of L_q on most shapes (Angle, RShape, "
+              "Sine to 0; Sharpc 0.31 -> 0.06, CShape 0.35 -> 0.09), while shapes whose demos turn around the target "
               "(BendedLine, Leaf_1/2, JShape_2, ...) stay violated: no quadratic form fits them.",
               "- As in (b), (c), (e): difficult shapes (high M) need more constraints "
               "(correlation above), stronger regularisation needs fewer constraints and trains "
@@ -125,13 +126,23 @@ def main(n_seeds: int = 10):
               "correlation above for how far the thesis's 'high M, high training error' holds "
               "here. Our M values are higher than the thesis's throughout (see "
               "tab3_2_violation_check.md).",
-              f"- {'Every' if min_s == 1 else 'NOT every'} model here is stable (last column: smallest "
-              f"stability ratio of the six fits over all seeds; smallest over all shapes {min_s:.2f})."]
+              f"- With both constraint types (our default), {'every' if min_s == 1 else 'NOT every'} model "
+              f"is stable for every ε and seed (smallest stability ratio {min_s:.2f}; below 1: "
+              f"{_unstable(rows, 'S')}). Without the border constraints (b), runs may leave Omega, and "
+              f"some seeds do not converge (smallest {min_free:.2f}; below 1: {_unstable(rows, 'S_no_border')}); "
+              "the thesis shows only the constraint counts of that setting. Stability ratio: the model's "
+              "own check, 100 random starts in Omega under the run-time control (Alg. 4.3)."]
     write("fig3_8_lasa_shapes", lines)
 
 
-def _min_stability(rows) -> float:
-    return min(min(r[e]["S"].min(), r[e]["S_no_border"].min()) for r in rows.values() for e in EPSILONS)
+def _min_stability(rows, key) -> float:
+    return min(r[e][key].min() for r in rows.values() for e in EPSILONS)
+
+
+def _unstable(rows, key) -> str:
+    """``shape (min S)`` of every shape with a fit below S = 1, or "none"."""
+    low = {s: min(r[e][key].min() for e in EPSILONS) for s, r in rows.items()}
+    return ", ".join(f"{s} ({v:.2f})" for s, v in low.items() if v < 1) or "none"
 
 
 if __name__ == "__main__":
