@@ -29,15 +29,6 @@ def test_hidden_layer_follows_the_initialisation_options():
         layer.states(np.zeros((4, 2)))
 
 
-def test_single_precision_states_agree_with_double_precision():
-    layer = draw_hidden_layer(2, 100, input_low=[-40, -40], input_high=[40, 40], random_state=0)
-    X = np.random.default_rng(0).uniform(-60, 60, size=(3000, 2))  # more rows than one block
-    double, single = layer.states(X), layer.states(X, np.float32)
-    assert single.dtype == np.float32 and double.dtype == np.float64
-    assert np.abs(single - double).max() < 1e-6
-    assert np.allclose(layer.activations(X, np.float32), layer.activations(X), rtol=1e-6, atol=1e-6)
-
-
 def test_jacobian_matches_finite_differences():
     X, T = data()
     model = ELMRegressor(n_hidden=50, epsilon=1e-3, random_state=1).fit(X, T)

@@ -19,7 +19,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import DTypeLike
 
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed
@@ -102,46 +101,39 @@ class HiddenLayer:
     def _scaled_cache(self) -> dict:
         return {}
 
-    def _scaled(self, factor: float, dtype: DTypeLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``factor`` times the effective weights, transposed (d, R), the biases (R,) and the
-        input centre (d,), in ``dtype``, kept: a layer never changes, and a roll-out
-        evaluates it at every step."""
-        key = (factor, np.dtype(dtype))
-        if key not in self._scaled_cache:
-            self._scaled_cache[key] = ((factor * self._effective_weights()).T.astype(dtype),
-                                       (factor * self.biases).astype(dtype), self.input_center.astype(dtype))
-        return self._scaled_cache[key]
+    def _scaled(self, factor: float) -> tuple[np.ndarray, np.ndarray]:
+        """``factor`` times the effective weights, transposed (d, R), and the biases (R,), kept:
+        a layer never changes, and a roll-out evaluates it at every step."""
+        if factor not in self._scaled_cache:
+            self._scaled_cache[factor] = ((factor * self._effective_weights()).T.copy(),
+                                          factor * self.biases)
+        return self._scaled_cache[factor]
 
-    def activations(self, x: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
-        """Net inputs ``a * (W x~) + b``, shape (n_samples, n_hidden), in ``dtype`` (see :meth:`states`)."""
-        return self._net(x, 1.0, dtype)
+    def activations(self, x: ArrayLike) -> np.ndarray:
+        """Net inputs ``a * (W x~) + b``, shape (n_samples, n_hidden)."""
+        return self._net(x, 1.0)
 
-    def _net(self, x, factor: float, dtype: DTypeLike, *, squash: bool = False) -> np.ndarray:
+    def _net(self, x, factor: float, *, squash: bool = False) -> np.ndarray:
         """``factor`` times the net inputs ``z``, or with ``squash`` ``logistic(2 factor z)``.
 
         One fresh array, filled in blocks of :data:`BLOCK_ROWS` rows, each finished
         (bias, and the logistic with ``squash``) while it is in the cache.
         """
         x = self._check(x)
-        weights, bias, center = self._scaled(factor, dtype)
-        net = np.empty((len(x), self.n_hidden), dtype=dtype)
+        weights, bias = self._scaled(factor)
+        net = np.empty((len(x), self.n_hidden))
         for start in range(0, len(x), BLOCK_ROWS):
             block = net[start:start + BLOCK_ROWS]
-            np.matmul((x[start:start + BLOCK_ROWS] - center).astype(dtype, copy=False), weights, out=block)
+            np.matmul(x[start:start + BLOCK_ROWS] - self.input_center, weights, out=block)
             block += bias
             if squash:
                 _logistic_inplace(block)
         return net
 
-    def states(self, x: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
-        """Hidden states ``h(x)`` (Eq. 3.9), shape (n_samples, n_hidden), for ``x`` (n_samples, n_inputs).
-
-        ``dtype=numpy.float32`` computes them in single precision, about 5x faster (the
-        logistic vectorises twice as wide): for ranking many candidate points, as the
-        constraint sampling of Alg. 3.1 does, not for fitting or verifying.
-        """
+    def states(self, x: ArrayLike) -> np.ndarray:
+        """Hidden states ``h(x)`` (Eq. 3.9), shape (n_samples, n_hidden), for ``x`` (n_samples, n_inputs)."""
         # half the net input straight from halved weights: a power of 2, so the same numbers
-        return self._net(x, 0.5, dtype, squash=True)
+        return self._net(x, 0.5, squash=True)
 
     def jacobian(self, x: ArrayLike) -> np.ndarray:
         """Analytic Jacobian ``dh_j / dx_i`` (used by Eq. 3.9 and 3.20).
