@@ -1,38 +1,35 @@
 """SEDS speed and accuracy on the 26 single-pattern LASA shapes (thesis Tab. 3.2 protocol).
 
-For every shape: fit ``SEDS(K=5, objective="mse", max_iter=500)`` (the thesis's setting,
-Sec. 3.5.3) with a fixed seed, then measure with :func:`mplearn.stable.evaluate_field`, the
-protocol NiVF is measured with (E_velo Eq. 3.21, E_traj Eq. 3.22, stability ratio of 100
-random starts in the workspace of :func:`mplearn.stable.workspace_box`, violation M of the
-quadratic Lyapunov function, Eq. 3.17). Prints one row per shape and a
-summary beside the thesis's SEDS numbers (MATLAB, Tab. 3.2).
+For every shape: fit ``SEDS`` (default or as the flags say; the thesis's setting,
+Sec. 3.5.3, is K = 5, mse, at most 500 iterations: ``--max-iter 500 --tol 1e-9``) with a
+fixed seed, then measure with :func:`mplearn.stable.evaluate_field`, the protocol NiVF is
+measured with (E_velo Eq. 3.21, E_traj Eq. 3.22, stability ratio of 100 random starts in
+the workspace of :func:`mplearn.stable.workspace_box`, violation M of the quadratic
+Lyapunov function, Eq. 3.17). Prints one row per shape and a summary beside the thesis's
+SEDS numbers (MATLAB, Tab. 3.2). ``--ablation N`` also fits every reading of
+``VARIANTS`` (one change to the default each) at seeds 0 .. N-1, on two processes.
 
-Timing: thread pools are limited to one thread (``OPENBLAS_NUM_THREADS=1`` is set before
-NumPy is imported, and ``SEDS.fit`` limits OpenMP/BLAS itself), since the problem is tiny
-and the benchmark machine may be shared; ``train_seconds`` is the wall time of ``fit``.
+Run in a plain shell: ``SEDS.fit`` keeps OpenMP/BLAS on one thread itself;
+``train_seconds`` is the wall time of ``fit``.
 
 Usage::
 
     python benchmarks/seds_speed.py [--quick] [--seed N] [--objective mse|likelihood]
-                                    [--markdown docs/results/seds.md] [--json]
+        [--components K] [--max-iter N] [--tol T] [--restarts R] [--init projected|diagonal]
+        [--epsilon E] [--subsample S] [--ablation N] [--markdown docs/results/seds.md] [--json]
     python benchmarks/seds_speed.py --seeds 10 --markdown docs/results/seds_seeds.md
 
 ``--seeds N`` fits seeds 0 .. N-1 of the default model (the thesis averages 10
 initialisations) through the cached Ch. 3 sweep of ``experiments/_nivf_common.py`` (the
 same Omega, starts and measures; shared with Tab. 3.2 and ``nivf_speed.py``) and writes
-per shape mean ± std over seeds.
-"""
+per shape mean ± std over seeds."""
 
 from __future__ import annotations
 
-import os
-
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
 import argparse
 import json
-import platform
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -49,16 +46,64 @@ QUICK = ["Angle", "JShape_2", "Sshape", "CShape"]
 THESIS = {"Angle": (22.1, 0.113, 0.0168), "JShape_2": (23.0, 0.119, 0.0338),
           "all": (22.6, 0.109, 0.0169)}
 THESIS_NAMES = {"Angle": "A-shape", "JShape_2": "J-2-shape"}
+# the readings measured by --ablation: SEDS parameters beside the default
+THESIS_READING = {"n_restarts": 1, "max_iter": 500, "tol": 1e-9}
+VARIANTS = {
+    "default (converged L-BFGS-B)": {},
+    "thesis reading: at most 500 iterations (earlier default)": THESIS_READING,
+    "thesis reading + 2000 iterations": {**THESIS_READING, "max_iter": 2000},
+    "3 restarts, lowest objective kept": {"n_restarts": 3},
+    "K = 7": {"n_components": 7},
+    "objective likelihood": {"objective": "likelihood"},
+    "every 2nd sample": {"subsample": 2},
+    "init diagonal (SEDS toolbox)": {"init": "diagonal"},
+    "epsilon 0.01": {"epsilon": 0.01},
+}
 
 
-def run_shape(shape: str, seed: int, objective: str, **params) -> dict:
+def _job(job):
+    shape, seed, params = job
+    return run_shape(shape, seed, **params)
+
+
+def run_all(shapes, seeds, params: dict) -> list[dict]:
+    """``run_shape`` for every shape and seed, on two processes (the machine's cores)."""
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(2) as pool:
+        return list(pool.map(_job, [(shape, seed, params) for seed in seeds for shape in shapes]))
+
+
+def ablation(shapes, n_seeds: int) -> list[str]:
+    """Markdown rows: every VARIANT over seeds 0 .. n_seeds-1, mean ± std over seeds."""
+    lines = [f"| variant ({len(shapes)} shapes, seeds 0-{n_seeds - 1}) | median time [s] | iterations "
+             "(mean) | converged | mean E_traj | per-shape std over seeds (mean) | A-shape | J-2-shape "
+             "| stability min |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, params in VARIANTS.items():
+        rows = run_all(shapes, range(n_seeds), params)
+        by_seed = [statistics.fmean(r["e_traj"] for r in rows if r["seed"] == k) for k in range(n_seeds)]
+        spread = statistics.fmean(statistics.pstdev([r["e_traj"] for r in rows if r["shape"] == shape])
+                                  for shape in shapes)
+        pick = lambda shape: [r["e_traj"] for r in rows if r["shape"] == shape]
+        pm = lambda values: (f"{statistics.fmean(values):.4f} ± {statistics.pstdev(values):.4f}"
+                             if values else "-")
+        lines.append(f"| {name} | {statistics.median(r['train_seconds'] for r in rows):.2f} | "
+                     f"{statistics.fmean(r['n_iter'] for r in rows):.0f} | "
+                     f"{sum(r['converged'] for r in rows)}/{len(rows)} | {pm(by_seed)} | {spread:.4f} | "
+                     f"{pm(pick('Angle'))} | {pm(pick('JShape_2'))} | "
+                     f"{min(r['stability_ratio'] for r in rows):.2f} |")
+        print(lines[-1], flush=True)
+    return lines
+
+
+def run_shape(shape: str, seed: int, **params) -> dict:
     demos = load(f"lasa:{shape}")
-    model = SEDS(objective=objective, random_state=seed, **params).fit(demos)
+    model = SEDS(random_state=seed, **params).fit(demos)
     box = workspace_box(np.vstack([demo.x for demo in demos]), include=model.target_)
     report = evaluate_field(model.predict, demos, box.low, box.high,
                             gradient=model.lyapunov_gradient, target=model.target_,
                             random_state=seed)
-    return {"shape": shape, "train_seconds": model.fit_seconds_, "n_iter": model.n_iter_,
+    return {"shape": shape, "seed": seed, "train_seconds": model.fit_seconds_, "n_iter": model.n_iter_,
+            "objective_value": model.objective_value_, "converged": model.converged_,
             "e_velo": report["e_velo"], "e_traj": report["e_traj"],
             "stability_ratio": report["stability_ratio"], "violation": report["violation"],
             "stability_margin": model.stability_margin()}
@@ -74,33 +119,37 @@ def summary(rows: list[dict]) -> dict:
             "mean_stability_ratio": statistics.fmean(r["stability_ratio"] for r in rows)}
 
 
-def markdown(rows: list[dict], total: dict, args, elapsed: float) -> str:
+def markdown(rows: list[dict], total: dict, args, elapsed: float, ablation_lines: list[str]) -> str:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    from _nivf_common import shell
+    flags = (f"{' --quick' if args.quick else ''} --seed {args.seed}"
+             f"{f' --ablation {args.ablation}' if args.ablation else ''} --markdown docs/results/seds.md")
+    model = SEDS(objective=args.objective, epsilon=args.epsilon, subsample=args.subsample,
+                 n_components=args.components, max_iter=args.max_iter, tol=args.tol,
+                 n_restarts=args.restarts, init=args.init)
     lines = [
         "# SEDS on the LASA handwriting shapes (thesis Tab. 3.2 protocol)",
         "",
-        f"Written by `benchmarks/seds_speed.py{' --quick' if args.quick else ''} --seed {args.seed}"
-        f" --objective {args.objective} --epsilon {args.epsilon:g} --subsample {args.subsample}"
-        f" --markdown ...` ({elapsed:.0f} s in all).",
+        f"Written by {shell(f'python benchmarks/seds_speed.py{flags}')}, {elapsed:.0f} s in all; the "
+        "machine's 2 cores were shared with other engineers' jobs, so times are wall-clock seconds "
+        "of `fit` inflated by the load (compare rows of one run, not runs).",
         "",
         "Model: `mplearn.baselines.SEDS`, our implementation of Khansari-Zadeh & Billard 2011:",
-        "K = 5 Gaussians over (x, xdot), EM initialisation projected onto the stability",
-        "conditions, then L-BFGS-B on the *mse* objective (thesis Eq. 2.9) for at most 500",
-        "iterations, with the conditions b_k = 0, A_k + A_k^T < 0, Sigma_k > 0 built into the",
-        "parametrisation (every iterate is stable; see the `mplearn.baselines._seds` docstring).",
-        f"Training data: every {args.subsample}th sample of the 7 demonstrations; stability margin"
-        f" epsilon = {args.epsilon:g} (normalised units).",
+        f"K = {model.n_components} Gaussians over (x, xdot), EM initialisation ({model.init}) projected onto",
+        f"the stability conditions, then L-BFGS-B on the *{model.objective}* objective (thesis Eq. 2.9) until",
+        f"the objective changes by less than {model.tol:g} per iteration (at most {model.max_iter}),",
+        f"from {model.n_restarts} EM start(s) (the lowest objective kept); the conditions b_k = 0,",
+        "A_k + A_k^T < 0, Sigma_k > 0 are built into the parametrisation (every iterate is stable;",
+        "see the `mplearn.baselines._seds` docstring).",
+        f"Training data: every {model.subsample}th sample of the 7 demonstrations; stability margin"
+        f" epsilon = {model.epsilon:g} (normalised units).",
         "",
         "Measures: `mplearn.stable.evaluate_field`, the protocol NiVF is measured with: E_velo",
         "(Eq. 3.21, r = 0.6, q = 0.4, on all 7000 samples), E_traj (Eq. 3.22, reproductions from",
-        "the 7 demonstration starts with the stop rule of Alg. 4.3), stability = share of 100",
+        "the 7 demonstration starts over the whole horizon), stability = share of 100",
         "seeded random starts in the workspace (`workspace_box`: data box + 20 % per side) that",
-        "end within 1 mm of the target (Euler steps of T_mean / 250, at most 5000 of them, i.e.",
-        "20 demonstration durations), M = share of samples violating L(x) = |x|^2 (Eq. 3.17),",
+        "end within 1 mm of the target, M = share of samples violating L(x) = |x|^2 (Eq. 3.17),",
         "margin = largest eigenvalue of any A_k + A_k^T in 1/s (negative = stable).",
-        "",
-        f"Machine: {platform.machine()} Linux, 2 cores shared with other jobs, one thread"
-        " (`OPENBLAS_NUM_THREADS=1`); times are wall-clock seconds of `fit` and are inflated",
-        "when the machine is loaded.",
         "",
         "## Side by side with the thesis (SEDS, MATLAB, Tab. 3.2)",
         "",
@@ -126,13 +175,26 @@ def markdown(rows: list[dict], total: dict, args, elapsed: float) -> str:
         "",
         "## Per shape",
         "",
-        "| shape | time [s] | iterations | E_velo | E_traj | stability | M | margin [1/s] |",
-        "|---|---|---|---|---|---|---|---|",
+        "| shape | time [s] | iterations | converged | E_velo | E_traj | stability | M | margin [1/s] |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        lines.append(f"| {r['shape']} | {r['train_seconds']:.2f} | {r['n_iter']} | {r['e_velo']:.3f} | "
+        lines.append(f"| {r['shape']} | {r['train_seconds']:.2f} | {r['n_iter']} | "
+                     f"{'yes' if r['converged'] else 'no'} | {r['e_velo']:.3f} | "
                      f"{r['e_traj']:.4f} | {r['stability_ratio']:.2f} | {r['violation']:.3f} | "
                      f"{r['stability_margin']:.2e} |")
+    lines += [
+        "",
+        f"{sum(r['converged'] for r in rows)} of {len(rows)} fits converged (the objective's change fell",
+        f"below tol before the {args.max_iter}-iteration cap).",
+    ]
+    if ablation_lines:
+        lines += ["", "## Where E_traj is lost: the readings, over seeds", "",
+                  "Each row fits every shape at every seed with one change to the default "
+                  "(`VARIANTS` in the script); mean ± std over seeds of the 26-shape mean, the "
+                  "per-shape std over seeds averaged over shapes, and the two shapes the thesis "
+                  "details. Stability: the lowest share over all shapes and seeds.", "",
+                  *ablation_lines]
     return "\n".join(lines) + "\n"
 
 
@@ -166,24 +228,37 @@ def seeds_markdown(shapes, n_seeds: int, compute: bool = True) -> str:
 
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    defaults = SEDS()
     parser.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--objective", choices=["mse", "likelihood"], default="mse")
-    parser.add_argument("--epsilon", type=float, default=SEDS().epsilon,
+    parser.add_argument("--objective", choices=["mse", "likelihood"], default=defaults.objective)
+    parser.add_argument("--epsilon", type=float, default=defaults.epsilon,
                         help="stability margin (normalised units)")
-    parser.add_argument("--subsample", type=int, default=SEDS().subsample,
+    parser.add_argument("--subsample", type=int, default=defaults.subsample,
                         help="use every N-th sample of each demonstration")
+    parser.add_argument("--components", type=int, default=defaults.n_components, help="K")
+    parser.add_argument("--max-iter", type=int, default=defaults.max_iter, help="L-BFGS-B iteration cap")
+    parser.add_argument("--tol", type=float, default=defaults.tol, help="L-BFGS-B ftol")
+    parser.add_argument("--restarts", type=int, default=defaults.n_restarts,
+                        help="fits from as many EM starts, the lowest objective kept")
+    parser.add_argument("--init", choices=["projected", "diagonal"], default=defaults.init)
+    parser.add_argument("--ablation", type=int, default=0, metavar="N",
+                        help="also measure every variant of VARIANTS over seeds 0 .. N-1")
     parser.add_argument("--markdown", type=Path, help="write the tables to this file")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--cached", action="store_true", help="with --seeds: only the cached fits")
     parser.add_argument("--seeds", type=int, default=None,
                         help="seeds 0 .. N-1 of the default model, mean ± std (cached sweep)")
     args = parser.parse_args(argv)
+    params = {"objective": args.objective, "epsilon": args.epsilon, "subsample": args.subsample,
+              "n_components": args.components, "max_iter": args.max_iter, "tol": args.tol,
+              "n_restarts": args.restarts, "init": args.init}
+    shapes = QUICK if args.quick else SHAPES
     if args.seeds is not None:
-        if args.seeds < 1 or args.json or args.objective != "mse" or args.epsilon != SEDS().epsilon \
-                or args.subsample != SEDS().subsample:
-            parser.error("--seeds takes N >= 1 and the default model (no --json, --objective, --epsilon, --subsample)")
-        text = seeds_markdown(QUICK if args.quick else SHAPES, args.seeds, compute=not args.cached)
+        if args.seeds < 1 or args.json or args.ablation or any(
+                value != getattr(defaults, name) for name, value in params.items()):
+            parser.error("--seeds takes N >= 1 and the default model (no --json, --ablation, no model flags)")
+        text = seeds_markdown(shapes, args.seeds, compute=not args.cached)
         print(text)
         if args.markdown:
             from mplearn._atomic import atomic_write
@@ -194,14 +269,14 @@ def main(argv=None) -> dict:
     rows = []
     if not args.json:
         print(f"{'shape':<18} {'time [s]':>9} {'iter':>5} {'E_velo':>7} {'E_traj':>7} {'stab':>5} {'M':>6}")
-    for shape in (QUICK if args.quick else SHAPES):
-        row = run_shape(shape, args.seed, args.objective, epsilon=args.epsilon,
-                        subsample=args.subsample)
+    for shape in shapes:
+        row = run_shape(shape, args.seed, **params)
         rows.append(row)
         if not args.json:
             print(f"{shape:<18} {row['train_seconds']:9.2f} {row['n_iter']:5d} {row['e_velo']:7.3f} "
                   f"{row['e_traj']:7.4f} {row['stability_ratio']:5.2f} {row['violation']:6.3f}", flush=True)
     total = summary(rows)
+    ablation_lines = ablation(shapes, args.ablation) if args.ablation else []
     elapsed = time.perf_counter() - start
     if args.json:
         print(json.dumps({"shapes": rows, "summary": total}))
@@ -215,7 +290,7 @@ def main(argv=None) -> dict:
     if args.markdown:
         from mplearn._atomic import atomic_write
         with atomic_write(args.markdown) as stream:
-            stream.write(markdown(rows, total, args, elapsed))
+            stream.write(markdown(rows, total, args, elapsed, ablation_lines))
     return {"shapes": rows, "summary": total}
 
 

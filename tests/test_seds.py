@@ -55,7 +55,59 @@ def assert_seds_conditions(model):
 
 def test_learned_model_meets_the_seds_stability_conditions_exactly(angle_model):
     assert_seds_conditions(angle_model)
-    assert angle_model.n_iter_ <= 500 and angle_model.n_constraints_ == 5 * 2
+    assert angle_model.n_iter_ <= angle_model.max_iter and angle_model.n_constraints_ == 5 * 2
+
+
+def test_default_fit_converges_before_the_cap_and_the_thesis_reading_stops_at_it(angle_model, angle):
+    assert angle_model.converged_ and angle_model.n_iter_ < angle_model.max_iter
+    capped = SEDS(n_restarts=1, max_iter=40, tol=1e-9, random_state=0).fit(angle)
+    assert not capped.converged_ and capped.n_iter_ == 40
+    assert_seds_conditions(capped)
+    # a looser tol stops earlier, on a higher objective
+    loose = SEDS(tol=1e-4, random_state=0).fit(angle)
+    assert loose.converged_ and loose.n_iter_ < angle_model.n_iter_
+    assert loose.objective_value_ > angle_model.objective_value_
+
+
+def test_restarts_keep_the_lowest_objective_and_the_first_is_the_plain_fit(angle_model, angle):
+    restarted = SEDS(n_restarts=3, random_state=0).fit(angle)
+    objectives = restarted.restart_objectives_
+    assert objectives.shape == (3,) and np.ptp(objectives) > 0          # really different starts
+    assert restarted.objective_value_ == objectives.min()
+    assert np.isclose(angle_model.objective_value_, objectives[0], rtol=1e-12)
+    assert angle_model.restart_objectives_.shape == (1,)
+    assert_seds_conditions(restarted)
+
+
+def test_diagonal_initialisation_is_the_toolbox_start_and_stays_stable(angle):
+    from sklearn.mixture import GaussianMixture
+
+    from mplearn.baselines._seds import _project_initial
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(200, 2))
+    V = -X @ np.array([[1.0, 0.8], [-0.3, 0.5]]).T + 0.1 * rng.normal(size=(200, 2))
+    gmm = GaussianMixture(3, random_state=0).fit(np.hstack([X, V]))
+    _, _, P, M, S_upper, _ = _project_initial(gmm, X, V, 0.05, "diagonal")
+    assert np.all(S_upper == 0.0)                                   # no skew part: A_k diagonal
+    assert np.allclose(M, np.tril(np.triu(M)))                      # M_k diagonal
+    covariance = np.linalg.inv(P @ np.swapaxes(P, 1, 2))
+    assert np.allclose(covariance, np.einsum("ki,ij->kij", np.diagonal(covariance, axis1=1, axis2=2), np.eye(2)))
+    model = SEDS(init="diagonal", n_restarts=1, max_iter=100, random_state=0).fit(angle)
+    assert_seds_conditions(model)
+
+
+def test_bounds_hold_only_the_log_diagonals_of_the_precision_factors():
+    for likelihood in (False, True):
+        layout = SEDSParameters(3, 2, likelihood=likelihood, epsilon=0.05)
+        bounds = layout.bounds()
+        bounded = np.array([b != (None, None) for b in bounds])
+        theta = np.where(bounded, -10.0, 0.0)
+        u = layout.unpack(theta)
+        factors = [u["P"]] + ([u["Q"]] if likelihood else [])
+        assert bounded.sum() == 3 * 2 * len(factors)
+        for factor in factors:
+            assert np.allclose(np.diagonal(factor, axis1=1, axis2=2), np.exp(-10.0))
+        assert np.all(u["mu"] == 0.0) and np.all(u["logits"] == 0.0)
 
 
 def test_prediction_is_gaussian_mixture_regression_of_the_joint_model(angle_model):
@@ -176,6 +228,8 @@ def test_save_load_round_trip_and_corrupt_files(angle_model, angle, tmp_path):
     ({"max_iter": 2.5}, "max_iter must be a positive integer"),
     ({"epsilon": -1.0}, "epsilon must be a positive number"),
     ({"subsample": 0}, "subsample must be a positive integer"),
+    ({"n_restarts": 0}, "n_restarts must be a positive integer"),
+    ({"init": "kmeans"}, "init must be one of"),
 ])
 def test_bad_hyperparameters_are_named(kwargs, message, angle):
     with pytest.raises(ValueError, match=message):

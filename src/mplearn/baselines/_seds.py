@@ -67,6 +67,13 @@ direction starts at or near the flat point ``M = 0`` of the factorisation, where
 gradient w.r.t. ``M`` vanishes), ``mu_k^xdot := A_k mu_k^x``, and ``C_k`` the covariance of
 ``xdot - A_k x`` under the component's responsibilities.
 
+Optimisation: L-BFGS-B until the objective changes by less than ``tol`` (1e-6) per
+iteration (optionally from ``n_restarts`` EM starts, keeping the lowest objective); the log
+diagonals of the precision factors are bounded (``|log P_ii| <= 10``, see
+:meth:`SEDSParameters.bounds`). The thesis (Sec. 3.5.3) ran the published SEDS once for at
+most 500 iterations, which on LASA stops every fit at the cap; that reading is
+``SEDS(n_restarts=1, max_iter=500, tol=1e-9)``.
+
 Data: positions are divided by their RMS distance to the target and velocities by their
 RMS speed before the fit (both scalars, which leaves conditions (i)-(iii) invariant), and
 the learned parameters are mapped back to the data units (LASA: mm and mm/s). Samples at
@@ -108,6 +115,8 @@ if TYPE_CHECKING:
 __all__ = ["SEDS", "SEDSParameters", "seds_objective"]
 
 _OBJECTIVES = ("mse", "likelihood")
+_INITS = ("projected", "diagonal")
+_LOG_DIAGONAL_LIMIT = 10.0
 _KIND = "seds"
 
 
@@ -140,6 +149,23 @@ class SEDSParameters:
         self.splits = np.cumsum(sizes)[:-1]
         self.size = int(np.sum(sizes))
         self.T, self.U = T, U
+
+    def bounds(self, limit: float = _LOG_DIAGONAL_LIMIT) -> list[tuple[float | None, float | None]]:
+        """L-BFGS-B bounds: ``|log P_ii| <= limit`` (and ``|log Q_ii|``), the rest free.
+
+        In normalised units (RMS distance and speed 1) ``limit = 10`` allows standard
+        deviations from 5e-5 to 2e4. Without a bound, a component whose prior vanishes
+        can drift to an infinite covariance over a few thousand iterations (LASA
+        BendedLine, 5000 iterations: an eigenvalue of 1e51), which no longer survives
+        the round trip through the covariance that the model keeps.
+        """
+        free = [(None, None)] * self.size
+        starts = [self.splits[1]] + ([self.splits[4]] if self.likelihood else [])
+        for start in starts:
+            for k in range(self.K):
+                for index in self.diag_in_tril:
+                    free[start + k * self.T + index] = (-limit, limit)
+        return free
 
     def _triangular(self, values, log_diagonal: bool) -> np.ndarray:
         values = values.reshape(self.K, self.T)
@@ -287,12 +313,22 @@ def _as_samples(X, V, subsample: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return arrays[0], arrays[1], None
 
 
-def _project_initial(gmm, X, V, epsilon: float):
-    """Feasible start from an EM mixture over (x, v): nearest A_k with A + A^T < 0."""
+def _project_initial(gmm, X, V, epsilon: float, init: str = "projected"):
+    """Feasible start from an EM mixture over (x, v): nearest A_k with A + A^T < 0.
+
+    ``init="diagonal"`` first reduces the mixture as the SEDS toolbox's
+    ``initialize_SEDS`` does: diagonal ``Sigma_k^x`` and ``A_k = -diag(|cov_vx_ii| /
+    var_x_ii)``; the projection then leaves such an ``A_k`` as it is (up to the margin).
+    """
     d = X.shape[1]
     cov = gmm.covariances_
     cov_x, cov_vx = cov[:, :d, :d], cov[:, d:, :d]
-    A = np.einsum("kij,kjl->kil", cov_vx, np.linalg.inv(cov_x))
+    if init == "diagonal":
+        var_x = np.diagonal(cov_x, axis1=1, axis2=2)
+        cov_x = np.einsum("ki,ij->kij", var_x, np.eye(d))
+        A = -np.einsum("ki,ij->kij", np.abs(np.diagonal(cov_vx, axis1=1, axis2=2)) / var_x, np.eye(d))
+    else:
+        A = np.einsum("kij,kjl->kil", cov_vx, np.linalg.inv(cov_x))
     sym, skew = 0.5 * (A + np.swapaxes(A, 1, 2)), 0.5 * (A - np.swapaxes(A, 1, 2))
     eigenvalues, vectors = np.linalg.eigh(sym)
     delta = max(0.1 * float(np.mean(np.abs(eigenvalues))), 10.0 * epsilon)
@@ -307,6 +343,19 @@ def _project_initial(gmm, X, V, epsilon: float):
     C = _conditional_covariance(resp, X, V, A)
     return (np.log(gmm.weights_), gmm.means_[:, :d], precision_cholesky(cov_x), M, S_upper,
             precision_cholesky(C))
+
+
+def _restart_seeds(random_state: Seed, n_restarts: int) -> list:
+    """EM seeds of the restarts: the first is ``random_state`` itself (so one restart is
+    the plain fit), the others are drawn from ``SeedSequence([random_state, r])``, so that
+    the restarts of seed ``s`` are not the first fits of seeds ``s + 1, s + 2, ...``."""
+    seed = random_state
+    if isinstance(seed, np.random.Generator):  # scikit-learn takes ints or RandomState
+        seed = int(seed.integers(2**32 - 1))
+    if seed is None:
+        return [None] * n_restarts
+    return [seed] + [int(np.random.SeedSequence([int(seed), r]).generate_state(1)[0])
+                     for r in range(1, n_restarts)]
 
 
 def _conditional_covariance(resp, X, V, A, reg: float = 1e-6) -> np.ndarray:
@@ -332,8 +381,12 @@ class SEDS(Persistent, BaseEstimator):
         K, the number of Gaussians (thesis Sec. 3.5.3: K = 5).
     objective : {"mse", "likelihood"}, default "mse"
         The thesis uses the *mse* mode (Eq. 2.9).
-    max_iter : int, default 500
-        Iterations of L-BFGS-B (thesis: at most 500).
+    max_iter : int, default 2000
+        Cap on the L-BFGS-B iterations of each restart; a safety net, the fits stop at
+        ``tol`` first (LASA: 30 to 1100 iterations, 300 on average). The thesis ran the
+        published SEDS for at most 500 iterations; ``max_iter=500, tol=1e-9,
+        n_restarts=1`` is that reading (and this class's earlier default), where every
+        fit on LASA stops at the cap without converging.
     subsample : int, default 5
         Every ``subsample``-th sample of each trajectory is used for training (LASA:
         1000 -> 200 points per demonstration); ignored when arrays are given.
@@ -346,12 +399,28 @@ class SEDS(Persistent, BaseEstimator):
         With a vanishing margin the optimiser leaves components far from the data with
         ``A_k`` close to a pure rotation, and starts there converge arbitrarily slowly
         (LASA, ``epsilon = 1e-6``: 90 % of the random starts of Leaf_1 reach the target
-        within 60 s); 0.05 costs no accuracy on LASA (mean E_traj 0.0262 against 0.0263 over
-        the 26 single-pattern shapes) and lets every start converge (docs/results/seds.md).
-    tol : float, default 1e-9
-        Relative change of the objective at which L-BFGS-B stops (``ftol``).
+        within 60 s); 0.05 lets every start converge, 0.01 does not (A-shape: 94 %) and is
+        no more accurate (docs/results/seds.md).
+    tol : float, default 1e-6
+        L-BFGS-B stops when the objective (normalised units, below 1) changes by less than
+        ``tol`` in one iteration (``ftol``). Iterating further fits the velocities
+        better but not the reproductions: 1e-9 and 2000 iterations give a worse mean
+        E_traj on LASA than 1e-6 (docs/results/seds.md), at five times the cost.
     n_init : int, default 1
-        EM restarts of the initial mixture (scikit-learn ``GaussianMixture``).
+        EM restarts of each initial mixture (scikit-learn ``GaussianMixture``, kept by
+        EM likelihood; no effect on LASA).
+    n_restarts : int, default 1
+        SEDS fits from as many EM initialisations (the first seeded by ``random_state``),
+        the one with the lowest objective kept, for ``n_restarts`` times the fit time. The
+        mse objective has many local optima, but a lower one does not mean better
+        reproductions: on LASA three restarts gave a mean E_traj no better than one fit
+        (docs/results/seds.md), so the published single fit is the default.
+    init : {"projected", "diagonal"}, default "projected"
+        The feasible start: ``"projected"`` keeps the EM mixture and replaces each
+        ``A_k`` by the nearest matrix meeting the conditions (module docstring);
+        ``"diagonal"`` is the SEDS toolbox's ``initialize_SEDS``: diagonal covariances
+        and ``A_k = -diag(|Sigma_k^{xdot x}|_ii / Sigma_k^x_ii)``, fields that point at the
+        target (no more accurate on LASA).
     random_state : int, Generator or None
         Seeds the EM initialisation, the only random draw.
 
@@ -370,7 +439,9 @@ class SEDS(Persistent, BaseEstimator):
     n_constraints_ : int
         ``K d``: eigenvalue conditions on ``A_k + A_k^T`` (as passed to fmincon by the
         original), all satisfied by construction here.
-    n_iter_, objective_value_, converged_ : optimiser report (L-BFGS-B).
+    n_iter_, objective_value_, converged_ : optimiser report (L-BFGS-B) of the kept restart.
+    restart_objectives_ : ndarray, shape (n_restarts,)
+        Final objective of every restart (the kept one is the smallest).
     fit_seconds_ : float
         Wall time of :meth:`fit` (EM initialisation and optimisation; the one-time import of
         scikit-learn is not counted).
@@ -378,9 +449,9 @@ class SEDS(Persistent, BaseEstimator):
 
     _KIND = _KIND
 
-    def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 500,
-                 subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-9, n_init: int = 1,
-                 random_state: Seed = None):
+    def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 2000,
+                 subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-6, n_init: int = 1,
+                 n_restarts: int = 1, init: str = "projected", random_state: Seed = None):
         self.n_components = n_components
         self.objective = objective
         self.max_iter = max_iter
@@ -388,6 +459,8 @@ class SEDS(Persistent, BaseEstimator):
         self.epsilon = epsilon
         self.tol = tol
         self.n_init = n_init
+        self.n_restarts = n_restarts
+        self.init = init
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
@@ -396,10 +469,11 @@ class SEDS(Persistent, BaseEstimator):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise MplearnValueError(f"{name} must be a positive integer, got {value!r}")
-        for name in ("n_components", "max_iter", "subsample", "n_init"):
+        for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts"):
             positive_int(name)
-        if self.objective not in _OBJECTIVES:
-            raise MplearnValueError(f"objective must be one of {', '.join(_OBJECTIVES)}, got {self.objective!r}")
+        for name, choices in (("objective", _OBJECTIVES), ("init", _INITS)):
+            if getattr(self, name) not in choices:
+                raise MplearnValueError(f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
         for name in ("epsilon", "tol"):
             value = getattr(self, name)
             if not isinstance(value, (int, float, np.floating)) or not np.isfinite(value) or value <= 0:
@@ -431,7 +505,6 @@ class SEDS(Persistent, BaseEstimator):
         return self
 
     def _fit(self, X, V):
-        from sklearn.mixture import GaussianMixture
         positions, velocities, ends = _as_samples(X, V, int(self.subsample))
         d = positions.shape[1]
         target = np.zeros(d) if ends is None else ends.mean(axis=0)
@@ -449,19 +522,10 @@ class SEDS(Persistent, BaseEstimator):
         Xn, Vn = offsets / scale_x, velocities / scale_v
         likelihood = self.objective == "likelihood"
         layout = SEDSParameters(K, d, likelihood, float(self.epsilon))
-        seed = self.random_state
-        if isinstance(seed, np.random.Generator):  # scikit-learn takes ints or RandomState
-            seed = int(seed.integers(2**32 - 1))
-        gmm = GaussianMixture(n_components=K, covariance_type="full", reg_covar=1e-6,
-                              n_init=int(self.n_init), random_state=seed)
-        gmm.fit(np.hstack([Xn, Vn]))
-        logits, mu, P, M, S_upper, Q = _project_initial(gmm, Xn, Vn, layout.epsilon)
-        theta0 = layout.pack(logits, mu, P, M, S_upper, Q if likelihood else None)
-        result = minimize(seds_objective, theta0, args=(Xn, Vn, layout, self.objective),
-                          jac=True, method="L-BFGS-B",
-                          options={"maxiter": int(self.max_iter), "ftol": float(self.tol),
-                                   "gtol": 1e-9})
-        theta = result.x if np.all(np.isfinite(result.x)) else theta0
+        # every restart: EM start, projection, L-BFGS-B; the lowest objective is kept
+        fits = [self._optimise(Xn, Vn, layout, seed) for seed in _restart_seeds(self.random_state,
+                                                                                 int(self.n_restarts))]
+        theta, result = min(fits, key=lambda fit: fit[1].fun if np.isfinite(fit[1].fun) else np.inf)
         u = layout.unpack(theta)
         log_pi = u["logits"] - _logsumexp(u["logits"], 0)
         if likelihood:
@@ -477,8 +541,25 @@ class SEDS(Persistent, BaseEstimator):
         self.n_iter_ = int(result.nit)
         self.objective_value_ = float(result.fun)
         self.converged_ = bool(result.success)
+        self.restart_objectives_ = np.array([fit[1].fun for fit in fits], dtype=float)
         self.n_constraints_ = K * d
         self.n_samples_ = len(Xn)
+
+    def _optimise(self, Xn, Vn, layout: SEDSParameters, seed):
+        """One SEDS fit from one EM start: ``(theta, scipy OptimizeResult)``."""
+        from sklearn.mixture import GaussianMixture
+        gmm = GaussianMixture(n_components=layout.K, covariance_type="full", reg_covar=1e-6,
+                              n_init=int(self.n_init), random_state=seed)
+        gmm.fit(np.hstack([Xn, Vn]))
+        logits, mu, P, M, S_upper, Q = _project_initial(gmm, Xn, Vn, layout.epsilon, self.init)
+        theta0 = layout.pack(logits, mu, P, M, S_upper, Q if layout.likelihood else None)
+        result = minimize(seds_objective, theta0, args=(Xn, Vn, layout, self.objective),
+                          jac=True, method="L-BFGS-B", bounds=layout.bounds(),
+                          options={"maxiter": int(self.max_iter), "ftol": float(self.tol),
+                                   "gtol": 1e-9})
+        if not np.all(np.isfinite(result.x)):  # keep the feasible start
+            result.x, result.fun = theta0, seds_objective(theta0, Xn, Vn, layout, self.objective)[0]
+        return result.x, result
 
     def _set_parameters(self, target, priors, means_x, cov_x, A, C):
         cov_x = 0.5 * (cov_x + np.swapaxes(cov_x, 1, 2))
@@ -559,7 +640,7 @@ class SEDS(Persistent, BaseEstimator):
     def _params(self) -> dict:
         return {"n_components": self.n_components, "objective": self.objective,
                 "max_iter": self.max_iter, "subsample": self.subsample, "epsilon": self.epsilon,
-                "tol": self.tol, "n_init": self.n_init,
+                "tol": self.tol, "n_init": self.n_init, "n_restarts": self.n_restarts, "init": self.init,
                 "random_state": self.random_state if isinstance(self.random_state, (int, type(None))) else None}
 
     def _to_document(self) -> tuple[dict, dict]:
