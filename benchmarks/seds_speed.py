@@ -61,6 +61,42 @@ VARIANTS = {
 }
 
 
+PICTURES = [
+    "![SEDS on the A-shape](seds_Angle.png) ![SEDS on the J-2-shape](seds_JShape_2.png)",
+    "",
+    "(Pictures: `mplearn seds fit --data lasa:Angle --plot docs/results/seds_Angle.png`, same for",
+    "`lasa:JShape_2`: streamlines of the learned field (default SEDS, seed 0), demonstrations blue,",
+    "reproductions red; axes in mm.)",
+]
+READING = [
+    "* **Convergence.** With the thesis's setting (at most 500 iterations; ``tol`` 1e-9, the",
+    "  toolbox's ``tol_stopping`` is 1e-10) nearly every fit stops at the cap: the optimiser never converges. Stopping when the",
+    "  objective changes by less than 1e-6 per iteration converges every fit, in fewer iterations",
+    "  on average, and reproduces as well within the spread over seeds; running the thesis's",
+    "  reading to 2000 iterations fits the velocities better (lower objective) but not the",
+    "  reproductions. The mse objective (Eq. 2.9) and E_traj (Eq. 3.22) are only loosely coupled:",
+    "  keeping the lowest objective of 3 restarts does not lower E_traj either.",
+    "* **No setting closes the gap to the thesis.** K, the objective, the subsampling, the",
+    "  initialisation (ours or the SEDS toolbox's diagonal one) and the margin move the mean",
+    "  E_traj by a few percent, within or near the spread over seeds. K = 7 is the best row",
+    "  (3 % below the default at about the same cost), but during development K = 6 was worse",
+    "  than K = 5 (0.0273 against 0.0268, seeds 0-4, 500 iterations) and K = 10 no better, so",
+    "  the thesis's K = 5 stays the default and K is a parameter. A smaller margin",
+    "  (epsilon 0.01) costs stability (slow components far from the data). Even picking, per",
+    "  shape, the best of 5 seeds by E_traj itself (an oracle) stayed near 0.024-0.025 during",
+    "  development, against the thesis's 0.0169.",
+    "* **The data differ.** M (the share of samples moving away from the target, a property of",
+    "  the data alone for SEDS's L(x) = |x|^2) is 0.203 on our A-shape against the thesis's 0.008",
+    "  and 0.335 against 0.198 on J-2 (tab3_2_violation_check.md); SEDS cannot follow such",
+    "  samples, its reproductions cut those parts short (pictures below), and the thesis averaged",
+    "  20 shapes of an earlier LASA release, we 26. The thesis's SEDS numbers are therefore not a",
+    "  target our SEDS can be held to on this data; the Python SEDS port measured earlier (SLSQP)",
+    "  reached 0.0190 on A-shape, below our fits there (about 0.023 to 0.04 over seeds and",
+    "  settings, the largest per-shape spread in the table), and 0.0188 on S-shape, where ours",
+    "  is better (0.013).",
+]
+
+
 def _job(job):
     shape, seed, params = job
     return run_shape(shape, seed, **params)
@@ -135,8 +171,8 @@ def markdown(rows: list[dict], total: dict, args, elapsed: float, ablation_lines
         "of `fit` inflated by the load (compare rows of one run, not runs).",
         "",
         "Model: `mplearn.baselines.SEDS`, our implementation of Khansari-Zadeh & Billard 2011:",
-        f"K = {model.n_components} Gaussians over (x, xdot), EM initialisation ({model.init}) projected onto",
-        f"the stability conditions, then L-BFGS-B on the *{model.objective}* objective (thesis Eq. 2.9) until",
+        f"K = {model.n_components} Gaussians over (x, xdot), EM initialisation made feasible (init={model.init}),",
+        f"then L-BFGS-B on the *{model.objective}* objective (thesis Eq. 2.9) until",
         f"the objective changes by less than {model.tol:g} per iteration (at most {model.max_iter}),",
         f"from {model.n_restarts} EM start(s) (the lowest objective kept); the conditions b_k = 0,",
         "A_k + A_k^T < 0, Sigma_k > 0 are built into the parametrisation (every iterate is stable;",
@@ -195,6 +231,7 @@ def markdown(rows: list[dict], total: dict, args, elapsed: float, ablation_lines
                   "per-shape std over seeds averaged over shapes, and the two shapes the thesis "
                   "details. Stability: the lowest share over all shapes and seeds.", "",
                   *ablation_lines]
+    lines += ["", "## Reading", "", *READING, "", *PICTURES]
     return "\n".join(lines) + "\n"
 
 
@@ -202,14 +239,15 @@ def seeds_markdown(shapes, n_seeds: int, compute: bool = True) -> str:
     """Per-shape mean ± std over seeds 0 .. n_seeds-1 of the default SEDS (cached sweep)."""
     import sys
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
-    from _nivf_common import over_shapes, seed_stats, seeds_note, sweep
+    from _nivf_common import over_shapes, seed_stats, seeds_note, shell, sweep
     results = sweep(("SEDS",), shapes, range(n_seeds), compute=compute)
     keys = (("time", 2), ("e_velo", 3), ("e_traj", 4), ("e_traj_reverse", 4), ("stability", 2), ("M", 3))
     cell = lambda shape, key, digits: "{:.{d}f} ± {:.{d}f}".format(*seed_stats(results, "SEDS", shape, key)[:2], d=digits)
     lines = ["# SEDS on the LASA handwriting shapes over seeds (thesis Tab. 3.2 protocol)", "",
-             f"Written by `benchmarks/seds_speed.py --seeds {n_seeds}{'' if compute else ' --cached'} "
-             "--markdown ...`: the default `mplearn.baselines.SEDS` (K = 5, mse, <= 500 L-BFGS-B "
-             f"iterations), {seeds_note(results, ['SEDS'], shapes)} (the EM initialisation), "
+             f"Written by {shell(f'python benchmarks/seds_speed.py --seeds {n_seeds}' + ('' if compute else ' --cached') + ' --markdown docs/results/seds_seeds.md')}"
+             ": the default `mplearn.baselines.SEDS` (K = 5, mse, L-BFGS-B until the objective "
+             f"changes by less than {SEDS().tol:g} per iteration), "
+             f"{seeds_note(results, ['SEDS'], shapes)} (the EM initialisation), "
              "mean ± std over seeds; measures as in "
              "seds.md (E_traj reverse: demonstration -> reproduction). Times are wall-clock on a "
              "shared 2-core machine with two fits at once.", "",
@@ -220,9 +258,12 @@ def seeds_markdown(shapes, n_seeds: int, compute: bool = True) -> str:
         lines.append(f"| {shape} | " + " | ".join(cell(shape, k, d) for k, d in keys)
                      + f" | {thesis if thesis else '-'} |")
     mean, std = over_shapes(results, "SEDS", shapes)
+    rows = [row for (_, shape, _), row in results.items() if shape in shapes and "e_traj" in row]
     lines += ["", f"Mean E_traj over the {len(shapes)} shapes: {mean:.4f} ± "
               f"{std:.4f} over seeds (thesis, 20 shapes of the earlier release: "
-              f"{THESIS['all'][2]} ± .0003)."]
+              f"{THESIS['all'][2]} ± .0003). Stability: {sum(r['stability'] == 1.0 for r in rows)} of "
+              f"{len(rows)} fits bring all 100 random starts to the target (lowest share "
+              f"{min(r['stability'] for r in rows):.2f})."]
     return "\n".join(lines) + "\n"
 
 

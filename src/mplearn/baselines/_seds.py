@@ -71,8 +71,8 @@ Optimisation: L-BFGS-B until the objective changes by less than ``tol`` (1e-6) p
 iteration (optionally from ``n_restarts`` EM starts, keeping the lowest objective); the log
 diagonals of the precision factors are bounded (``|log P_ii| <= 10``, see
 :meth:`SEDSParameters.bounds`). The thesis (Sec. 3.5.3) ran the published SEDS once for at
-most 500 iterations, which on LASA stops every fit at the cap; that reading is
-``SEDS(n_restarts=1, max_iter=500, tol=1e-9)``.
+most 500 iterations, which on LASA stops 124 of 130 fits at the cap; that reading is
+``SEDS(max_iter=500, tol=1e-9)``.
 
 Data: positions are divided by their RMS distance to the target and velocities by their
 RMS speed before the fit (both scalars, which leaves conditions (i)-(iii) invariant), and
@@ -159,7 +159,7 @@ class SEDSParameters:
         BendedLine, 5000 iterations: an eigenvalue of 1e51), which no longer survives
         the round trip through the covariance that the model keeps.
         """
-        free = [(None, None)] * self.size
+        free: list[tuple[float | None, float | None]] = [(None, None)] * self.size
         starts = [self.splits[1]] + ([self.splits[4]] if self.likelihood else [])
         for start in starts:
             for k in range(self.K):
@@ -383,10 +383,10 @@ class SEDS(Persistent, BaseEstimator):
         The thesis uses the *mse* mode (Eq. 2.9).
     max_iter : int, default 2000
         Cap on the L-BFGS-B iterations of each restart; a safety net, the fits stop at
-        ``tol`` first (LASA: 30 to 1100 iterations, 300 on average). The thesis ran the
-        published SEDS for at most 500 iterations; ``max_iter=500, tol=1e-9,
-        n_restarts=1`` is that reading (and this class's earlier default), where every
-        fit on LASA stops at the cap without converging.
+        ``tol`` first (LASA, 26 shapes x 5 seeds: all 130 fits, 263 iterations on
+        average). The thesis ran the published SEDS for at most 500 iterations;
+        ``max_iter=500, tol=1e-9`` is that reading (and this class's earlier default),
+        where 124 of the 130 fits stop at the cap without converging.
     subsample : int, default 5
         Every ``subsample``-th sample of each trajectory is used for training (LASA:
         1000 -> 200 points per demonstration); ignored when arrays are given.
@@ -404,8 +404,9 @@ class SEDS(Persistent, BaseEstimator):
     tol : float, default 1e-6
         L-BFGS-B stops when the objective (normalised units, below 1) changes by less than
         ``tol`` in one iteration (``ftol``). Iterating further fits the velocities
-        better but not the reproductions: 1e-9 and 2000 iterations give a worse mean
-        E_traj on LASA than 1e-6 (docs/results/seds.md), at five times the cost.
+        better but not the reproductions: on LASA 1e-9 with 500 or 2000 iterations gives
+        a mean E_traj of 0.0272 (± 0.0004, ± 0.0009 over 5 seeds), 1e-6 0.0275 ± 0.0005,
+        at 1.6 and 6 times the fit time (docs/results/seds.md).
     n_init : int, default 1
         EM restarts of each initial mixture (scikit-learn ``GaussianMixture``, kept by
         EM likelihood; no effect on LASA).
@@ -413,8 +414,9 @@ class SEDS(Persistent, BaseEstimator):
         SEDS fits from as many EM initialisations (the first seeded by ``random_state``),
         the one with the lowest objective kept, for ``n_restarts`` times the fit time. The
         mse objective has many local optima, but a lower one does not mean better
-        reproductions: on LASA three restarts gave a mean E_traj no better than one fit
-        (docs/results/seds.md), so the published single fit is the default.
+        reproductions: on LASA three restarts gave a mean E_traj of 0.0279 ± 0.0017
+        against 0.0275 ± 0.0005 for one fit (docs/results/seds.md), so the published
+        single fit is the default.
     init : {"projected", "diagonal"}, default "projected"
         The feasible start: ``"projected"`` keeps the EM mixture and replaces each
         ``A_k`` by the nearest matrix meeting the conditions (module docstring);
