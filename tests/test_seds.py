@@ -64,19 +64,38 @@ def test_default_fit_converges_before_the_cap_and_the_thesis_reading_stops_at_it
     assert not capped.converged_ and capped.n_iter_ == 40
     assert_seds_conditions(capped)
     # a looser tol stops earlier, on a higher objective
-    loose = SEDS(tol=1e-4, random_state=0).fit(angle)
-    assert loose.converged_ and loose.n_iter_ < angle_model.n_iter_
-    assert loose.objective_value_ > angle_model.objective_value_
+    single, loose = (SEDS(n_restarts=1, tol=tol, random_state=0).fit(angle) for tol in (1e-6, 1e-4))
+    assert single.converged_ and loose.converged_ and loose.n_iter_ < single.n_iter_
+    assert loose.objective_value_ > single.objective_value_
 
 
-def test_restarts_keep_the_lowest_objective_and_the_first_is_the_plain_fit(angle_model, angle):
-    restarted = SEDS(n_restarts=3, random_state=0).fit(angle)
+def test_restarts_keep_the_lowest_objective_and_the_first_is_the_plain_fit(angle):
+    restarted = SEDS(select="objective", random_state=0).fit(angle)
     objectives = restarted.restart_objectives_
     assert objectives.shape == (3,) and np.ptp(objectives) > 0          # really different starts
     assert restarted.objective_value_ == objectives.min()
-    assert np.isclose(angle_model.objective_value_, objectives[0], rtol=1e-12)
-    assert angle_model.restart_objectives_.shape == (1,)
+    single = SEDS(n_restarts=1, random_state=0).fit(angle)
+    assert np.isclose(single.objective_value_, objectives[0], rtol=1e-12)
+    assert single.restart_objectives_.shape == (1,)
     assert_seds_conditions(restarted)
+
+
+def test_default_keeps_the_restart_that_reproduces_the_demos_best(angle_model, angle):
+    from mplearn.baselines._seds import _restart_seeds
+    from mplearn.stable import reproduce
+
+    def reproduction_error(model):
+        return trajectory_error(reproduce(model.predict, angle, tolerance=0.0), angle)
+    singles = [SEDS(n_restarts=1, random_state=seed).fit(angle) for seed in _restart_seeds(0, 3)]
+    errors = [reproduction_error(model) for model in singles]
+    assert np.isclose(reproduction_error(angle_model), min(errors), rtol=1e-9)
+    kept = int(np.argmin(errors))
+    assert np.isclose(angle_model.objective_value_, singles[kept].objective_value_, rtol=1e-12)
+    # arrays have no demonstrations to reproduce: the lowest objective is kept
+    X = np.vstack([demo.x for demo in angle]) - angle_model.target_
+    V = np.vstack([demo.v for demo in angle])
+    arrays = SEDS(random_state=0, max_iter=60).fit(X[::10], V[::10])
+    assert arrays.objective_value_ == arrays.restart_objectives_.min()
 
 
 def test_diagonal_initialisation_is_the_toolbox_start_and_stays_stable(angle):
@@ -230,6 +249,7 @@ def test_save_load_round_trip_and_corrupt_files(angle_model, angle, tmp_path):
     ({"subsample": 0}, "subsample must be a positive integer"),
     ({"n_restarts": 0}, "n_restarts must be a positive integer"),
     ({"init": "kmeans"}, "init must be one of"),
+    ({"select": "best"}, "select must be one of"),
 ])
 def test_bad_hyperparameters_are_named(kwargs, message, angle):
     with pytest.raises(ValueError, match=message):

@@ -68,11 +68,13 @@ gradient w.r.t. ``M`` vanishes), ``mu_k^xdot := A_k mu_k^x``, and ``C_k`` the co
 ``xdot - A_k x`` under the component's responsibilities.
 
 Optimisation: L-BFGS-B until the objective changes by less than ``tol`` (1e-6) per
-iteration (optionally from ``n_restarts`` EM starts, keeping the lowest objective); the log
+iteration, from ``n_restarts`` (3) EM starts, keeping the one whose reproductions of the
+training demonstrations are closest to them (``select``; a departure from the published
+single fit, whose lowest objective can reproduce badly); the log
 diagonals of the precision factors are bounded (``|log P_ii| <= 10``, see
 :meth:`SEDSParameters.bounds`). The thesis (Sec. 3.5.3) ran the published SEDS once for at
 most 500 iterations, which on LASA stops 124 of 130 fits at the cap; that reading is
-``SEDS(max_iter=500, tol=1e-9)``.
+``SEDS(n_restarts=1, max_iter=500, tol=1e-9)``.
 
 Data: positions are divided by their RMS distance to the target and velocities by their
 RMS speed before the fit (both scalars, which leaves conditions (i)-(iii) invariant), and
@@ -116,6 +118,7 @@ __all__ = ["SEDS", "SEDSParameters", "seds_objective"]
 
 _OBJECTIVES = ("mse", "likelihood")
 _INITS = ("projected", "diagonal")
+_SELECT = ("objective", "reproduction")
 _LOG_DIAGONAL_LIMIT = 10.0
 _KIND = "seds"
 
@@ -385,7 +388,7 @@ class SEDS(Persistent, BaseEstimator):
         Cap on the L-BFGS-B iterations of each restart; a safety net, the fits stop at
         ``tol`` first (LASA, 26 shapes x 5 seeds: all 130 fits, 263 iterations on
         average). The thesis ran the published SEDS for at most 500 iterations;
-        ``max_iter=500, tol=1e-9`` is that reading (and this class's earlier default),
+        ``n_restarts=1, max_iter=500, tol=1e-9`` is that reading (and this class's earlier default),
         where 124 of the 130 fits stop at the cap without converging.
     subsample : int, default 5
         Every ``subsample``-th sample of each trajectory is used for training (LASA:
@@ -404,19 +407,25 @@ class SEDS(Persistent, BaseEstimator):
     tol : float, default 1e-6
         L-BFGS-B stops when the objective (normalised units, below 1) changes by less than
         ``tol`` in one iteration (``ftol``). Iterating further fits the velocities
-        better but not the reproductions: on LASA 1e-9 with 500 or 2000 iterations gives
+        better but not the reproductions: on LASA (one fit) 1e-9 with 500 or 2000 iterations gives
         a mean E_traj of 0.0272 (± 0.0004, ± 0.0009 over 5 seeds), 1e-6 0.0275 ± 0.0005,
         at 1.6 and 6 times the fit time (docs/results/seds.md).
     n_init : int, default 1
         EM restarts of each initial mixture (scikit-learn ``GaussianMixture``, kept by
         EM likelihood; no effect on LASA).
-    n_restarts : int, default 1
-        SEDS fits from as many EM initialisations (the first seeded by ``random_state``),
-        the one with the lowest objective kept, for ``n_restarts`` times the fit time. The
-        mse objective has many local optima, but a lower one does not mean better
-        reproductions: on LASA three restarts gave a mean E_traj of 0.0279 ± 0.0017
-        against 0.0275 ± 0.0005 for one fit (docs/results/seds.md), so the published
-        single fit is the default.
+    n_restarts : int, default 3
+        SEDS fits from as many EM initialisations (the first seeded by ``random_state``);
+        ``select`` decides which is kept, for about ``n_restarts`` times the fit time.
+        ``n_restarts=1`` is the published single fit.
+    select : {"reproduction", "objective"}, default "reproduction"
+        ``"reproduction"`` keeps the restart whose reproductions from the demonstrations'
+        starts (Euler over 5 times the longest demo) are closest to the demonstrations
+        (E_traj, Eq. 3.22, on the training data); ``"objective"`` the lowest objective,
+        which is also used when arrays instead of trajectories are given. The mse objective has local optima whose velocities fit better
+        and whose reproductions are far worse (LASA Khamesh: half the objective of a good
+        fit, 7 to 10 times its E_traj, at 3 of 10 seeds), so the lowest objective is no
+        better than one fit on LASA, and the reproduction check removes those failures
+        (docs/results/seds.md, seds_seeds.md).
     init : {"projected", "diagonal"}, default "projected"
         The feasible start: ``"projected"`` keeps the EM mixture and replaces each
         ``A_k`` by the nearest matrix meeting the conditions (module docstring);
@@ -453,7 +462,8 @@ class SEDS(Persistent, BaseEstimator):
 
     def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 2000,
                  subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-6, n_init: int = 1,
-                 n_restarts: int = 1, init: str = "projected", random_state: Seed = None):
+                 n_restarts: int = 3, select: str = "reproduction", init: str = "projected",
+                 random_state: Seed = None):
         self.n_components = n_components
         self.objective = objective
         self.max_iter = max_iter
@@ -462,6 +472,7 @@ class SEDS(Persistent, BaseEstimator):
         self.tol = tol
         self.n_init = n_init
         self.n_restarts = n_restarts
+        self.select = select
         self.init = init
         self.random_state = random_state
 
@@ -473,7 +484,7 @@ class SEDS(Persistent, BaseEstimator):
                 raise MplearnValueError(f"{name} must be a positive integer, got {value!r}")
         for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts"):
             positive_int(name)
-        for name, choices in (("objective", _OBJECTIVES), ("init", _INITS)):
+        for name, choices in (("objective", _OBJECTIVES), ("init", _INITS), ("select", _SELECT)):
             if getattr(self, name) not in choices:
                 raise MplearnValueError(f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
         for name in ("epsilon", "tol"):
@@ -524,21 +535,15 @@ class SEDS(Persistent, BaseEstimator):
         Xn, Vn = offsets / scale_x, velocities / scale_v
         likelihood = self.objective == "likelihood"
         layout = SEDSParameters(K, d, likelihood, float(self.epsilon))
-        # every restart: EM start, projection, L-BFGS-B; the lowest objective is kept
+        # every restart: EM start, projection, L-BFGS-B; one is kept (``select``)
         fits = [self._optimise(Xn, Vn, layout, seed) for seed in _restart_seeds(self.random_state,
                                                                                  int(self.n_restarts))]
-        theta, result = min(fits, key=lambda fit: fit[1].fun if np.isfinite(fit[1].fun) else np.inf)
-        u = layout.unpack(theta)
-        log_pi = u["logits"] - _logsumexp(u["logits"], 0)
-        if likelihood:
-            precision_c = u["Q"] @ np.swapaxes(u["Q"], 1, 2)
-            C = np.linalg.inv(precision_c)
-        else:
-            resp = gmr_weights(Xn, log_pi, u["mu"], u["P"]).T
-            C = _conditional_covariance(resp, Xn, Vn, u["A"])
-        cov_x = np.linalg.inv(u["P"] @ np.swapaxes(u["P"], 1, 2))
-        self._set_parameters(target, np.exp(log_pi), u["mu"] * scale_x + target,
-                             cov_x * scale_x**2, u["A"] * (scale_v / scale_x), C * scale_v**2)
+        units = (target, scale_x, scale_v)
+        scores = [fit[1].fun if np.isfinite(fit[1].fun) else np.inf for fit in fits]
+        if self.select == "reproduction" and ends is not None and len(fits) > 1:
+            scores = [self._reproduction_error(X, theta, Xn, Vn, layout, units) for theta, _ in fits]
+        theta, result = fits[int(np.argmin(scores))]
+        self._adopt(theta, Xn, Vn, layout, units)
         self.scales_ = np.array([scale_x, scale_v])
         self.n_iter_ = int(result.nit)
         self.objective_value_ = float(result.fun)
@@ -546,6 +551,33 @@ class SEDS(Persistent, BaseEstimator):
         self.restart_objectives_ = np.array([fit[1].fun for fit in fits], dtype=float)
         self.n_constraints_ = K * d
         self.n_samples_ = len(Xn)
+
+    def _adopt(self, theta, Xn, Vn, layout: SEDSParameters, units) -> None:
+        """Set the model's parameters (data units) from ``theta`` (normalised units)."""
+        target, scale_x, scale_v = units
+        u = layout.unpack(theta)
+        log_pi = u["logits"] - _logsumexp(u["logits"], 0)
+        if layout.likelihood:
+            C = np.linalg.inv(u["Q"] @ np.swapaxes(u["Q"], 1, 2))
+        else:
+            resp = gmr_weights(Xn, log_pi, u["mu"], u["P"]).T
+            C = _conditional_covariance(resp, Xn, Vn, u["A"])
+        cov_x = np.linalg.inv(u["P"] @ np.swapaxes(u["P"], 1, 2))
+        self._set_parameters(target, np.exp(log_pi), u["mu"] * scale_x + target,
+                             cov_x * scale_x**2, u["A"] * (scale_v / scale_x), C * scale_v**2)
+
+    def _reproduction_error(self, demos, theta, Xn, Vn, layout: SEDSParameters, units) -> float:
+        """E_traj (Eq. 3.22) of the restart ``theta`` on the training demonstrations:
+        reproductions from their starts over the whole horizon (5x the longest demo)."""
+        from mplearn.metrics import trajectory_error
+        from mplearn.stable import reproduce
+        self._adopt(theta, Xn, Vn, layout, units)
+        demos = as_trajectories(demos, name="X")
+        with np.errstate(all="ignore"):
+            paths = reproduce(self._field, demos, tolerance=0.0)
+        if not all(np.all(np.isfinite(path)) for path in paths):
+            return float("inf")
+        return float(trajectory_error(paths, demos))
 
     def _optimise(self, Xn, Vn, layout: SEDSParameters, seed):
         """One SEDS fit from one EM start: ``(theta, scipy OptimizeResult)``."""
@@ -642,7 +674,8 @@ class SEDS(Persistent, BaseEstimator):
     def _params(self) -> dict:
         return {"n_components": self.n_components, "objective": self.objective,
                 "max_iter": self.max_iter, "subsample": self.subsample, "epsilon": self.epsilon,
-                "tol": self.tol, "n_init": self.n_init, "n_restarts": self.n_restarts, "init": self.init,
+                "tol": self.tol, "n_init": self.n_init, "n_restarts": self.n_restarts, "select": self.select,
+                "init": self.init,
                 "random_state": self.random_state if isinstance(self.random_state, (int, type(None))) else None}
 
     def _to_document(self) -> tuple[dict, dict]:
