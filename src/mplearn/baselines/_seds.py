@@ -424,8 +424,10 @@ class SEDS(Persistent, BaseEstimator):
         which is also used when arrays instead of trajectories are given. The mse objective has local optima whose velocities fit better
         and whose reproductions are far worse (LASA Khamesh: half the objective of a good
         fit, 7 to 10 times its E_traj, at 3 of 10 seeds), so the lowest objective is no
-        better than one fit on LASA, and the reproduction check removes those failures
-        (docs/results/seds.md, seds_seeds.md).
+        better than one fit on LASA, and the reproduction check removes those failures:
+        mean E_traj over the 26 single-pattern shapes and 10 seeds 0.0249 ± 0.0004 against
+        0.0299 ± 0.0036 for one fit, every fit stable, for about 6 times the time of one fit
+        (3 fits and 3 reproductions; docs/results/seds.md, seds_seeds.md).
     init : {"projected", "diagonal"}, default "projected"
         The feasible start: ``"projected"`` keeps the EM mixture and replaces each
         ``A_k`` by the nearest matrix meeting the conditions (module docstring);
