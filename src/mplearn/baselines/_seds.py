@@ -67,6 +67,15 @@ direction starts at or near the flat point ``M = 0`` of the factorisation, where
 gradient w.r.t. ``M`` vanishes), ``mu_k^xdot := A_k mu_k^x``, and ``C_k`` the covariance of
 ``xdot - A_k x`` under the component's responsibilities.
 
+Optimisation: L-BFGS-B until the objective changes by less than ``tol`` (1e-6) per
+iteration, from ``n_restarts`` (3) EM starts, keeping the one whose reproductions of the
+training demonstrations are closest to them (``select``; a departure from the published
+single fit, whose lowest objective can reproduce badly); the log
+diagonals of the precision factors are bounded (``|log P_ii| <= 10``, see
+:meth:`SEDSParameters.bounds`). The thesis (Sec. 3.5.3) ran the published SEDS once for at
+most 500 iterations, which on LASA stops 124 of 130 fits at the cap; that reading is
+``SEDS(n_restarts=1, max_iter=500, tol=1e-9)``.
+
 Data: positions are divided by their RMS distance to the target and velocities by their
 RMS speed before the fit (both scalars, which leaves conditions (i)-(iii) invariant), and
 the learned parameters are mapped back to the data units (LASA: mm and mm/s). Samples at
@@ -108,6 +117,9 @@ if TYPE_CHECKING:
 __all__ = ["SEDS", "SEDSParameters", "seds_objective"]
 
 _OBJECTIVES = ("mse", "likelihood")
+_INITS = ("projected", "diagonal")
+_SELECT = ("objective", "reproduction")
+_LOG_DIAGONAL_LIMIT = 10.0
 _KIND = "seds"
 
 
@@ -140,6 +152,23 @@ class SEDSParameters:
         self.splits = np.cumsum(sizes)[:-1]
         self.size = int(np.sum(sizes))
         self.T, self.U = T, U
+
+    def bounds(self, limit: float = _LOG_DIAGONAL_LIMIT) -> list[tuple[float | None, float | None]]:
+        """L-BFGS-B bounds: ``|log P_ii| <= limit`` (and ``|log Q_ii|``), the rest free.
+
+        In normalised units (RMS distance and speed 1) ``limit = 10`` allows standard
+        deviations from 5e-5 to 2e4. Without a bound, a component whose prior vanishes
+        can drift to an infinite covariance over a few thousand iterations (LASA
+        BendedLine, 5000 iterations: an eigenvalue of 1e51), which no longer survives
+        the round trip through the covariance that the model keeps.
+        """
+        free: list[tuple[float | None, float | None]] = [(None, None)] * self.size
+        starts = [self.splits[1]] + ([self.splits[4]] if self.likelihood else [])
+        for start in starts:
+            for k in range(self.K):
+                for index in self.diag_in_tril:
+                    free[start + k * self.T + index] = (-limit, limit)
+        return free
 
     def _triangular(self, values, log_diagonal: bool) -> np.ndarray:
         values = values.reshape(self.K, self.T)
@@ -287,12 +316,22 @@ def _as_samples(X, V, subsample: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return arrays[0], arrays[1], None
 
 
-def _project_initial(gmm, X, V, epsilon: float):
-    """Feasible start from an EM mixture over (x, v): nearest A_k with A + A^T < 0."""
+def _project_initial(gmm, X, V, epsilon: float, init: str = "projected"):
+    """Feasible start from an EM mixture over (x, v): nearest A_k with A + A^T < 0.
+
+    ``init="diagonal"`` first reduces the mixture as the SEDS toolbox's
+    ``initialize_SEDS`` does: diagonal ``Sigma_k^x`` and ``A_k = -diag(|cov_vx_ii| /
+    var_x_ii)``; the projection then leaves such an ``A_k`` as it is (up to the margin).
+    """
     d = X.shape[1]
     cov = gmm.covariances_
     cov_x, cov_vx = cov[:, :d, :d], cov[:, d:, :d]
-    A = np.einsum("kij,kjl->kil", cov_vx, np.linalg.inv(cov_x))
+    if init == "diagonal":
+        var_x = np.diagonal(cov_x, axis1=1, axis2=2)
+        cov_x = np.einsum("ki,ij->kij", var_x, np.eye(d))
+        A = -np.einsum("ki,ij->kij", np.abs(np.diagonal(cov_vx, axis1=1, axis2=2)) / var_x, np.eye(d))
+    else:
+        A = np.einsum("kij,kjl->kil", cov_vx, np.linalg.inv(cov_x))
     sym, skew = 0.5 * (A + np.swapaxes(A, 1, 2)), 0.5 * (A - np.swapaxes(A, 1, 2))
     eigenvalues, vectors = np.linalg.eigh(sym)
     delta = max(0.1 * float(np.mean(np.abs(eigenvalues))), 10.0 * epsilon)
@@ -307,6 +346,19 @@ def _project_initial(gmm, X, V, epsilon: float):
     C = _conditional_covariance(resp, X, V, A)
     return (np.log(gmm.weights_), gmm.means_[:, :d], precision_cholesky(cov_x), M, S_upper,
             precision_cholesky(C))
+
+
+def _restart_seeds(random_state: Seed, n_restarts: int) -> list:
+    """EM seeds of the restarts: the first is ``random_state`` itself (so one restart is
+    the plain fit), the others are drawn from ``SeedSequence([random_state, r])``, so that
+    the restarts of seed ``s`` are not the first fits of seeds ``s + 1, s + 2, ...``."""
+    seed = random_state
+    if isinstance(seed, np.random.Generator):  # scikit-learn takes ints or RandomState
+        seed = int(seed.integers(2**32 - 1))
+    if seed is None:
+        return [None] * n_restarts
+    return [seed] + [int(np.random.SeedSequence([int(seed), r]).generate_state(1)[0])
+                     for r in range(1, n_restarts)]
 
 
 def _conditional_covariance(resp, X, V, A, reg: float = 1e-6) -> np.ndarray:
@@ -332,8 +384,12 @@ class SEDS(Persistent, BaseEstimator):
         K, the number of Gaussians (thesis Sec. 3.5.3: K = 5).
     objective : {"mse", "likelihood"}, default "mse"
         The thesis uses the *mse* mode (Eq. 2.9).
-    max_iter : int, default 500
-        Iterations of L-BFGS-B (thesis: at most 500).
+    max_iter : int, default 2000
+        Cap on the L-BFGS-B iterations of each restart; a safety net, the fits stop at
+        ``tol`` first (LASA, 26 shapes x 5 seeds: all 130 fits, 263 iterations on
+        average). The thesis ran the published SEDS for at most 500 iterations;
+        ``n_restarts=1, max_iter=500, tol=1e-9`` is that reading (and this class's earlier default),
+        where 124 of the 130 fits stop at the cap without converging.
     subsample : int, default 5
         Every ``subsample``-th sample of each trajectory is used for training (LASA:
         1000 -> 200 points per demonstration); ignored when arrays are given.
@@ -346,12 +402,38 @@ class SEDS(Persistent, BaseEstimator):
         With a vanishing margin the optimiser leaves components far from the data with
         ``A_k`` close to a pure rotation, and starts there converge arbitrarily slowly
         (LASA, ``epsilon = 1e-6``: 90 % of the random starts of Leaf_1 reach the target
-        within 60 s); 0.05 costs no accuracy on LASA (mean E_traj 0.0262 against 0.0263 over
-        the 26 single-pattern shapes) and lets every start converge (docs/results/seds.md).
-    tol : float, default 1e-9
-        Relative change of the objective at which L-BFGS-B stops (``ftol``).
+        within 60 s); 0.05 lets every start converge, 0.01 does not (A-shape: 94 %) and is
+        no more accurate (docs/results/seds.md).
+    tol : float, default 1e-6
+        L-BFGS-B stops when the objective (normalised units, below 1) changes by less than
+        ``tol`` in one iteration (``ftol``). Iterating further fits the velocities
+        better but not the reproductions: on LASA (one fit) 1e-9 with 500 or 2000 iterations gives
+        a mean E_traj of 0.0272 (± 0.0004, ± 0.0009 over 5 seeds), 1e-6 0.0275 ± 0.0005,
+        at 1.6 and 6 times the fit time (docs/results/seds.md).
     n_init : int, default 1
-        EM restarts of the initial mixture (scikit-learn ``GaussianMixture``).
+        EM restarts of each initial mixture (scikit-learn ``GaussianMixture``, kept by
+        EM likelihood; no effect on LASA).
+    n_restarts : int, default 3
+        SEDS fits from as many EM initialisations (the first seeded by ``random_state``);
+        ``select`` decides which is kept, for about ``n_restarts`` times the fit time.
+        ``n_restarts=1`` is the published single fit.
+    select : {"reproduction", "objective"}, default "reproduction"
+        ``"reproduction"`` keeps the restart whose reproductions from the demonstrations'
+        starts (Euler over 5 times the longest demo) are closest to the demonstrations
+        (E_traj, Eq. 3.22, on the training data); ``"objective"`` the lowest objective,
+        which is also used when arrays instead of trajectories are given. The mse objective has local optima whose velocities fit better
+        and whose reproductions are far worse (LASA Khamesh: half the objective of a good
+        fit, 7 to 10 times its E_traj, at 3 of 10 seeds), so the lowest objective is no
+        better than one fit on LASA, and the reproduction check removes those failures:
+        mean E_traj over the 26 single-pattern shapes and 10 seeds 0.0249 ± 0.0004 against
+        0.0299 ± 0.0036 for one fit, every fit stable, for about 6 times the time of one fit
+        (3 fits and 3 reproductions; docs/results/seds.md, seds_seeds.md).
+    init : {"projected", "diagonal"}, default "projected"
+        The feasible start: ``"projected"`` keeps the EM mixture and replaces each
+        ``A_k`` by the nearest matrix meeting the conditions (module docstring);
+        ``"diagonal"`` is the SEDS toolbox's ``initialize_SEDS``: diagonal covariances
+        and ``A_k = -diag(|Sigma_k^{xdot x}|_ii / Sigma_k^x_ii)``, fields that point at the
+        target (no more accurate on LASA).
     random_state : int, Generator or None
         Seeds the EM initialisation, the only random draw.
 
@@ -370,7 +452,9 @@ class SEDS(Persistent, BaseEstimator):
     n_constraints_ : int
         ``K d``: eigenvalue conditions on ``A_k + A_k^T`` (as passed to fmincon by the
         original), all satisfied by construction here.
-    n_iter_, objective_value_, converged_ : optimiser report (L-BFGS-B).
+    n_iter_, objective_value_, converged_ : optimiser report (L-BFGS-B) of the kept restart.
+    restart_objectives_ : ndarray, shape (n_restarts,)
+        Final objective of every restart (the kept one is the smallest).
     fit_seconds_ : float
         Wall time of :meth:`fit` (EM initialisation and optimisation; the one-time import of
         scikit-learn is not counted).
@@ -378,8 +462,9 @@ class SEDS(Persistent, BaseEstimator):
 
     _KIND = _KIND
 
-    def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 500,
-                 subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-9, n_init: int = 1,
+    def __init__(self, n_components: int = 5, objective: str = "mse", max_iter: int = 2000,
+                 subsample: int = 5, epsilon: float = 0.05, tol: float = 1e-6, n_init: int = 1,
+                 n_restarts: int = 3, select: str = "reproduction", init: str = "projected",
                  random_state: Seed = None):
         self.n_components = n_components
         self.objective = objective
@@ -388,6 +473,9 @@ class SEDS(Persistent, BaseEstimator):
         self.epsilon = epsilon
         self.tol = tol
         self.n_init = n_init
+        self.n_restarts = n_restarts
+        self.select = select
+        self.init = init
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
@@ -396,10 +484,11 @@ class SEDS(Persistent, BaseEstimator):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise MplearnValueError(f"{name} must be a positive integer, got {value!r}")
-        for name in ("n_components", "max_iter", "subsample", "n_init"):
+        for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts"):
             positive_int(name)
-        if self.objective not in _OBJECTIVES:
-            raise MplearnValueError(f"objective must be one of {', '.join(_OBJECTIVES)}, got {self.objective!r}")
+        for name, choices in (("objective", _OBJECTIVES), ("init", _INITS), ("select", _SELECT)):
+            if getattr(self, name) not in choices:
+                raise MplearnValueError(f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
         for name in ("epsilon", "tol"):
             value = getattr(self, name)
             if not isinstance(value, (int, float, np.floating)) or not np.isfinite(value) or value <= 0:
@@ -431,7 +520,6 @@ class SEDS(Persistent, BaseEstimator):
         return self
 
     def _fit(self, X, V):
-        from sklearn.mixture import GaussianMixture
         positions, velocities, ends = _as_samples(X, V, int(self.subsample))
         d = positions.shape[1]
         target = np.zeros(d) if ends is None else ends.mean(axis=0)
@@ -449,36 +537,65 @@ class SEDS(Persistent, BaseEstimator):
         Xn, Vn = offsets / scale_x, velocities / scale_v
         likelihood = self.objective == "likelihood"
         layout = SEDSParameters(K, d, likelihood, float(self.epsilon))
-        seed = self.random_state
-        if isinstance(seed, np.random.Generator):  # scikit-learn takes ints or RandomState
-            seed = int(seed.integers(2**32 - 1))
-        gmm = GaussianMixture(n_components=K, covariance_type="full", reg_covar=1e-6,
-                              n_init=int(self.n_init), random_state=seed)
-        gmm.fit(np.hstack([Xn, Vn]))
-        logits, mu, P, M, S_upper, Q = _project_initial(gmm, Xn, Vn, layout.epsilon)
-        theta0 = layout.pack(logits, mu, P, M, S_upper, Q if likelihood else None)
-        result = minimize(seds_objective, theta0, args=(Xn, Vn, layout, self.objective),
-                          jac=True, method="L-BFGS-B",
-                          options={"maxiter": int(self.max_iter), "ftol": float(self.tol),
-                                   "gtol": 1e-9})
-        theta = result.x if np.all(np.isfinite(result.x)) else theta0
+        # every restart: EM start, projection, L-BFGS-B; one is kept (``select``)
+        fits = [self._optimise(Xn, Vn, layout, seed) for seed in _restart_seeds(self.random_state,
+                                                                                 int(self.n_restarts))]
+        units = (target, scale_x, scale_v)
+        scores = [fit[1].fun if np.isfinite(fit[1].fun) else np.inf for fit in fits]
+        if self.select == "reproduction" and ends is not None and len(fits) > 1:
+            scores = [self._reproduction_error(X, theta, Xn, Vn, layout, units) for theta, _ in fits]
+        theta, result = fits[int(np.argmin(scores))]
+        self._adopt(theta, Xn, Vn, layout, units)
+        self.scales_ = np.array([scale_x, scale_v])
+        self.n_iter_ = int(result.nit)
+        self.objective_value_ = float(result.fun)
+        self.converged_ = bool(result.success)
+        self.restart_objectives_ = np.array([fit[1].fun for fit in fits], dtype=float)
+        self.n_constraints_ = K * d
+        self.n_samples_ = len(Xn)
+
+    def _adopt(self, theta, Xn, Vn, layout: SEDSParameters, units) -> None:
+        """Set the model's parameters (data units) from ``theta`` (normalised units)."""
+        target, scale_x, scale_v = units
         u = layout.unpack(theta)
         log_pi = u["logits"] - _logsumexp(u["logits"], 0)
-        if likelihood:
-            precision_c = u["Q"] @ np.swapaxes(u["Q"], 1, 2)
-            C = np.linalg.inv(precision_c)
+        if layout.likelihood:
+            C = np.linalg.inv(u["Q"] @ np.swapaxes(u["Q"], 1, 2))
         else:
             resp = gmr_weights(Xn, log_pi, u["mu"], u["P"]).T
             C = _conditional_covariance(resp, Xn, Vn, u["A"])
         cov_x = np.linalg.inv(u["P"] @ np.swapaxes(u["P"], 1, 2))
         self._set_parameters(target, np.exp(log_pi), u["mu"] * scale_x + target,
                              cov_x * scale_x**2, u["A"] * (scale_v / scale_x), C * scale_v**2)
-        self.scales_ = np.array([scale_x, scale_v])
-        self.n_iter_ = int(result.nit)
-        self.objective_value_ = float(result.fun)
-        self.converged_ = bool(result.success)
-        self.n_constraints_ = K * d
-        self.n_samples_ = len(Xn)
+
+    def _reproduction_error(self, demos, theta, Xn, Vn, layout: SEDSParameters, units) -> float:
+        """E_traj (Eq. 3.22) of the restart ``theta`` on the training demonstrations:
+        reproductions from their starts over the whole horizon (5x the longest demo)."""
+        from mplearn.metrics import trajectory_error
+        from mplearn.stable import reproduce
+        self._adopt(theta, Xn, Vn, layout, units)
+        demos = as_trajectories(demos, name="X")
+        with np.errstate(all="ignore"):
+            paths = reproduce(self._field, demos, tolerance=0.0)
+        if not all(np.all(np.isfinite(path)) for path in paths):
+            return float("inf")
+        return float(trajectory_error(paths, demos))
+
+    def _optimise(self, Xn, Vn, layout: SEDSParameters, seed):
+        """One SEDS fit from one EM start: ``(theta, scipy OptimizeResult)``."""
+        from sklearn.mixture import GaussianMixture
+        gmm = GaussianMixture(n_components=layout.K, covariance_type="full", reg_covar=1e-6,
+                              n_init=int(self.n_init), random_state=seed)
+        gmm.fit(np.hstack([Xn, Vn]))
+        logits, mu, P, M, S_upper, Q = _project_initial(gmm, Xn, Vn, layout.epsilon, self.init)
+        theta0 = layout.pack(logits, mu, P, M, S_upper, Q if layout.likelihood else None)
+        result = minimize(seds_objective, theta0, args=(Xn, Vn, layout, self.objective),
+                          jac=True, method="L-BFGS-B", bounds=layout.bounds(),
+                          options={"maxiter": int(self.max_iter), "ftol": float(self.tol),
+                                   "gtol": 1e-9})
+        if not np.all(np.isfinite(result.x)):  # keep the feasible start
+            result.x, result.fun = theta0, seds_objective(theta0, Xn, Vn, layout, self.objective)[0]
+        return result.x, result
 
     def _set_parameters(self, target, priors, means_x, cov_x, A, C):
         cov_x = 0.5 * (cov_x + np.swapaxes(cov_x, 1, 2))
@@ -559,7 +676,8 @@ class SEDS(Persistent, BaseEstimator):
     def _params(self) -> dict:
         return {"n_components": self.n_components, "objective": self.objective,
                 "max_iter": self.max_iter, "subsample": self.subsample, "epsilon": self.epsilon,
-                "tol": self.tol, "n_init": self.n_init,
+                "tol": self.tol, "n_init": self.n_init, "n_restarts": self.n_restarts, "select": self.select,
+                "init": self.init,
                 "random_state": self.random_state if isinstance(self.random_state, (int, type(None))) else None}
 
     def _to_document(self) -> tuple[dict, dict]:
