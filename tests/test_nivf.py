@@ -421,6 +421,10 @@ def test_plot_field_draws_streamlines(sshape_model):
     assert plot_field(sshape_model.predict, sshape_model.workspace_.low,
                       sshape_model.workspace_.high, ax, n_grid=20) is ax
     assert ax.collections
+    assert ax.get_xlabel().startswith("x_1 [") and ax.get_ylabel().startswith("x_2 [")
+    ax.set_xlabel("x [m]")
+    plot_field(sshape_model.predict, sshape_model.workspace_.low, sshape_model.workspace_.high, ax, n_grid=5)
+    assert ax.get_xlabel() == "x [m]"  # a label the caller set stays
     _pyplot().close(figure)
 
 

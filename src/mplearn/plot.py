@@ -112,6 +112,8 @@ def plot_field(field: VectorField, low: ArrayLike, high: ArrayLike, ax: Axes | N
     ax : matplotlib Axes, optional
     n_grid, density, color, linewidth, arrowsize
         Passed to ``Axes.streamplot`` (``density`` and the others as in matplotlib).
+
+    Axes without labels get ``x_1``, ``x_2`` in the units of the data.
     """
     ax = _axes(ax)
     low, high = np.asarray(low, dtype=float)[:2], np.asarray(high, dtype=float)[:2]
@@ -126,6 +128,9 @@ def plot_field(field: VectorField, low: ArrayLike, high: ArrayLike, ax: Axes | N
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_aspect("equal", adjustable="box")
+    for axis, name in ((ax.xaxis, "x_1"), (ax.yaxis, "x_2")):  # labels a caller set stay
+        if not axis.get_label_text():
+            axis.set_label_text(f"{name} [units of the data; mm for LASA]")
     if title:
         ax.set_title(title, fontsize=9)
     return ax
