@@ -105,7 +105,7 @@ def nivf_against_seds(shapes) -> tuple[list[str], dict]:
         "### NiVF against SEDS and the thesis (Tab. 3.2)",
         "",
         "Fit time (s) on all 7 demos of a shape, seed 0, N_C = 5000 (the thesis: N_C = 10^5, MATLAB);",
-        "NiVF's time is `train_seconds`, the fit with its own ex-post check; SEDS is K = 5, mse, 500 iterations.",
+        "NiVF's time is `train_seconds`, the fit with its own ex-post check; SEDS is mplearn's default (K = 5, mse, the best reproducing of 3 restarts, each run until it converges).",
         "",
         "| shape | L_P [s] | L_ELM [s] | SEDS [s] | L_P / SEDS | L_ELM / SEDS | thesis L_P / ours | thesis L_ELM / ours | thesis SEDS / ours |",
         "|---|---|---|---|---|---|---|---|---|",
