@@ -205,6 +205,8 @@ def _option_cases(folder: Path) -> list[Case]:
         Case("dmp fit --out a folder", ["dmp", "fit", *fit, "--out", str(folder)], group="options"),
         Case("seds fit --components 1e6", ["seds", "fit", *fit, "--components", "1000000"], group="options"),
         Case("seds fit --max-iter -1", ["seds", "fit", *fit, "--max-iter", "-1"], group="options"),
+        Case("seds fit --restarts 0", ["seds", "fit", *fit, "--restarts", "0"], group="options"),
+        Case("seds fit --select best", ["seds", "fit", *fit, "--select", "best"], group="options"),
         Case("data export --out x.exe", ["data", "export", "lasa:Angle", "--out", str(folder / "x.exe"), "--json"],
              group="options"),
         Case("data plot --out x.txt", ["data", "plot", "lasa:Angle", "--out", str(folder / "x.txt"), "--json"],

@@ -286,10 +286,11 @@ def test_cli_seds_fit_prints_one_json_object(cli, tmp_path, angle):
     data = tmp_path / "angle.npz"  # every 4th LASA sample, to keep the test fast
     save_trajectories([Trajectory(d.t[::4], d.x[::4], d.v[::4]) for d in angle], data)
     out, picture = tmp_path / "m.npz", tmp_path / "m.png"
-    status, stdout, _ = cli("seds", "fit", "--data", f"file:{data}", "--seed", "0",
+    status, stdout, _ = cli("seds", "fit", "--data", f"file:{data}", "--seed", "0", "--restarts", "2",
                             "--out", str(out), "--plot", str(picture), "--json")
     assert status == 0
     document = json.loads(stdout)
+    assert document["n_restarts"] == 2 and document["select"] == "reproduction"
     for key in ("train_seconds", "n_constraints", "e_traj", "e_velo", "stability_ratio", "violation"):
         assert key in document
     assert document["stability_ratio"] == 1.0 and document["n_constraints"] == 10

@@ -77,6 +77,12 @@ def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:A
              max_iter: int = bounded_int_option(default_of(SEDS, "max_iter"), "--max-iter",
                                                 help="Maximum optimiser iterations.",
                                                 limit="ITERATIONS"),
+             restarts: int = bounded_int_option(default_of(SEDS, "n_restarts"), "--restarts",
+                                                help="Fits from fresh initialisations; 1 is the published "
+                                                     "single fit.", limit="ITERATIONS"),
+             select: str = typer.Option(default_of(SEDS, "select"), "--select",
+                                        help="Which restart to keep: reproduction (closest to the demos) "
+                                             "or objective (lowest mse/likelihood)."),
              out: Path | None = output_option(None, "--out", "-o", help="Save the model (.npz).",
                                              suffixes=(".npz",)),
              plot: Path | None = output_option(None, "--plot", help="Draw field, demos and reproductions.",
@@ -90,7 +96,7 @@ def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:A
     demos = load(data)
     with heartbeat("seds fit"):
         model = SEDS(n_components=components, objective=objective, max_iter=max_iter,
-                     random_state=seed).fit(demos)
+                     n_restarts=restarts, select=select, random_state=seed).fit(demos)
         box = workspace_box(np.vstack([demo.x for demo in demos]), include=model.target_)
         report = evaluate_field(model.predict, demos, box.low, box.high,
                                 gradient=model.lyapunov_gradient, target=model.target_,
@@ -100,7 +106,8 @@ def seds_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:A
         "e_traj": report["e_traj"], "e_traj_reverse": report["e_traj_reverse"],
         "e_velo": report["e_velo"],
         "stability_ratio": report["stability_ratio"], "violation": report["violation"],
-        "objective": objective, "n_components": components, "n_iter": model.n_iter_,
+        "objective": objective, "n_components": components, "n_restarts": restarts, "select": select,
+        "n_iter": model.n_iter_,
         "objective_value": model.objective_value_, "stability_margin": model.stability_margin(),
         "max_end_distance": float(np.max(report["distances"])), "n_samples": model.n_samples_,
     }
