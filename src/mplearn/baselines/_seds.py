@@ -454,7 +454,8 @@ class SEDS(Persistent, BaseEstimator):
         original), all satisfied by construction here.
     n_iter_, objective_value_, converged_ : optimiser report (L-BFGS-B) of the kept restart.
     restart_objectives_ : ndarray, shape (n_restarts,)
-        Final objective of every restart (the kept one is the smallest).
+        Final objective of every restart (with ``select="objective"`` the kept one is the
+        smallest; with ``"reproduction"`` the one that reproduces the demonstrations best).
     fit_seconds_ : float
         Wall time of :meth:`fit` (EM initialisation and optimisation; the one-time import of
         scikit-learn is not counted).
@@ -543,7 +544,8 @@ class SEDS(Persistent, BaseEstimator):
         units = (target, scale_x, scale_v)
         scores = [fit[1].fun if np.isfinite(fit[1].fun) else np.inf for fit in fits]
         if self.select == "reproduction" and ends is not None and len(fits) > 1:
-            scores = [self._reproduction_error(X, theta, Xn, Vn, layout, units) for theta, _ in fits]
+            demos = as_trajectories(X, name="X")
+            scores = [self._reproduction_error(demos, theta, Xn, Vn, layout, units) for theta, _ in fits]
         theta, result = fits[int(np.argmin(scores))]
         self._adopt(theta, Xn, Vn, layout, units)
         self.scales_ = np.array([scale_x, scale_v])
@@ -574,7 +576,6 @@ class SEDS(Persistent, BaseEstimator):
         from mplearn.metrics import trajectory_error
         from mplearn.stable import reproduce
         self._adopt(theta, Xn, Vn, layout, units)
-        demos = as_trajectories(demos, name="X")
         with np.errstate(all="ignore"):
             paths = reproduce(self._field, demos, tolerance=0.0)
         if not all(np.all(np.isfinite(path)) for path in paths):
