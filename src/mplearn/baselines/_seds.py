@@ -574,11 +574,10 @@ class SEDS(Persistent, BaseEstimator):
         """E_traj (Eq. 3.22) of the restart ``theta`` on the training demonstrations:
         reproductions from their starts over the whole horizon (5x the longest demo)."""
         from mplearn.metrics import trajectory_error
-        from mplearn.stable import reproduce
+        from mplearn.stable._measures import finite_reproductions
         self._adopt(theta, Xn, Vn, layout, units)
-        with np.errstate(all="ignore"):
-            paths = reproduce(self._field, demos, tolerance=0.0)
-        if not all(np.all(np.isfinite(path)) for path in paths):
+        paths = finite_reproductions(self._field, demos, tolerance=0.0)
+        if paths is None:
             return float("inf")
         return float(trajectory_error(paths, demos))
 

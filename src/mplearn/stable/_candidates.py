@@ -75,7 +75,7 @@ class ELMCandidate(BaseEstimator):
         What ``-grad L`` regresses on in Eq. (3.18): the unit directions of the
         velocities (every sample alike, as in ``M``) or the velocities as printed
         (samples weigh by their speed, so the slow starts of demos that begin at rest
-        count less). Measured over 10 seeds without the outlier redraw (issue 16):
+        count less). Measured over 10 seeds without the outlier redraw:
         "velocity" narrows the std/mean of L_ELM's E_traj on DoubleBendedLine (0.23 ->
         0.15) but widens it on Leaf_2 (0.18 -> 0.55) and Khamesh (0.05 -> 0.30, mean
         0.015 -> 0.050), so the default stays "direction"

@@ -178,6 +178,18 @@ def reproduce(field: VectorField, demos: Sequence[Trajectory], *, tolerance: flo
     return paths
 
 
+def finite_reproductions(field: VectorField, demos: Sequence[Trajectory], *,
+                         tolerance: float = 1.0) -> list[np.ndarray] | None:
+    """:func:`reproduce`, or None when a reproduction blew up (a non-finite point).
+
+    What a fit's own checks compare with the demos (NiVF's draws and outlier check,
+    SEDS's restarts): a run that diverges has no E_traj, and ranks last.
+    """
+    with np.errstate(all="ignore"):
+        paths = reproduce(field, demos, tolerance=tolerance)
+    return paths if all(np.all(np.isfinite(path)) for path in paths) else None
+
+
 def evaluate_field(field: VectorField, demos: Demos, low: ArrayLike, high: ArrayLike, *,
                    control: VectorField | None = None, gradient: VectorField | None = None,
                    target: ArrayLike | None = None, n_starts: int = 100, radius: float = 1.0,

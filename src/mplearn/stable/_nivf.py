@@ -327,10 +327,9 @@ class NiVF(Persistent, BaseEstimator):
 
     def _demo_spread(self, demos) -> float:
         """Worst over median of the demos' E_traj (Eq. 3.22) of reproductions from their starts."""
-        from mplearn.stable._measures import reproduce, trajectory_error
-        with np.errstate(all="ignore"):
-            paths = reproduce(self._control, demos, tolerance=self.radius)
-        if not all(np.all(np.isfinite(path)) for path in paths):
+        from mplearn.stable._measures import finite_reproductions, trajectory_error
+        paths = finite_reproductions(self._control, demos, tolerance=self.radius)
+        if paths is None:
             return float("inf")
         errors = np.array([trajectory_error([path], [demo]) for path, demo in zip(paths, demos)])
         median = float(np.median(errors))
@@ -344,15 +343,14 @@ class NiVF(Persistent, BaseEstimator):
         reproduction -> demonstration (Eq. 3.22). If none does, the draw with the lowest
         sum of both is kept.
         """
-        from mplearn.stable._measures import reproduce, trajectory_error
+        from mplearn.stable._measures import finite_reproductions, trajectory_error
         best, scores = None, []
         for seed in rng.integers(2**63 - 1, size=n_draws):
             draw = clone(self).set_params(n_draws=1, verify=False)
             draw._fit_draw(demos, np.random.default_rng(seed))
-            with np.errstate(all="ignore"):
-                paths = reproduce(draw._control, demos, tolerance=self.radius)
+            paths = finite_reproductions(draw._control, demos, tolerance=self.radius)
             forward, reverse = np.inf, np.inf
-            if all(np.all(np.isfinite(path)) for path in paths):
+            if paths is not None:
                 forward = trajectory_error(paths, demos)
                 reverse = trajectory_error(paths, demos, reverse=True)
             scores.append([float(forward), float(reverse)])
