@@ -188,8 +188,8 @@ def main(argv=None):
         "# nivf_sampling: Alg. 3.1 as printed against batched rounds",
         "",
         f"`python benchmarks/nivf_sampling.py{' --quick' if args.quick else ''}` (plain shell; "
-        f"{os.cpu_count()} cores shared with other engineers' jobs, load average {load:.1f} at the start: "
-        "absolute times are inflated, the two settings ran side by side).",
+        f"{os.cpu_count()} cores, load average {load:.1f} at the start: above the core count absolute "
+        "times are inflated; the two settings ran side by side).",
         "",
         "`NiVF(constraints_per_round=k)`: a condition that misses `p` gets up to k of its violating "
         "candidates per round, the most violating first, each at least a tenth of the candidates' "

@@ -178,9 +178,9 @@ def markdown(rows: list[dict], total: dict, args, elapsed: float, ablation_lines
     lines = [
         "# SEDS on the LASA handwriting shapes (thesis Tab. 3.2 protocol)",
         "",
-        f"Written by {shell(f'python benchmarks/seds_speed.py{flags}')}, {elapsed:.0f} s in all; the "
-        "machine's 2 cores were shared with other engineers' jobs, so times are wall-clock seconds "
-        "of `fit` inflated by the load (compare rows of one run, not runs).",
+        f"Written by {shell(f'python benchmarks/seds_speed.py{flags}')}, {elapsed:.0f} s in all; times "
+        "are wall-clock seconds of `fit`, inflated when the load exceeds the cores (compare rows of "
+        "one run, not runs).",
         "",
         "Model: `mplearn.baselines.SEDS`, our implementation of Khansari-Zadeh & Billard 2011:",
         f"K = {model.n_components} Gaussians over (x, xdot), EM initialisation made feasible (init={model.init}),",

@@ -584,8 +584,8 @@ def main():
                    f" (as its serve extra installed it)" if hidden else "") + ". " if args.baseline else "")
              + f"Machine load average (1 min, mean of the start and end of each load): "
              f"{stat([r['load'] for r in every], 1)} (from {min(r['load'] for r in every):.1f} to "
-             f"{max(r['load'] for r in every):.1f}) on {os.cpu_count()} cores, shared with 4 other "
-             "engineers' jobs: the numbers are noisy, compare the servers within this run. Rerun with "
+             f"{max(r['load'] for r in every):.1f}) on {os.cpu_count()} cores; above the core count "
+             "the numbers are noisy, compare the servers within this run. Rerun with "
              "`python benchmarks/serve_load.py --baseline REV`, at the priority of the machine's other work: "
              "under `nice` the server gets a fraction of a core and measures the neighbours, not itself.",
              "",
