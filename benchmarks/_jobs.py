@@ -83,10 +83,22 @@ def _demos(spec):
     return demos
 
 
+def _count_roll_outs(counts: dict) -> None:
+    """Count the field evaluations of the fit's roll-outs (point-steps) into ``counts``."""
+    from mplearn.stable._elm_field import ELMControl
+    call = ELMControl.__call__
+
+    def counted(self, x):
+        counts["point_steps"] += len(x)
+        return call(self, x)
+
+    ELMControl.__call__ = counted
+
+
 def job_nivf(spec):
     from mplearn.stable import NiVF, _sampling
     demos = _demos(spec)
-    last = {}
+    last, counts = {}, {"point_steps": 0}
     solve = _sampling.WhitenedReadout.solve
 
     def keep(readout):
@@ -94,6 +106,8 @@ def job_nivf(spec):
         return solve(readout)
 
     _sampling.WhitenedReadout.solve = keep
+    if spec.get("bound"):
+        _count_roll_outs(counts)
     model = NiVF(spec.get("lyapunov", "pquadratic"), n_candidates=spec.get("n_candidates", 5000),
                  n_starts=spec.get("n_starts", 100), verify=spec.get("verify", True),
                  constraints_per_round=spec.get("per_round", 10), epsilon=spec.get("epsilon"),
@@ -115,7 +129,7 @@ def job_nivf(spec):
         out.update(check_share=share, check_median_end=float(np.median(distances)),
                    e_traj=float(trajectory_error(paths, demos)))
     if spec.get("bound"):
-        out.update(_nivf_floor(model, demos, last["readout"], out["rounds"]))
+        out.update(_nivf_floor(model, demos, last["readout"], out["rounds"], counts["point_steps"]))
     return out
 
 
@@ -131,35 +145,63 @@ def _fastest(work, repeats: int = 5) -> float:
     return float(np.min(times))
 
 
-def _nivf_floor(model, demos, readout, rounds: int) -> dict:
-    """Lower bounds of an NiVF fit: the QP solver alone, and the algorithm's own kernels.
+def _nivf_floor(model, demos, readout, rounds: int, point_steps: int) -> dict:
+    """Lower bounds of an NiVF fit: the QP solver alone, the algorithm's kernels, the fit's kernels.
 
-    The algorithm's floor is what Alg. 3.1 (with Alg. 3.2 for L_ELM) cannot skip, each
-    kernel timed warm on this machine: the ridge regressions' QR factorisations (Eq. 3.5
-    and, for L_ELM, Eq. 3.18), one scoring of N_C fresh candidates per round (the field's
-    hidden states and the candidate's gradient there), and one QP solve of the final
-    constraint set. Not in it: the refinement scans, the repair roll-outs and the ex-post
-    check, which are mplearn's additions for reliability.
+    Each kernel is timed warm on this machine as one batched numpy call.
+
+    - The algorithm's floor is what Alg. 3.1 (with Alg. 3.2 for L_ELM) cannot skip: the
+      ridge regressions' QR factorisations (Eq. 3.5 and, for L_ELM, Eq. 3.18), one scoring
+      per round of N_C fresh candidates for each of the two conditions (inside Omega: the
+      field's hidden states and the candidate's gradient; on its border, Eq. 3.12: the
+      hidden states), and one QP solve of the final constraint set.
+    - The fit's floor adds what the default fit does beyond the thesis, at the same rate:
+      one evaluation of the refinement grid and of the ex-post check's grid (field, candidate
+      gradient and value; border grid), and every Euler step of the fit's roll-outs (the
+      repairs, the outlier check and the ex-post check's starts: ``point_steps`` field
+      evaluations, counted) at the per-point cost of one batched
+      evaluation of 100 points. Not in it: L_P's L-BFGS candidate (Eq. 3.14), an
+      optimisation whose work is its own.
     """
     from scipy.linalg import qr
 
     from mplearn.stable import learn_elm_lyapunov
+    from mplearn.stable._nivf import _REFINE_GRID
+    from mplearn.stable._verify import _GRID
     X = np.vstack([demo.x for demo in demos]) - model.target_
+    d = X.shape[1]
     rows = [len(X)]  # Eq. 3.5: one row per sample; Eq. 3.18: d rows per (sub)sample
     if model.lyapunov_.kind == "elm":
-        rows.append(min(len(X), inspect.signature(learn_elm_lyapunov).parameters["max_samples"].default)
-                    * X.shape[1])
+        rows.append(min(len(X), inspect.signature(learn_elm_lyapunov).parameters["max_samples"].default) * d)
     rng = np.random.default_rng(0)  # a QR's cost depends on the matrix's shape alone
     stacks = [rng.uniform(size=(n + model.n_hidden, model.n_hidden)) for n in rows]
     factorise = _fastest(lambda: [qr(stack.copy(), mode="raw", overwrite_a=True) for stack in stacks])
-    candidates = model.box_.sample_interior(np.random.default_rng(0), model.n_candidates)
-    score = _fastest(lambda: np.sum(model.lyapunov_.gradient(candidates)
-                                    * (model.layer_.states(candidates) @ model.coef_), axis=1))
+    box, layer, candidate, W = model.box_, model.layer_, model.lyapunov_, model.coef_
+
+    def scan(points, normals=None):
+        """The work of one condition at ``points``: the field, and the candidate's gradient
+        (inside) or the outward normals (border)."""
+        direction = candidate.gradient(points) if normals is None else normals
+        return np.sum(direction * (layer.states(points) @ W), axis=1)
+
+    inside = box.sample_interior(np.random.default_rng(0), model.n_candidates)
+    border, normals = box.sample_border(np.random.default_rng(0), model.n_candidates)
+    score = _fastest(lambda: (scan(inside), scan(border, normals)))
     solve = _fastest(readout._qp.solve)
+    algorithm = factorise + score * (rounds + 1) + solve
+    grids = [box.grid(n) for n in (_REFINE_GRID.get(d, 9), _GRID.get(d, 11))]
+    borders = [box.border_grid(n) for n in (_REFINE_GRID.get(d, 9), _GRID.get(d, 11))]
+    scans = _fastest(lambda: [(scan(g), candidate.value(g)) for g in grids]
+                     + [scan(b, n) for b, n in borders])
+    batch = box.sample_interior(np.random.default_rng(1), 100) + model.target_
+    control = model._control
+    per_point = _fastest(lambda: control(batch), repeats=50) / len(batch)
     return {"bound_seconds": solve, "final_rows": int(readout.n_inequalities),
-            "round_floor_seconds": factorise + score * (rounds + 1) + solve,
+            "round_floor_seconds": algorithm,
+            "fit_floor_seconds": algorithm + scans + point_steps * per_point,
             "floor_parts": {"factorisations": factorise, "scoring": score, "rounds": rounds + 1,
-                            "solve": solve}}
+                            "solve": solve, "grid_scans": scans, "point_steps": point_steps,
+                            "seconds_per_point_step": per_point}}
 
 
 def job_seds(spec):

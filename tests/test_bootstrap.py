@@ -181,7 +181,14 @@ def test_trials_on_a_dask_scheduler_equal_serial():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:
         on_dask = run_trials(TOY, [0], iterations=2, scheduler=cluster.scheduler_address)
-    assert on_dask[0].history == run_trials(TOY, [0], iterations=2, n_jobs=1)[0].history
+    serial = run_trials(TOY, [0], iterations=2, n_jobs=1)[0].history
+    # the same trial to rounding, not bit for bit: a worker thread's BLAS calls may run on
+    # OpenBLAS's own thread count (it ignores a count set from a thread other than the first),
+    # and its sums round differently (rmse 1e-14 apart on 2 AMD cores)
+    assert [sorted(step) for step in on_dask[0].history] == [sorted(step) for step in serial]
+    for on_worker, here in zip(on_dask[0].history, serial):
+        for key, value in here.items():
+            assert on_worker[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
 
 
 @pytest.mark.parametrize("X, message", [

@@ -86,11 +86,11 @@ def _validate(scenario, starts, goals, offset, onset,
     from mplearn.benchmark._scenarios import SCENARIOS
     if scenario not in SCENARIOS:
         raise MplearnValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIOS)}")
-    arrays = [np.array(a, dtype=float) for a in (starts, goals, offset)]
-    if any(a.ndim != 2 for a in arrays) or len({a.shape for a in arrays}) != 1:
+    starts, goals, offset = (np.array(a, dtype=float) for a in (starts, goals, offset))
+    if any(a.ndim != 2 for a in (starts, goals, offset)) or len({starts.shape, goals.shape, offset.shape}) != 1:
         raise MplearnValueError("starts, goals and offset must all have shape (n_draws, n_dims)")
-    onset, length = (np.broadcast_to(np.asarray(a, dtype=float), (len(arrays[0]),)) for a in (onset, length))
-    return (*arrays, onset, length)
+    onset, length = (np.broadcast_to(np.asarray(a, dtype=float), (len(starts),)) for a in (onset, length))
+    return starts, goals, offset, onset, length
 
 
 def _run(module, starts, goals, offset, onset, length, scenario, dt, max_steps):

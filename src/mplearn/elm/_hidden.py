@@ -34,21 +34,30 @@ BLOCK_ROWS = 1024
 
 def logistic(z: np.ndarray) -> np.ndarray:
     """The Fermi function ``1 / (1 + exp(-z))``, computed without overflow."""
-    return _logistic_inplace(0.5 * np.asarray(z, dtype=float))
+    return _logistic_of_negated(np.negative(np.asarray(z, dtype=float)))
 
 
-def _logistic_inplace(half: np.ndarray) -> np.ndarray:
-    """``logistic(2 half)`` written over ``half`` (a float array of its own).
+#: Largest ``-z`` passed to ``exp``: ``exp(700)`` is finite, and the logistic there
+#: (1e-304) is 0 for every purpose, so no overflow warning is raised.
+_EXP_LIMIT = 700.0
 
-    The same operations as ``0.5 (1 + tanh(z / 2))``, hence the same numbers, without
-    the three temporaries: on (5000, 100) arrays each fresh temporary costs a round of
-    page faults, and the in-place form is about 4x faster (NiVF scores thousands of
-    candidates per round of Alg. 3.1).
+
+def _logistic_of_negated(negated: np.ndarray) -> np.ndarray:
+    """``logistic(-negated) = 1 / (1 + exp(negated))`` written over ``negated`` (a float
+    array of its own).
+
+    In place, without temporaries: on (5000, 100) arrays each fresh temporary costs a
+    round of page faults (NiVF scores thousands of candidates per round of Alg. 3.1).
+    ``exp`` rather than the equal ``0.5 (1 + tanh(z / 2))``: numpy's ``exp`` is
+    vectorised where its float64 ``tanh`` is not (2.2x faster on AVX2 here,
+    ``benchmarks/performance.py``), and it keeps its relative precision where ``h``
+    is small, where ``1 + tanh`` cancels.
     """
-    np.tanh(half, out=half)
-    half += 1.0
-    half *= 0.5
-    return half
+    np.minimum(negated, _EXP_LIMIT, out=negated)
+    np.exp(negated, out=negated)
+    negated += 1.0
+    np.reciprocal(negated, out=negated)
+    return negated
 
 
 def _range(name: str, value) -> tuple[float, float]:
@@ -114,7 +123,7 @@ class HiddenLayer:
         return self._net(x, 1.0)
 
     def _net(self, x, factor: float, *, squash: bool = False) -> np.ndarray:
-        """``factor`` times the net inputs ``z``, or with ``squash`` ``logistic(2 factor z)``.
+        """``factor`` times the net inputs ``z``, or with ``squash`` ``logistic(-factor z)``.
 
         One fresh array, filled in blocks of :data:`BLOCK_ROWS` rows, each finished
         (bias, and the logistic with ``squash``) while it is in the cache.
@@ -127,13 +136,13 @@ class HiddenLayer:
             np.matmul(x[start:start + BLOCK_ROWS] - self.input_center, weights, out=block)
             block += bias
             if squash:
-                _logistic_inplace(block)
+                _logistic_of_negated(block)
         return net
 
     def states(self, x: ArrayLike) -> np.ndarray:
         """Hidden states ``h(x)`` (Eq. 3.9), shape (n_samples, n_hidden), for ``x`` (n_samples, n_inputs)."""
-        # half the net input straight from halved weights: a power of 2, so the same numbers
-        return self._net(x, 0.5, squash=True)
+        # the negated net input straight from negated weights (the same numbers)
+        return self._net(x, -1.0, squash=True)
 
     def jacobian(self, x: ArrayLike) -> np.ndarray:
         """Analytic Jacobian ``dh_j / dx_i`` (used by Eq. 3.9 and 3.20).

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.linalg import qr, solve_triangular
 
 from mplearn._errors import MplearnValueError
+from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike
 
 __all__ = ["OnlineReadout", "ridge_readout"]
@@ -110,8 +111,13 @@ class OnlineReadout:
         self.n_seen = 0
 
     @classmethod
+    @single_threaded
     def from_state(cls, S: ArrayLike, Z: ArrayLike, epsilon: float, n_seen: int) -> OnlineReadout:
-        """Resume from a saved square root ``S`` (R, R) and ``Z`` (R, m)."""
+        """Resume from a saved square root ``S`` (R, R) and ``Z`` (R, m).
+
+        On one thread, as the fits that saved it: the triangular solve's rounding
+        depends on the thread count, and a loaded model must predict the same bits.
+        """
         S, Z = np.array(S, dtype=float), np.array(Z, dtype=float)
         if S.ndim != 2 or S.shape[0] != S.shape[1] or Z.ndim != 2 or Z.shape[0] != S.shape[0]:
             raise MplearnValueError(f"S must be (R, R) and Z (R, m), got {S.shape} and {Z.shape}")

@@ -47,7 +47,7 @@ def _resolve(filename: str, urdf: Path) -> Path | None:
     return next((c for c in candidates if c.is_file()), None)
 
 
-def _cluster(triangles: np.ndarray, cell: float):
+def _cluster(triangles: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
     """Vertex clustering (Rossignac & Borrel 1993): one vertex per grid cell of ``cell`` m."""
     points = triangles.reshape(-1, 3)
     keys = np.floor(points / cell).astype(np.int64)
@@ -87,5 +87,5 @@ def visual_meshes(urdf, cell: float) -> list[tuple[str, np.ndarray, np.ndarray]]
             scale = np.array(mesh.get("scale", "1 1 1").split(), dtype=float)
             triangles = read_stl(path) * scale @ _rotation(rpy).T + xyz
             if len(triangles):
-                meshes.append((link.get("name"), *_cluster(triangles, cell)))
+                meshes.append((link.get("name", ""), *_cluster(triangles, cell)))
     return meshes

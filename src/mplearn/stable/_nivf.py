@@ -49,6 +49,7 @@ from mplearn.stable._candidates import (
     lyapunov_learner,
 )
 from mplearn.stable._control import controlled_velocity
+from mplearn.stable._elm_field import ELMControl
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov, violation
 from mplearn.stable._measures import simulation_settings
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints, workspace_box
@@ -557,8 +558,7 @@ class NiVF(Persistent, BaseEstimator):
         scale = self.speed_scale_
         added = 0
         for attempt in range(int(self.refine_rounds)):
-            W = result.W * scale
-            field = lambda u, W=W: self.layer_.states(self.box_.project(u - self.target_)) @ W
+            field = ELMControl(self.layer_, result.W * scale, self.box_, self.target_)
             share, distances, ends = convergence_share(
                 field, self.workspace_, self.target_, dt=self.sim_dt_, n_steps=self.sim_steps_,
                 n_starts=self.n_starts, radius=self.radius, random_state=attempt + 1,
@@ -638,10 +638,12 @@ class NiVF(Persistent, BaseEstimator):
         goal = self.target_ if goal is None else np.asarray(goal, dtype=float)
         return controlled_velocity(self.predict_relative, self.box_, self._positions(x), goal)
 
-    def _control(self, x: np.ndarray) -> np.ndarray:
+    @property
+    def _control(self) -> ELMControl:
         """:meth:`control` toward the target without the checks, for the fit's own roll-outs
-        (positions (n, d) already validated; the checks cost a third of a 100-start step)."""
-        return controlled_velocity(self.predict_relative, self.box_, x, self.target_)
+        (positions (n, d) already validated; the checks cost a third of a 100-start step),
+        on arrays prepared once (:class:`~mplearn.stable._elm_field.ELMControl`)."""
+        return ELMControl(self.layer_, self.coef_, self.box_, self.target_)
 
     def lyapunov_value(self, x: ArrayLike) -> np.ndarray:
         """The candidate ``L(x - x*)``, shape (n,), at absolute positions (n, d)."""
