@@ -95,7 +95,8 @@ def nivf_against_seds(shapes) -> tuple[list[str], dict]:
             out = run({"job": "nivf", "lyapunov": lyapunov, "data": f"lasa:{shape}", "bound": True})
             row[label] = out["seconds"]
             bounds.setdefault(label, []).append((out["seconds"], out["bound_seconds"], out["final_rows"],
-                                                 out["round_floor_seconds"], out["rounds"]))
+                                                 out["round_floor_seconds"], out["rounds"],
+                                                 out["fit_floor_seconds"], out["floor_parts"]["point_steps"]))
         row["SEDS"] = run({"job": "seds", "data": f"lasa:{shape}"})["seconds"]
         rows.append(row)
     median = {m: float(np.median([r[m] for r in rows])) for m in ("L_P", "L_ELM", "SEDS")}
@@ -186,12 +187,14 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
     bootstrap = run({"job": "bootstrap", "iterations": 5})
     rows = []
     for label in ("L_P", "L_ELM"):
-        fit, bound, n_rows, floor, rounds = np.median(np.array(nivf_bounds[label]), axis=0)
-        rows.append((f"NiVF {label} fit (median over the peer shapes)",
-                     f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
-        rows.append((f"NiVF {label} fit (median over the peer shapes)",
-                     f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds x one scoring of "
-                     "N_C = 5000 candidates (field and candidate), one QP solve", fit, floor))
+        fit, bound, n_rows, floor, rounds, fit_floor, point_steps = np.median(np.array(nivf_bounds[label]), axis=0)
+        job = f"NiVF {label} fit (median over the peer shapes)"
+        rows.append((job, f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
+        rows.append((job, f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds x one scoring of "
+                     "N_C = 5000 candidates for each of its two conditions, one QP solve", fit, floor))
+        rows.append((job, "the fit's floor: the algorithm's, one evaluation of the refinement and check grids, "
+                     f"{point_steps:,.0f} point-steps of its roll-outs (the repairs, the outlier check, the "
+                     "ex-post check) at the batched rate", fit, fit_floor))
     dmp = dmp_outs[0]
     rows.append((f"DMP batched roll-out, 100 starts, lasa:{dmp['shape']}",
                  "one (100, 2d) x (2d, 2d) product per step", dmp["rollout_seconds"], dmp["bound_seconds"]))
@@ -199,19 +202,33 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
                  decompose["seconds"], decompose["bound_seconds"]))
     rows.append(("bootstrapping, words:Hello, 5 iterations", "its decompositions alone (step 1 of Fig. 8.1)",
                  bootstrap["seconds"], bootstrap["decompose_seconds"]))
+    ratios = {(job, label.split(":")[0]): seconds / bound for job, label, seconds, bound in rows}
+    verdicts = []
+    for label in ("L_P", "L_ELM"):
+        job = f"NiVF {label} fit (median over the peer shapes)"
+        algorithm, fit = ratios[(job, "the algorithm's floor")], ratios[(job, "the fit's floor")]
+        verdicts.append(f"{label} {algorithm:.1f}x the algorithm's floor "
+                        f"({'met' if algorithm <= 3 else 'MISSED'}), {fit:.1f}x the fit's "
+                        f"({'met' if fit <= 3 else 'MISSED'})")
     lines = ["## How far from the limit", "",
+             "Target (issue 14): an NiVF fit within 3x of the measured lower bound. Here: "
+             + "; ".join(verdicts) + ".", "",
              "| job | lower bound measured here | job [s] | bound [s] | job / bound |", "|---|---|---|---|---|"]
     for job, bound_label, seconds, bound in rows:
-        lines.append(f"| {job} | {bound_label} | {seconds:.4f} | {bound:.6f} | {seconds / bound:,.0f} |")
+        lines.append(f"| {job} | {bound_label} | {seconds:.4f} | {bound:.6f} | {seconds / bound:,.1f} |")
     return lines + [
         "",
         "The QP solver is not where NiVF's time goes: DAQP solves the final constraint set in a",
         "fraction of a millisecond. The algorithm's floor is what Alg. 3.1 (and Alg. 3.2 for L_ELM)",
-        "cannot skip, each kernel timed warm here: the ridge regressions' QR factorisations, one",
-        "scoring of N_C fresh candidates per round (the field's hidden states and the candidate's",
-        "gradient) and one QP solve. The fit is timed as users get it (`train_seconds`, first fit",
-        "of a fresh process, with the refinement scans, the repair roll-outs and the ex-post check",
-        "that the floor leaves out; L_P's L-BFGS candidate is outside the floor too). A DMP",
+        "cannot skip, each kernel timed warm here as one batched numpy call: the ridge regressions'",
+        "QR factorisations, one scoring of N_C fresh candidates per round for each condition (inside",
+        "Omega the field's hidden states and the candidate's gradient, on its border the hidden",
+        "states) and one QP solve. The fit's floor adds, at the same rates, the work the default fit",
+        "does beyond the thesis: one evaluation of the refinement grid and of the ex-post check's",
+        "grid, and every Euler step of its roll-outs at the per-point cost of one batched",
+        "evaluation of 100 points (the fit's runs are batched too, but a batch shrinks as its runs",
+        "arrive, down to a single start). The fit is timed as users get it (`train_seconds`, first fit of a fresh process);",
+        "L_P's L-BFGS candidate (Eq. 3.14) is in neither floor. A DMP",
         "roll-out evaluates the forcing term's features at every step, which the bound (one",
         "product per step) leaves out.",
         "",
