@@ -54,18 +54,19 @@ def integrate(field: VectorField, starts: ArrayLike, dt: float, n_steps: int, to
         raise MplearnValueError(f"dt must be a positive number, got {dt}")
     path = np.empty((int(n_steps) + 1, *x.shape))
     path[0] = x
-    moving = np.ones(len(x), dtype=bool)
+    moving = np.arange(len(x))  # the runs still moving; all of them until one stops
+    squared_tolerance = float(tolerance) ** 2
     for step in range(1, int(n_steps) + 1):
-        if moving.all():  # no gather and scatter while every run moves
+        if len(moving) == len(x):  # no gather and scatter while every run moves
             v = field(x)
             x = x + dt * v
-        elif moving.any():
+        elif len(moving):
             v = field(x[moving])
             x[moving] = x[moving] + dt * v
-        if tolerance > 0 and step >= min_steps and moving.any():
-            speed = np.linalg.norm(v, axis=1)
-            still = np.flatnonzero(moving)[speed < tolerance]
-            moving[still] = False
+        if tolerance > 0 and step >= min_steps and len(moving):
+            slow = np.einsum("ij,ij->i", v, v) < squared_tolerance  # speed below the tolerance
+            if slow.any():
+                moving = moving[~slow]
         path[step] = x
     return path
 
