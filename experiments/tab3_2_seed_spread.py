@@ -1,8 +1,9 @@
 """Why some initialisations of NiVF (L_ELM) are much worse, and what moves it (issue 16).
 
 For the shapes with the largest spread over seeds in ``docs/results/nivf_speed.md``,
-every seed is fitted with each configuration of NiVF's parameters (``--configs``, the
-first is NiVF's default) in the same run. Per seed: E_traj (Eq. 3.22, reproduction ->
+every seed is fitted with each configuration of NiVF's parameters (``--configs``;
+"default" is NiVF's default) in the same run (``--all-shapes``: all 26 single-pattern
+shapes). Per seed: E_traj (Eq. 3.22, reproduction ->
 demonstration) with reproductions over the whole horizon (Sec. 3.5, the default of
 :func:`~mplearn.stable.evaluate_field`) and stopped by Alg. 4.3's rule (below 1 mm/s
 after 40 steps), its reverse (demonstration -> reproduction: charges the parts a
@@ -11,7 +12,8 @@ stability ratio of the model's own check and the fit time. Every fit is cached i
 ``.cache/ch3/<code hash>/`` (as the sweep of ``_nivf_common``), so a run cut short
 resumes. Run::
 
-    nice -n 10 python experiments/tab3_2_seed_spread.py --seeds 10
+    python experiments/tab3_2_seed_spread.py --seeds 10 --jobs 1 --configs default \
+        'L_ELM 2 members' 'L_ELM 3 members' 'L_ELM 3 members x 50 neurons'
 
 and it writes ``docs/results/tab3_2_seed_spread.md``.
 """
@@ -27,20 +29,27 @@ import numpy as np
 
 from _nivf_common import cache_dir, shell
 from _results import write
-from mplearn.data import load
+from mplearn.data import LASA_SHAPES, load
 from mplearn.stable import ELMCandidate, NiVF, reproduce, trajectory_error
 
+PAGE = "tab3_2_seed_spread"
+SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 SHAPES = ("LShape", "Leaf_2", "heee", "BendedLine", "DoubleBendedLine", "Khamesh")
-# name -> NiVF parameters, each without the redraw of a draw that leaves one demo (the
-# levers on the field and on the candidate); the first is the default otherwise.
-# "lyapunov" names the candidate learner's parameters; FIELD_ONLY fixes the candidate
-CONFIGS = {name: {"outlier_ratio": None, **params} for name, params in {
-    "no redraw": {}, "lyapunov_margin=0.05": {"lyapunov_margin": 0.05},
-    "epsilon=1e-5": {"epsilon": 1e-5}, "epsilon=1e-3": {"epsilon": 1e-3},
-    "n_hidden=200": {"n_hidden": 200},
-    "L_ELM targets=velocity": {"lyapunov": {"targets": "velocity"}},
-    "L_ELM n_hidden=300": {"lyapunov": {"n_hidden": 300}},
-    "L_ELM of seed 0": {}}.items()}
+# name -> NiVF parameters; "lyapunov" names the candidate learner's parameters and
+# FIELD_ONLY fixes the candidate. "default" is NiVF's default (with the outlier redraw);
+# the levers on the field and on the candidate of the first study are each without that
+# redraw, the ensemble candidates (ELMCandidate(n_members=K)) with it, as the default.
+CONFIGS = {"default": {},
+           **{name: {"outlier_ratio": None, **params} for name, params in {
+               "no redraw": {}, "lyapunov_margin=0.05": {"lyapunov_margin": 0.05},
+               "epsilon=1e-5": {"epsilon": 1e-5}, "epsilon=1e-3": {"epsilon": 1e-3},
+               "n_hidden=200": {"n_hidden": 200},
+               "L_ELM targets=velocity": {"lyapunov": {"targets": "velocity"}},
+               "L_ELM n_hidden=300": {"lyapunov": {"n_hidden": 300}},
+               "L_ELM of seed 0": {}}.items()},
+           "L_ELM 2 members": {"lyapunov": {"n_members": 2}},
+           "L_ELM 3 members": {"lyapunov": {"n_members": 3}},
+           "L_ELM 3 members x 50 neurons": {"lyapunov": {"n_members": 3, "n_hidden": 50}}}
 FIELD_ONLY = "L_ELM of seed 0"  # every seed's field with seed 0's candidate: the field's share of the spread
 
 
@@ -89,35 +98,67 @@ def _cell(values, digits=4) -> str:
     return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
+def _summary(rows, shapes, configs) -> list[str]:
+    """Per configuration, over the shapes: mean of the per-shape means, spread, stability, time."""
+    lines = ["## Summary", "", "Per configuration: mean over shapes of the per-shape means over seeds; "
+             "worst and count of per-shape std/mean of E_traj; stability and time over all fits.", "",
+             "| configuration | mean E_traj | mean E_rev | worst std/mean | shapes with std/mean <= 0.15 | "
+             "min S | fits with S=1 | median t [s] |", "|---|---|---|---|---|---|---|---|"]
+    for name in configs:
+        per = {shape: np.array([r["e_traj"] for r in rows if r["shape"] == shape and r["config"] == name])
+               for shape in shapes}
+        cv = {shape: e.std() / e.mean() for shape, e in per.items()}
+        worst = max(cv, key=cv.get)
+        sel = [r for r in rows if r["config"] == name]
+        stability = np.array([r["stability"] for r in sel])
+        lines.append(f"| {name} | {np.mean([e.mean() for e in per.values()]):.4f} | "
+                     f"{np.mean([np.mean([r['e_rev'] for r in sel if r['shape'] == s]) for s in shapes]):.4f} | "
+                     f"{cv[worst]:.2f} ({worst}) | {sum(c <= 0.15 for c in cv.values())}/{len(shapes)} | "
+                     f"{stability.min():.2f} | {int(np.sum(stability == 1.0))}/{len(sel)} | "
+                     f"{np.median([r['time'] for r in sel]):.2f} |")
+    return lines
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--shapes", nargs="*", default=list(SHAPES))
+    parser.add_argument("--all-shapes", action="store_true",
+                        help="the 26 single-pattern LASA shapes instead of --shapes")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--configs", nargs="*", default=list(CONFIGS), choices=list(CONFIGS))
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--jobs", type=int, default=2, help="processes (at most 2)")
+    parser.add_argument("--page", default=PAGE,
+                        help="write docs/results/<page>.md (the reading below the tables only on the default)")
     args = parser.parse_args(argv)
-    jobs = [(shape, seed, name) for shape in args.shapes for name in args.configs
+    shapes = SINGLE if args.all_shapes else args.shapes
+    jobs = [(shape, seed, name) for shape in shapes for name in args.configs
             for seed in range(args.seeds)]
     rows = []
     with multiprocessing.get_context("fork").Pool(max(1, min(args.jobs, 2))) as pool:
         for row in pool.imap_unordered(run, jobs):  # a run cut short resumes from the cache
             rows.append(row)
             print(f"{len(rows)}/{len(jobs)} {row['shape']} seed {row['seed']} {row['config']}", flush=True)
+    command = ("python experiments/tab3_2_seed_spread.py "
+               + ("--all-shapes " if args.all_shapes else
+                  "" if args.shapes == list(SHAPES) else f"--shapes {' '.join(args.shapes)} ")
+               + f"--seeds {args.seeds}"
+               + ("" if args.configs == list(CONFIGS) else " --configs " + " ".join(f"'{c}'" for c in args.configs))
+               + ("" if args.jobs == 2 else f" --jobs {args.jobs}")
+               + ("" if args.page == PAGE else f" --page {args.page}"))
     lines = ["# Tab. 3.2, L_ELM: spread over seeds, and what moves it (issue 16)", "",
-             shell("python experiments/tab3_2_seed_spread.py "
-                   + ("" if args.shapes == list(SHAPES) else f"--shapes {' '.join(args.shapes)} ")
-                   + f"--seeds {args.seeds}"
-                   + ("" if args.configs == list(CONFIGS) else " --configs " + " ".join(f"'{c}'" for c in args.configs)))
-             + "; times are wall-clock. All "
+             shell(command) + f", {len(shapes)} shapes; times are wall-clock, {min(max(args.jobs, 1), 2)} "
+             "fit(s) at once. All "
              "configurations in the same run, seeds 0 .. N-1; mean ± std over seeds. E_traj, "
              "E_rev: reproductions over the whole horizon (Sec. 3.5; the default); 'stop rule': "
              "the same fits, reproductions stopped by Alg. 4.3 (below 1 mm/s after 40 steps). "
-             "Length: reproduction path length / demo path length (mean over the 7 demos); "
-             "S: the model's own stability check.", "",
+             "Length: reproduction path length / demo path length (mean over the demos); "
+             "S: the model's own stability check; t: the fit (NiVF's train_seconds_, redraws "
+             "included, without the ex-post verification).", "",
+             *_summary(rows, shapes, args.configs), "", "## Per shape", "",
              "| shape | configuration | E_traj | std/mean | E_rev | E_traj stop rule | std/mean | "
              "E_rev stop rule | length stop rule | min S | t [s] |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for shape in args.shapes:
+    for shape in shapes:
         for name in args.configs:
             sel = [r for r in rows if r["shape"] == shape and r["config"] == name]
             e, es = (np.array([r[k] for r in sel]) for k in ("e_traj", "e_traj_stop"))
@@ -126,20 +167,50 @@ def main(argv=None) -> int:
                 f"{_cell([r['e_rev'] for r in sel])} | {_cell(es)} | {es.std() / es.mean():.2f} | "
                 f"{_cell([r['e_rev_stop'] for r in sel])} | {_cell([r['length_stop'] for r in sel], 2)} | "
                 f"{min(r['stability'] for r in sel):.2f} | {_cell([r['time'] for r in sel], 1)} |")
-    lines += ["", f"## Per seed, {args.configs[0]} (E_traj / E_rev, whole horizon)", "",
-              "| shape | " + " | ".join(str(s) for s in range(args.seeds)) + " |",
-              "|---|" + "---|" * args.seeds]
-    for shape in args.shapes:
-        sel = sorted((r for r in rows if r["shape"] == shape and r["config"] == args.configs[0]),
-                     key=lambda r: r["seed"])
-        lines.append(f"| {shape} | " + " | ".join(f"{r['e_traj']:.4f} / {r['e_rev']:.3f}" for r in sel) + " |")
-    write("tab3_2_seed_spread", lines + ["", *READING])
+    lines += ["", "## Per seed (E_traj / E_rev, whole horizon)", "",
+              "| shape | configuration | " + " | ".join(str(s) for s in range(args.seeds)) + " |",
+              "|---|---|" + "---|" * args.seeds]
+    for shape in shapes:
+        for name in args.configs:
+            sel = sorted((r for r in rows if r["shape"] == shape and r["config"] == name),
+                         key=lambda r: r["seed"])
+            lines.append(f"| {shape} | {name} | "
+                         + " | ".join(f"{r['e_traj']:.4f} / {r['e_rev']:.3f}" for r in sel) + " |")
+    write(args.page, lines + (["", *READING] if args.page == PAGE else []))
     return 0
 
 
 READING = [
     "## Reading",
     "",
+    "- The ensemble candidate (`ELMCandidate(n_members=K)`: the mean of K candidates, each "
+    "learned by Alg. 3.2 from its own draw; Eq. 3.19 is linear in L, so the mean is again a "
+    "candidate, one network of K x 100 neurons) with NiVF's defaults otherwise (the outlier "
+    "redraw on, as 'default'): K = 3 brings std/mean of E_traj to 0.03-0.13 on all six "
+    "shapes (BendedLine 0.21 -> 0.13, DoubleBendedLine 0.22 -> 0.07, heee 0.15 -> 0.08, "
+    "LShape 0.15 -> 0.03) at the same or lower means (mean over the six 0.0218 -> 0.0214), "
+    "stability 1.0 on every fit, and 1.45 times the median fit time here. Over all 26 "
+    "single-pattern shapes (docs/results/tab3_2_ensemble_all.md, same script, `--all-shapes`, "
+    "same cache): mean E_traj 0.0142 -> 0.0141, shapes with std/mean <= 0.15 23 -> 26 (worst "
+    "0.13, BendedLine), 260/260 fits with S = 1, median fit 1.63 -> 2.71 s (1.66 times; this "
+    "machine fits 3 to 4 times slower than the one of nivf_speed.md, whose median is 0.51 s: "
+    "a lone Angle fit takes 1.2 s here against 0.36 s in performance.md). Of the extra time "
+    "on Angle (1.2 -> 2.3 s), 0.3 s are the two more candidate fits and 0.8 s the field's "
+    "sampling, which evaluates the gradient of a 300-neuron candidate on every round's "
+    "5000 candidates.",
+    "- What the average does: it removes the worst candidate draws and the best alike. heee: "
+    "E_traj 0.023-0.030 over the seeds against 0.020-0.033 with one candidate; "
+    "DoubleBendedLine: the seed that left all demos (9: 0.055) gives 0.035; BendedLine "
+    "still has two kinds of draws (seeds 3, 5, 7 cut to the target, E_rev 0.15-0.17), "
+    "fewer apart in E_traj. K = 2 is not enough: DoubleBendedLine 0.26 (seed 9 keeps 0.059), "
+    "BendedLine 0.16. Three members of 50 neurons (fit time as one of 100 here) are "
+    "narrow on the six shapes (0.03-0.09) but less able: BendedLine cuts to the target for "
+    "every seed (E_rev 0.132 against 0.090), heee skips parts (E_rev 0.036 against 0.030), "
+    "and over 26 shapes the mean rises to 0.0149 with GShape at std/mean 0.29 (seeds 0-2 "
+    "at 0.025-0.030 against 0.012).",
+    "- The rest of this reading is the previous study on this page (`--configs 'no redraw' "
+    "'L_ELM targets=velocity' 'L_ELM of seed 0'`, all with the outlier redraw off; those "
+    "rows are not in this run's tables).",
     "- Rows 'L_ELM of seed 0' take seed 0's candidate for every seed and draw only the "
     "field (its hidden layer and constraint samples) anew: E_traj's std/mean falls to "
     "0.02-0.11 on every shape here (BendedLine 0.20 -> 0.04, DoubleBendedLine 0.23 -> 0.02, "

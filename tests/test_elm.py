@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mplearn.elm import ELMRegressor, OnlineReadout, draw_hidden_layer, ridge_readout
+from mplearn.elm import ELMRegressor, HiddenLayer, OnlineReadout, draw_hidden_layer, ridge_readout
 
 
 def data(n=300, seed=0):
@@ -40,6 +40,20 @@ def test_jacobian_matches_finite_differences():
     layer_numeric = np.stack([(model.layer_.states(points + step * e) - model.layer_.states(points - step * e))
                               / (2 * step) for e in np.eye(2)], axis=-1)
     assert np.allclose(model.layer_.jacobian(points), layer_numeric, rtol=1e-5, atol=1e-10)
+
+
+def test_concatenated_layers_put_their_states_side_by_side():
+    a = draw_hidden_layer(2, 5, input_low=[-1.0, 0.0], input_high=[1.0, 4.0], random_state=0)
+    b = draw_hidden_layer(2, 3, input_low=[-1.0, 0.0], input_high=[1.0, 4.0], random_state=1)
+    both = HiddenLayer.concatenate([a, b])
+    x = np.random.default_rng(2).uniform(-1, 4, (7, 2))
+    assert both.n_hidden == 8
+    assert np.array_equal(both.states(x), np.hstack([a.states(x), b.states(x)]))
+    assert np.array_equal(both.jacobian(x), np.concatenate([a.jacobian(x), b.jacobian(x)], axis=1))
+    with pytest.raises(ValueError, match="share n_inputs"):
+        HiddenLayer.concatenate([a, draw_hidden_layer(2, 3, random_state=1)])
+    with pytest.raises(ValueError, match="at least one"):
+        HiddenLayer.concatenate([])
 
 
 def test_ridge_readout_solves_the_normal_equations():

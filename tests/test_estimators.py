@@ -213,7 +213,7 @@ def test_nivf_files_from_before_the_candidate_learners_still_load(angle):
     meta["params"].update(old)
     loaded = NiVF.from_arrays({**arrays, "__meta__": np.array(json.dumps(meta))})
     assert loaded.lyapunov.get_params() == {"n_hidden": 100, "epsilon": 1e-6, "input_scaling": 3.0,
-                                            "targets": "direction"}  # older files: the default
+                                            "targets": "direction", "n_members": 1}  # older files: the default
     meta["params"]["lyapunov"] = "pquadratic"
     assert NiVF.from_arrays({**arrays, "__meta__": np.array(json.dumps(meta))}).lyapunov.alpha == 0.2
     meta["params"]["lyapunov_hidden"] = "abc"

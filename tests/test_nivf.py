@@ -239,6 +239,65 @@ def test_elm_candidate_targets_weigh_samples_by_speed_unless_told_directions():
         learn_elm_lyapunov(X, V, box, targets="speed")
 
 
+def _elm_data(shape="JShape_2"):
+    demos = lasa(shape)
+    X, V = np.vstack([d.x for d in demos]), np.vstack([d.v for d in demos])
+    return X - demos[0].goal, V, workspace_box(X - demos[0].goal, 0.4, include=np.zeros(2))
+
+
+def test_elm_candidate_with_one_member_is_alg_3_2_as_before():
+    X, V, box = _elm_data()
+    learner = ELMCandidate(n_hidden=30).fit(X, V, box, random_state=3, n_candidates=500)
+    reference, info = learn_elm_lyapunov(X, V, box, n_hidden=30, input_scaling=4.0, n_candidates=500,
+                                         random_state=3)
+    assert learner.n_members == 1 and learner.candidate_.layer.n_hidden == 30
+    assert np.array_equal(learner.candidate_.weights, reference.weights)
+    assert np.array_equal(learner.candidate_.layer.weights, reference.layer.weights)
+    assert learner.info_ == info
+
+
+def test_elm_ensemble_is_the_mean_of_its_members_and_meets_eq_3_19():
+    X, V, box = _elm_data()
+    learner = ELMCandidate(n_hidden=30, n_members=3).fit(X, V, box, random_state=3, n_candidates=500)
+    rng = np.random.default_rng(3)  # the members, one after the other from the same generator
+    fits = [learn_elm_lyapunov(X, V, box, n_hidden=30, input_scaling=4.0, n_candidates=500,
+                               random_state=rng) for _ in range(3)]
+    members = [candidate for candidate, _ in fits]
+    ensemble = learner.candidate_
+    assert isinstance(ensemble, ELMLyapunov) and ensemble.layer.n_hidden == 90
+    u = box.grid(31)
+    u = u[np.linalg.norm(u, axis=1) > 2.0]
+    values = np.array([m.value(u) for m in members])
+    gradients = np.array([m.gradient(u) for m in members])
+    assert np.allclose(ensemble.value(u), values.mean(axis=0), rtol=1e-10, atol=1e-12)
+    assert np.allclose(ensemble.gradient(u), gradients.mean(axis=0), rtol=1e-10, atol=1e-12)
+    assert not np.allclose(values[0], values[1])  # the members are different draws
+    # the conditions of Eq. 3.19: (a), (c) exactly; (b), (d) wherever every member meets them
+    assert ensemble.value(np.zeros((1, 2)))[0] == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(ensemble.gradient(np.zeros((1, 2))), 0.0, atol=1e-6)
+    positive = np.all(values > 0, axis=0)
+    outward = np.all(np.einsum("nd,knd->kn", u, gradients) > 0, axis=0)
+    assert positive.mean() > 0.9 and outward.mean() > 0.9  # each member's sampled share is >= p
+    assert np.all(ensemble.value(u[positive]) > 0)
+    assert np.all(np.sum(u[outward] * ensemble.gradient(u[outward]), axis=1) > 0)
+    info = learner.info_
+    assert info["violation"] == violation(ensemble, X, V)
+    assert info["member_violations"] == [fit[1]["violation"] for fit in fits]
+    assert info["n_decrease"] == sum(fit[1]["n_decrease"] for fit in fits)
+    assert info["converged"] is all(fit[1]["converged"] for fit in fits)
+
+
+def test_elm_ensemble_rejects_bad_n_members():
+    X, V, box = _elm_data()
+    for bad in (0, -1, 1.5, True, "2", None):
+        with pytest.raises(ValueError, match="n_members must be a positive integer"):
+            ELMCandidate(n_members=bad).fit(X, V, box, random_state=0)
+    with pytest.raises(ValueError, match="exceeds the limit"):
+        ELMCandidate(n_hidden=500, n_members=5).fit(X, V, box, random_state=0)
+    with pytest.raises(ValueError, match="n_members must be a positive integer"):
+        NiVF(ELMCandidate(n_members=0), random_state=0).fit(spiral_demos(2))
+
+
 # ----------------------------------------------------------------------- NiVF
 @pytest.fixture(scope="module")
 def sshape_model():
@@ -403,6 +462,20 @@ def test_save_load_of_elm_candidate(tmp_path):
     loaded = NiVF.load(tmp_path / "elm.npz")
     x = np.random.default_rng(0).uniform(-30, 30, (20, 2))
     assert np.array_equal(loaded.lyapunov_value(x), model.lyapunov_value(x))
+
+
+def test_save_load_of_an_elm_ensemble_candidate(tmp_path):
+    model = NiVF(ELMCandidate(n_hidden=20, n_members=2), n_candidates=500, verify=False, refine_rounds=0,
+                 on_unstable="ignore", random_state=1).fit(spiral_demos(2))
+    assert model.lyapunov_.layer.n_hidden == 40 and len(model.lyapunov_info_["member_violations"]) == 2
+    model.save(tmp_path / "ensemble.npz")
+    loaded = NiVF.load(tmp_path / "ensemble.npz")
+    assert loaded.lyapunov.get_params()["n_members"] == 2 and loaded.lyapunov_.layer.n_hidden == 40
+    x = np.random.default_rng(0).uniform(-30, 30, (20, 2))
+    assert np.array_equal(loaded.lyapunov_value(x), model.lyapunov_value(x))
+    assert np.array_equal(loaded.lyapunov_gradient(x), model.lyapunov_gradient(x))
+    assert np.array_equal(loaded.predict(x), model.predict(x))
+    assert loaded.lyapunov_info_["member_violations"] == model.lyapunov_info_["member_violations"]
 
 
 def test_constraint_region_restricts_the_sampling():

@@ -15,7 +15,7 @@ all stay fixed after the draw.
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -155,6 +155,39 @@ class HiddenLayer:
         """Both ``states(x)`` (n, R) and ``jacobian(x)`` (n, R, d), sharing one evaluation."""
         h = self.states(x)
         return h, (h * (1.0 - h))[:, :, None] * self._effective_weights()[None, :, :]
+
+    @classmethod
+    def concatenate(cls, layers: Sequence[HiddenLayer]) -> HiddenLayer:
+        """One layer whose neurons are those of ``layers``, in order.
+
+        The states of the result are the members' states side by side,
+        ``h(x) = [h^(1)(x), ..., h^(K)(x)]``, shape (n_samples, sum of ``n_hidden``), so a
+        read-out of the result is the sum of read-outs of the members. The members must
+        share the input normalisation (drawn for one input box) and ``n_inputs``.
+
+        Parameters
+        ----------
+        layers : sequence of HiddenLayer
+            At least one.
+
+        Raises
+        ------
+        ValueError
+            For no layers, or layers with different inputs or normalisations.
+        """
+        layers = list(layers)
+        if not layers:
+            raise MplearnValueError("concatenate needs at least one hidden layer")
+        first = layers[0]
+        for layer in layers[1:]:
+            if (layer.n_inputs != first.n_inputs or not np.array_equal(layer.input_center, first.input_center)
+                    or not np.array_equal(layer.input_gain, first.input_gain)):
+                raise MplearnValueError("hidden layers to concatenate must share n_inputs, input_center "
+                                        "and input_gain")
+        return cls(weights=np.vstack([layer.weights for layer in layers]),
+                   slopes=np.concatenate([layer.slopes for layer in layers]),
+                   biases=np.concatenate([layer.biases for layer in layers]),
+                   input_center=first.input_center, input_gain=first.input_gain)
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays that define the layer, for saving (see :meth:`from_arrays`)."""

@@ -15,10 +15,19 @@ their defaults (:func:`lyapunov_learner`).
 
 from __future__ import annotations
 
+import numpy as np
+
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, clone
+from mplearn._limits import limit
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
-from mplearn.stable._lyapunov import QuadraticLyapunov, fit_pquadratic, learn_elm_lyapunov
+from mplearn.stable._lyapunov import (
+    ELMLyapunov,
+    QuadraticLyapunov,
+    fit_pquadratic,
+    learn_elm_lyapunov,
+    violation,
+)
 from mplearn.stable._sampling import Box
 
 __all__ = ["QuadraticCandidate", "PQuadraticCandidate", "ELMCandidate", "FixedCandidate",
@@ -80,24 +89,80 @@ class ELMCandidate(BaseEstimator):
         0.15) but widens it on Leaf_2 (0.18 -> 0.55) and Khamesh (0.05 -> 0.30, mean
         0.015 -> 0.050), so the default stays "direction"
         (docs/results/tab3_2_seed_spread.md).
+    n_members : int, default 1
+        ``K``: the candidate is the mean of ``K`` candidates, each learned by Alg. 3.2
+        from its own draw (network and constraint samples, one after the other from the
+        same generator), ``L = (1/K) sum_k L^(k)``. The conditions of Eq. (3.19) are
+        linear in ``L``, so the mean meets them wherever every member does; it is one
+        :class:`~mplearn.stable.ELMLyapunov` of ``K * n_hidden`` neurons
+        (:meth:`ELMLyapunov.mean`), saved like any other. Averaging reduces the
+        candidate's share of the spread of E_traj over seeds, at ``K`` candidate fits
+        and a ``K`` times larger candidate network in the field's sampling.
+        The default 1 is Alg. 3.2 as before (bit for bit). Measured with NiVF's
+        defaults, 26 single-pattern LASA shapes x 10 seeds
+        (docs/results/tab3_2_ensemble_all.md): ``K = 3`` brings every shape's
+        std/mean of E_traj to <= 0.15 (worst 0.13, BendedLine; ``K = 1``: 0.22 on
+        DoubleBendedLine, 3 shapes above 0.15) at the same mean E_traj (0.0141 against
+        0.0142) and stability 1.0 on all 260 fits, but the median fit takes 1.7 times
+        as long (candidate fits and the field's sampling against 300 neurons);
+        ``K = 2`` leaves DoubleBendedLine at 0.26 (tab3_2_seed_spread.md), and 3 members of 50
+        neurons (about today's cost) raise the mean to 0.0149 and GShape's std/mean to
+        0.29.
+
+    Attributes
+    ----------
+    candidate_ : ELMLyapunov
+    info_ : dict
+        That of :func:`~mplearn.stable.learn_elm_lyapunov`; for ``K > 1``,
+        ``violation`` is ``M`` of the mean, ``n_positive``, ``n_decrease`` and ``rounds``
+        are summed over the members, ``converged`` is true if every member converged,
+        ``message`` and ``fulfilled`` are the first non-converged member's (else the
+        last member's), and ``member_violations`` lists each member's ``M``.
     """
 
     kind = "elm"
 
     def __init__(self, n_hidden: int = 100, epsilon: float = 1e-8, input_scaling: float = 4.0,
-                 targets: str = "direction"):
+                 targets: str = "direction", n_members: int = 1):
         self.n_hidden = n_hidden
         self.epsilon = epsilon
         self.input_scaling = input_scaling
         self.targets = targets
+        self.n_members = n_members
 
     def fit(self, X: ArrayLike, V: ArrayLike, box: Box, *, random_state: Seed = None,
             **shared: object) -> ELMCandidate:
-        """Alg. 3.2 in Omega ``box``; ``shared`` are the NiVF's ``bias_range, slope,
-        n_candidates, p, max_rounds, constraints_per_round, solver``."""
-        self.candidate_, self.info_ = learn_elm_lyapunov(
-            X, V, box, n_hidden=self.n_hidden, epsilon=self.epsilon,
-            input_scaling=self.input_scaling, targets=self.targets, random_state=random_state, **shared)
+        """Alg. 3.2 in Omega ``box`` (``n_members`` times); ``shared`` are the NiVF's
+        ``bias_range, slope, n_candidates, p, max_rounds, constraints_per_round, solver``.
+
+        Raises
+        ------
+        ValueError
+            If ``n_members`` is not a positive integer, or ``n_members * n_hidden``
+            exceeds the limit on a saved network's hidden neurons (``N_HIDDEN``).
+        """
+        K = self.n_members
+        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
+            raise MplearnValueError(f"n_members must be a positive integer, got {K!r}")
+        if isinstance(self.n_hidden, (int, np.integer)) and K * self.n_hidden > limit("N_HIDDEN"):
+            raise MplearnValueError(f"n_members * n_hidden = {K * self.n_hidden} exceeds the limit of "
+                                    f"{limit('N_HIDDEN')} hidden neurons of a Lyapunov network")
+        rng = np.random.default_rng(random_state)  # a Generator passes through: members in sequence
+        fits = [learn_elm_lyapunov(X, V, box, n_hidden=self.n_hidden, epsilon=self.epsilon,
+                                   input_scaling=self.input_scaling, targets=self.targets,
+                                   random_state=rng, **shared) for _ in range(int(K))]
+        if K == 1:
+            self.candidate_, self.info_ = fits[0]
+            return self
+        members, infos = zip(*fits)
+        self.candidate_ = ELMLyapunov.mean(members)
+        reported = next((info for info in infos if not info["converged"]), infos[-1])
+        self.info_ = {"violation": violation(self.candidate_, X, V),
+                      **{key: int(sum(info[key] for info in infos))
+                         for key in ("n_positive", "n_decrease", "rounds")},
+                      "converged": all(info["converged"] for info in infos),
+                      "message": reported["message"], "fulfilled": reported["fulfilled"],
+                      "member_violations": [info["violation"] for info in infos]}
         return self
 
 

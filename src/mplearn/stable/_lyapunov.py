@@ -14,7 +14,7 @@ conditions (i)-(iii)). Every candidate offers ``value(x)`` (n,) and ``gradient(x
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -260,6 +260,25 @@ class ELMLyapunov:
             slope *= self.weights
             np.matmul(slope, effective, out=out[start:start + BLOCK_ROWS])
         return out
+
+    @classmethod
+    def mean(cls, members: Sequence[ELMLyapunov]) -> ELMLyapunov:
+        """``(1/K) sum_k L^(k)``, the mean of ``K`` candidates, as one ``ELMLyapunov``.
+
+        ``L_ELM`` is linear in its read-out, so the mean is a network whose hidden layer
+        is the members' layers side by side (``sum_k R_k`` neurons,
+        :meth:`HiddenLayer.concatenate`) and whose read-out is the members' read-outs
+        side by side, divided by ``K``. The conditions of Eq. (3.19) are linear in ``L``:
+        wherever every member meets (a)-(d) (with its margins), so does the mean.
+
+        Parameters
+        ----------
+        members : sequence of ELMLyapunov
+            Candidates on one input normalisation (drawn for one Omega).
+        """
+        members = list(members)
+        layer = HiddenLayer.concatenate([member.layer for member in members])
+        return cls(layer, np.concatenate([member.weights for member in members]) / len(members))
 
     def to_arrays(self) -> dict:
         arrays = {f"lyapunov_{k}": v for k, v in self.layer.to_arrays().items()}
