@@ -12,7 +12,7 @@ from mplearn.cli._common import default_of
 from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement
 from mplearn.decompose import Decomposer
 from mplearn.dmp import DMP
-from mplearn.stable import NiVF
+from mplearn.stable import ELMCandidate, NiVF
 
 COMMAND = typer.main.get_command(app)
 
@@ -41,6 +41,7 @@ def _default(path, option):
     (("dmp", "fit"), "--n-basis", DMP, "n_basis"),
     (("nivf", "fit"), "--epsilon", NiVF, "epsilon"), (("nivf", "fit"), "--n-candidates", NiVF, "n_candidates"),
     (("nivf", "fit"), "--n-hidden", NiVF, "n_hidden"), (("nivf", "fit"), "--lyapunov", NiVF, "lyapunov"),
+    (("nivf", "fit"), "--candidate-members", ELMCandidate, "n_members"),
     (("seds", "fit"), "--components", SEDS, "n_components"), (("seds", "fit"), "--max-iter", SEDS, "max_iter"),
     (("seds", "fit"), "--objective", SEDS, "objective"), (("seds", "fit"), "--restarts", SEDS, "n_restarts"),
     (("seds", "fit"), "--select", SEDS, "select"),

@@ -31,3 +31,15 @@ def test_nivf_cli_errors_are_one_line_and_exit_two(cli, tmp_path):
     assert status == 2 and len(err.strip().splitlines()) == 1
     status, _, err = cli("nivf", "fit", "--data", "lasa:Angle", "--lyapunov", "cubic")
     assert status == 2
+
+
+def test_candidate_members_reach_the_elm_candidate(cli, tmp_path):
+    model = tmp_path / "angle.npz"
+    status, out, err = cli("nivf", "fit", "--data", "lasa:Angle", "--lyapunov", "elm", "--candidate-members", "1",
+                           "--n-candidates", "1000", "--out", str(model), "--json")
+    assert status == 0, err
+    from mplearn.stable import NiVF
+    loaded = NiVF.load(model)
+    assert loaded.lyapunov_.layer.n_hidden == 100 and loaded.lyapunov.n_members == 1  # Alg. 3.2 as printed
+    status, _, err = cli("nivf", "fit", "--data", "lasa:Angle", "--candidate-members", "2")
+    assert status == 2 and "applies to --lyapunov elm only" in err

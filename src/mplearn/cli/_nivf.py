@@ -21,7 +21,7 @@ from mplearn.cli._common import (
     output_option,
     seed_option,
 )
-from mplearn.stable import NiVF
+from mplearn.stable import ELMCandidate, NiVF
 
 nivf_app = typer.Typer(no_args_is_help=True,
                        help="Neurally imprinted stable vector fields (NiVF, Ch. 3).")
@@ -34,7 +34,7 @@ class Candidate(str, Enum):  # noqa: UP042 - typer needs a str Enum for its choi
 
 
 @single_threaded
-def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
+def fit_and_evaluate(uri: str, lyapunov: str | ELMCandidate, seed: int = 0, **params):
     """Fit an NiVF on the demos of ``uri`` and compute the CLI's measures.
 
     Returns ``(model, demos, document)``; ``document`` holds the fields of the CLI
@@ -51,7 +51,7 @@ def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
                               target=model.target_, dt=model.sim_dt_, n_steps=model.sim_steps_,
                               radius=model.radius, random_state=seed)
     summary = model.summary()
-    document = {"uri": uri, "lyapunov": lyapunov, "seed": seed,
+    document = {"uri": uri, "lyapunov": summary["lyapunov"], "seed": seed,
                 "train_seconds": summary["train_seconds"],
                 "n_constraints": summary["n_constraints"],
                 "n_lyapunov_constraints": int(model.n_constraints_["lyapunov"]),
@@ -67,7 +67,7 @@ def fit_and_evaluate(uri: str, lyapunov: str, seed: int = 0, **params):
 
 
 @nivf_app.command("fit")
-def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:Sshape."),
+def nivf_fit(context: typer.Context, data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:Sshape."),
              lyapunov: Candidate = typer.Option(Candidate(default_of(NiVF, "lyapunov")), "--lyapunov",
                                                 help="Lyapunov candidate: L_q, L_P or L_ELM."),
              seed: int = seed_option("Seed of every random draw."),
@@ -81,10 +81,19 @@ def nivf_fit(data: str = typer.Option(..., "--data", help="Data URI, e.g. lasa:S
                                                     limit="N_CANDIDATES"),
              n_hidden: int = bounded_int_option(default_of(NiVF, "n_hidden"), "--n-hidden",
                                                 help="Hidden neurons R.", limit="N_HIDDEN"),
+             members: int = bounded_int_option(default_of(ELMCandidate, "n_members"), "--candidate-members",
+                                               help="L_ELM only: the candidate is the mean of this many "
+                                                    "networks (1: Alg. 3.2 as printed).", limit="N_HIDDEN"),
              quiet: bool = QuietOption, as_json: bool = JsonOption):
     """Learn a stable vector field from the demonstrations of a data URI."""
+    candidate: str | ELMCandidate = lyapunov.value
+    source = context.get_parameter_source("members")  # an enum of the click that typer uses
+    if source is not None and source.name == "COMMANDLINE":
+        if lyapunov is not Candidate.elm:
+            raise MplearnValueError("--candidate-members applies to --lyapunov elm only")
+        candidate = ELMCandidate(n_members=members)
     with heartbeat("nivf fit", quiet):
-        model, _, document = fit_and_evaluate(data, lyapunov.value, seed, epsilon=epsilon,
+        model, _, document = fit_and_evaluate(data, candidate, seed, epsilon=epsilon,
                                               n_candidates=n_candidates, n_hidden=n_hidden)
     if out is not None:
         model.save(out)

@@ -781,6 +781,8 @@ def _candidate_params(meta: dict) -> tuple[dict, object]:
     if not isinstance(saved, dict):
         raise MplearnValueError("metadata 'candidate_params' must be a JSON object")
     known = {new: value for (owner, new), value in legacy.items() if owner is learner}
+    if learner is ELMCandidate and "n_members" not in saved:
+        known["n_members"] = 1  # a file from before the ensemble default holds one network
     return params, learner(**check_params(learner, {**known, **saved}))
 
 
