@@ -25,8 +25,8 @@ from scipy.special import expit
 
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
-from mplearn.elm import HiddenLayer, draw_hidden_layer, logistic
-from mplearn.elm._hidden import BLOCK_ROWS
+from mplearn.elm import HiddenLayer, draw_hidden_layer
+from mplearn.elm._hidden import BLOCK_ROWS, _logistic_of_negated
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints
 
 __all__ = ["ELMLyapunov", "QuadraticLyapunov", "fit_pquadratic", "learn_elm_lyapunov",
@@ -434,7 +434,7 @@ def _candidate_conditions(layer: HiddenLayer, box: Box, margin: float) -> list[C
         for start in range(0, n, BLOCK_ROWS):  # block by block, in the cache
             rows = slice(start, start + BLOCK_ROWS)
             a = layer.activations(u[rows])
-            np.copyto(h[rows], logistic(a))
+            _logistic_of_negated(np.negative(a, out=h[rows]))
             # d h(u) / d u applied to u: h (1 - h) (a(u) - a(0)), shape (n, R), in place
             np.subtract(1.0, h[rows], out=radial[rows])
             radial[rows] *= h[rows]
