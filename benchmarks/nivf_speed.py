@@ -64,18 +64,15 @@ NOTES = [
     "epsilon 1e-5 or 1e-3 and 200 hidden neurons do not remove it "
     "(docs/results/tab3_2_seed_spread.md: LShape std/mean 0.25, Leaf_2 0.18 without the redraw). "
     "The check is one reproduction from the demos' starts per fit, the redraw a second fit.",
-    "- What is left of the spread is mostly the candidate's draw: with seed 0's L_ELM for every "
-    "seed (only the field drawn anew), std/mean is 0.02-0.11 on BendedLine, DoubleBendedLine, "
-    "heee, LShape, Leaf_2 and Khamesh (docs/results/tab3_2_seed_spread.md). BendedLine: the "
-    "demos first move straight away from the target, against condition (d) of Eq. 3.19 that "
-    "every candidate meets (M 0.23-0.27 for every draw), and about one draw in three lets the "
-    "reproductions cut straight to the target (E_rev 0.17), which scores lower forward; "
-    "DoubleBendedLine: one seed whose field and candidate together leave every demo; heee: "
-    "some candidates' level sets push the reproductions inside the lower loop. Neither the "
-    "candidate's M nor its fit to the demos tells such draws apart, and a choice among "
-    "several candidates costs a candidate fit each (about 0.1 s of Angle's 0.4 s).",
-    "- SEDS rows were computed with the code of the commit before `outlier_ratio` (SEDS does "
-    "not use NiVF; the same cache files, copied).",
+    "- L_ELM's candidate is the mean of 3 networks, each learned by Alg. 3.2 from its own "
+    "draw (`ELMCandidate(n_members=3)`, the default since issue 16; the thesis learns one). "
+    "Most of the spread left after the redraw was the candidate's draw: with seed 0's single "
+    "candidate for every seed, std/mean is 0.02-0.11 on BendedLine, DoubleBendedLine, heee, "
+    "LShape, Leaf_2 and Khamesh, against 0.15-0.25 with it drawn "
+    "(docs/results/tab3_2_seed_spread.md), and neither the candidate's M nor its fit to the "
+    "demos tells good draws from bad. The mean of three keeps the mean E_traj and brings every "
+    "shape to std/mean <= 0.15 (docs/results/tab3_2_ensemble_all.md), for three candidate fits "
+    "and a field sampled against 300 candidate neurons: L_ELM fits about 1.6 times as long.",
 ]
 KEYS = (("time", "t[s]", 2), ("stability", "S", 2), ("e_traj", "E_traj", 4),
         ("e_traj_reverse", "E_rev", 4), ("e_traj_stop", "E_traj stop rule", 4),

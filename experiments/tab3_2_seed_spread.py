@@ -36,11 +36,15 @@ PAGE = "tab3_2_seed_spread"
 SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 SHAPES = ("LShape", "Leaf_2", "heee", "BendedLine", "DoubleBendedLine", "Khamesh")
 # name -> NiVF parameters; "lyapunov" names the candidate learner's parameters and
-# FIELD_ONLY fixes the candidate. "default" is NiVF's default (with the outlier redraw);
-# the levers on the field and on the candidate of the first study are each without that
-# redraw, the ensemble candidates (ELMCandidate(n_members=K)) with it, as the default.
-CONFIGS = {"default": {},
-           **{name: {"outlier_ratio": None, **params} for name, params in {
+# FIELD_ONLY fixes the candidate. "default" is NiVF's default (the outlier redraw on, the
+# candidate the mean of 3 networks since issue 16); "one network" is the default before it
+# (Alg. 3.2's single candidate, as in the thesis). The levers on the field and on the
+# candidate of the first study are each without the redraw and with one network, the
+# ensemble candidates (ELMCandidate(n_members=K)) with the redraw, as the default.
+ONE = {"n_members": 1}
+CONFIGS = {"default": {}, "one network": {"lyapunov": ONE},
+           **{name: {"outlier_ratio": None, **params, "lyapunov": {**ONE, **params.get("lyapunov", {})}}
+              for name, params in {
                "no redraw": {}, "lyapunov_margin=0.05": {"lyapunov_margin": 0.05},
                "epsilon=1e-5": {"epsilon": 1e-5}, "epsilon=1e-3": {"epsilon": 1e-3},
                "n_hidden=200": {"n_hidden": 200},
@@ -186,7 +190,7 @@ READING = [
     "- The ensemble candidate (`ELMCandidate(n_members=K)`: the mean of K candidates, each "
     "learned by Alg. 3.2 from its own draw; Eq. 3.19 is linear in L, so the mean is again a "
     "candidate, one network of K x 100 neurons) with NiVF's defaults otherwise (the outlier "
-    "redraw on, as 'default'): K = 3 brings std/mean of E_traj to 0.03-0.13 on all six "
+    "redraw on, as 'one network', the default when this was written): K = 3 brings std/mean of E_traj to 0.03-0.13 on all six "
     "shapes (BendedLine 0.21 -> 0.13, DoubleBendedLine 0.22 -> 0.07, heee 0.15 -> 0.08, "
     "LShape 0.15 -> 0.03) at the same or lower means (mean over the six 0.0218 -> 0.0214), "
     "stability 1.0 on every fit, and 1.45 times the median fit time here. Over all 26 "
