@@ -156,27 +156,41 @@ def dmp_against_reference(shapes) -> tuple[list[str], list[dict]]:
     return lines, outs
 
 
-def previous_tree(folder: Path, package: str) -> tuple[str, str]:
-    """Export ``src`` as it was before the last commit that changed ``package``."""
-    last = git("log", "-n", "1", "--format=%H", "--", f"src/mplearn/{package}")
-    before = git("rev-parse", "--short", f"{last}^")
+#: NiVF's baseline: the code before the fit's speed work of issue 14's last round (the
+#: logistic by exp, the lean roll-outs) and L_ELM's three-network candidate (issue 16).
+NIVF_BASELINE = "cf57a1c"
+
+
+def previous_tree(folder: Path, package: str, commit: str | None = None) -> tuple[str, str]:
+    """Export ``src`` as it was at ``commit``, or before the last commit that changed ``package``."""
+    if commit is None:
+        last = git("log", "-n", "1", "--format=%H", "--", f"src/mplearn/{package}")
+        before = git("rev-parse", "--short", f"{last}^")
+        label = f"{before} (before {git('log', '-n', '1', '--format=%h %s', last)[:70]})"
+    else:
+        before = label = commit
     archive = subprocess.run(["git", "archive", before, "src"], cwd=ROOT, capture_output=True, check=True)
     subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
-    return str(folder / "src"), f"{before} (before {git('log', '-n', '1', '--format=%h %s', last)[:70]})"
+    return str(folder / "src"), label
 
 
 def against_previous(repeats: int) -> list[str]:
-    jobs = {"decompose": [("words:Amarsi", {"job": "decompose"}),
-                          ("words:Amarsi x 4", {"job": "decompose", "repeat": 4})],
-            "bootstrap": [("words:Hello, 5 iterations", {"job": "bootstrap", "iterations": 5})]}
-    lines = ["### Decomposition and bootstrapping against their previous versions", "",
+    jobs = {("decompose", None): [("words:Amarsi", {"job": "decompose"}),
+                                  ("words:Amarsi x 4", {"job": "decompose", "repeat": 4})],
+            ("bootstrap", None): [("words:Hello, 5 iterations", {"job": "bootstrap", "iterations": 5})],
+            ("stable", NIVF_BASELINE): [("NiVF L_P fit, lasa:Angle", {"job": "nivf", "lyapunov": "pquadratic"}),
+                                        ("NiVF L_ELM fit, lasa:Angle", {"job": "nivf", "lyapunov": "elm"})]}
+    lines = ["### Decomposition, bootstrapping and NiVF against their previous versions", "",
+             "The previous version is the code before the last commit that changed the package, or",
+             f"for NiVF `{NIVF_BASELINE}` (before this round's speed work, and with L_ELM's single",
+             "candidate network where it now averages three). Fresh processes, alternating.", "",
              "| job | previous version | previous [s] | now [s] | now / previous |", "|---|---|---|---|---|"]
-    for package, specs in jobs.items():
+    for (package, commit), specs in jobs.items():
         with tempfile.TemporaryDirectory() as folder:
-            path, label = previous_tree(Path(folder), package)
+            path, label = previous_tree(Path(folder), package, commit)
             for name, spec in specs:
-                now = np.median([run(spec)["seconds"] for _ in range(repeats)])
-                before = np.median([run(spec, pythonpath=path)["seconds"] for _ in range(repeats)])
+                pairs = [(run(spec)["seconds"], run(spec, pythonpath=path)["seconds"]) for _ in range(repeats)]
+                now, before = np.median(pairs, axis=0)
                 lines.append(f"| {package}: {name} | `{label}` | {before:.3f} | {now:.3f} | {now / before:.2f} |")
     return lines + [""]
 
