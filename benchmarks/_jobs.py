@@ -129,7 +129,8 @@ def job_nivf(spec):
         out.update(check_share=share, check_median_end=float(np.median(distances)),
                    e_traj=float(trajectory_error(paths, demos)))
     if spec.get("bound"):
-        out.update(_nivf_floor(model, demos, last["readout"], out["rounds"], counts["point_steps"]))
+        out.update(_nivf_floor(model, demos, last["readout"], int(model.sampling_["rounds"]),
+                               int(model.lyapunov_info_.get("rounds", 0)), counts["point_steps"]))
     return out
 
 
@@ -145,16 +146,18 @@ def _fastest(work, repeats: int = 5) -> float:
     return float(np.min(times))
 
 
-def _nivf_floor(model, demos, readout, rounds: int, point_steps: int) -> dict:
+def _nivf_floor(model, demos, readout, rounds: int, candidate_rounds: int, point_steps: int) -> dict:
     """Lower bounds of an NiVF fit: the QP solver alone, the algorithm's kernels, the fit's kernels.
 
     Each kernel is timed warm on this machine as one batched numpy call.
 
     - The algorithm's floor is what Alg. 3.1 (with Alg. 3.2 for L_ELM) cannot skip: the
-      ridge regressions' QR factorisations (Eq. 3.5 and, for L_ELM, Eq. 3.18), one scoring
-      per round of N_C fresh candidates for each of the two conditions (inside Omega: the
-      field's hidden states and the candidate's gradient; on its border, Eq. 3.12: the
-      hidden states), and one QP solve of the final constraint set.
+      ridge regressions' QR factorisations (Eq. 3.5 and, for L_ELM, Eq. 3.18 once per
+      member network), one scoring per round of Alg. 3.1 of N_C fresh candidates for each
+      of its two conditions (inside Omega: the field's hidden states and the candidate's
+      gradient; on its border, Eq. 3.12: the hidden states), the hidden states of one
+      member network at N_C candidates per round of Alg. 3.2 (its two conditions share
+      them), and one QP solve of the final constraint set.
     - The fit's floor adds what the default fit does beyond the thesis, at the same rate:
       one evaluation of the refinement grid and of the ex-post check's grid (field, candidate
       gradient and value; border grid), and every Euler step of the fit's roll-outs (the
@@ -165,16 +168,21 @@ def _nivf_floor(model, demos, readout, rounds: int, point_steps: int) -> dict:
     """
     from scipy.linalg import qr
 
-    from mplearn.stable import learn_elm_lyapunov
+    from mplearn.elm import draw_hidden_layer
+    from mplearn.stable import ELMCandidate, learn_elm_lyapunov
     from mplearn.stable._nivf import _REFINE_GRID
-    from mplearn.stable._verify import _GRID
+    from mplearn.stable._verify import _GRID, _value_and_gradient
     X = np.vstack([demo.x for demo in demos]) - model.target_
     d = X.shape[1]
-    rows = [len(X)]  # Eq. 3.5: one row per sample; Eq. 3.18: d rows per (sub)sample
+    rows = [len(X)]  # Eq. 3.5: one row per sample; Eq. 3.18: d rows per (sub)sample, per member
+    learner = model.lyapunov if isinstance(model.lyapunov, ELMCandidate) else None
     if model.lyapunov_.kind == "elm":
-        rows.append(min(len(X), inspect.signature(learn_elm_lyapunov).parameters["max_samples"].default) * d)
+        learner = learner or ELMCandidate()
+        rows += [min(len(X), inspect.signature(learn_elm_lyapunov).parameters["max_samples"].default) * d
+                 ] * learner.n_members
     rng = np.random.default_rng(0)  # a QR's cost depends on the matrix's shape alone
-    stacks = [rng.uniform(size=(n + model.n_hidden, model.n_hidden)) for n in rows]
+    widths = [model.n_hidden] + [learner.n_hidden] * (len(rows) - 1) if learner else [model.n_hidden]
+    stacks = [rng.uniform(size=(n + width, width)) for n, width in zip(rows, widths)]
     factorise = _fastest(lambda: [qr(stack.copy(), mode="raw", overwrite_a=True) for stack in stacks])
     box, layer, candidate, W = model.box_, model.layer_, model.lyapunov_, model.coef_
 
@@ -187,12 +195,22 @@ def _nivf_floor(model, demos, readout, rounds: int, point_steps: int) -> dict:
     inside = box.sample_interior(np.random.default_rng(0), model.n_candidates)
     border, normals = box.sample_border(np.random.default_rng(0), model.n_candidates)
     score = _fastest(lambda: (scan(inside), scan(border, normals)))
+    member = 0.0
+    if learner is not None:
+        network = draw_hidden_layer(d, learner.n_hidden, input_low=box.low, input_high=box.high, random_state=0)
+        member = _fastest(lambda: network.states(inside))
     solve = _fastest(readout._qp.solve)
-    algorithm = factorise + score * (rounds + 1) + solve
+    algorithm = factorise + score * (rounds + 1) + member * candidate_rounds + solve
     grids = [box.grid(n) for n in (_REFINE_GRID.get(d, 9), _GRID.get(d, 11))]
     borders = [box.border_grid(n) for n in (_REFINE_GRID.get(d, 9), _GRID.get(d, 11))]
-    scans = _fastest(lambda: [(scan(g), candidate.value(g)) for g in grids]
-                     + [scan(b, n) for b, n in borders])
+    refine_grid, check_grid = grids
+
+    def check(points):
+        """The ex-post check's scan: candidate value and gradient from one evaluation, and the field."""
+        value, gradient = _value_and_gradient(candidate, points)
+        return value, np.sum(gradient * (layer.states(points) @ W), axis=1)
+
+    scans = _fastest(lambda: [scan(refine_grid), check(check_grid)] + [scan(b, n) for b, n in borders])
     batch = box.sample_interior(np.random.default_rng(1), 100) + model.target_
     control = model._control
     per_point = _fastest(lambda: control(batch), repeats=50) / len(batch)
@@ -200,6 +218,7 @@ def _nivf_floor(model, demos, readout, rounds: int, point_steps: int) -> dict:
             "round_floor_seconds": algorithm,
             "fit_floor_seconds": algorithm + scans + point_steps * per_point,
             "floor_parts": {"factorisations": factorise, "scoring": score, "rounds": rounds + 1,
+                            "member_states": member, "candidate_rounds": candidate_rounds,
                             "solve": solve, "grid_scans": scans, "point_steps": point_steps,
                             "seconds_per_point_step": per_point}}
 

@@ -95,7 +95,8 @@ def nivf_against_seds(shapes) -> tuple[list[str], dict]:
             out = run({"job": "nivf", "lyapunov": lyapunov, "data": f"lasa:{shape}", "bound": True})
             row[label] = out["seconds"]
             bounds.setdefault(label, []).append((out["seconds"], out["bound_seconds"], out["final_rows"],
-                                                 out["round_floor_seconds"], out["rounds"],
+                                                 out["round_floor_seconds"], out["floor_parts"]["rounds"] - 1
+                                                 + out["floor_parts"]["candidate_rounds"],
                                                  out["fit_floor_seconds"], out["floor_parts"]["point_steps"]))
         row["SEDS"] = run({"job": "seds", "data": f"lasa:{shape}"})["seconds"]
         rows.append(row)
@@ -204,8 +205,9 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
         fit, bound, n_rows, floor, rounds, fit_floor, point_steps = np.median(np.array(nivf_bounds[label]), axis=0)
         job = f"NiVF {label} fit (median over the peer shapes)"
         rows.append((job, f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
-        rows.append((job, f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds x one scoring of "
-                     "N_C = 5000 candidates for each of its two conditions, one QP solve", fit, floor))
+        rows.append((job, f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds (Alg. 3.1 and, for "
+                     "L_ELM, Alg. 3.2 per member network) x one scoring of N_C = 5000 candidates, "
+                     "one QP solve", fit, floor))
         rows.append((job, "the fit's floor: the algorithm's, one evaluation of the refinement and check grids, "
                      f"{point_steps:,.0f} point-steps of its roll-outs (the repairs, the outlier check, the "
                      "ex-post check) at the batched rate", fit, fit_floor))
@@ -235,9 +237,10 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
         "The QP solver is not where NiVF's time goes: DAQP solves the final constraint set in a",
         "fraction of a millisecond. The algorithm's floor is what Alg. 3.1 (and Alg. 3.2 for L_ELM)",
         "cannot skip, each kernel timed warm here as one batched numpy call: the ridge regressions'",
-        "QR factorisations, one scoring of N_C fresh candidates per round for each condition (inside",
-        "Omega the field's hidden states and the candidate's gradient, on its border the hidden",
-        "states) and one QP solve. The fit's floor adds, at the same rates, the work the default fit",
+        "QR factorisations, one scoring of N_C fresh candidates per round of Alg. 3.1 for each",
+        "condition (inside Omega the field's hidden states and the candidate's gradient, on its",
+        "border the hidden states), the hidden states of one member network at N_C candidates per",
+        "round of Alg. 3.2 (L_ELM: three members, each its own rounds), and one QP solve. The fit's floor adds, at the same rates, the work the default fit",
         "does beyond the thesis: one evaluation of the refinement grid and of the ex-post check's",
         "grid, and every Euler step of its roll-outs at the per-point cost of one batched",
         "evaluation of 100 points (the fit's runs are batched too, but a batch shrinks as its runs",

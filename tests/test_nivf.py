@@ -565,3 +565,15 @@ def test_epsilon_defaults_to_the_thesis_value_up_to_3d_and_lets_a_5d_joint_field
     assert share == 1.0
     assert NiVF(n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-8
     assert NiVF(epsilon=1e-6, n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-6
+
+
+def test_value_and_gradient_from_one_evaluation_equal_the_two_calls():
+    from mplearn.stable._verify import _value_and_gradient
+    X, V, box = _elm_data()
+    candidate = ELMCandidate(n_hidden=20, n_members=2).fit(X, V, box, random_state=0, n_candidates=300).candidate_
+    x = box.sample_interior(np.random.default_rng(1), 2500)  # more than one block of rows
+    value, gradient = candidate.value_and_gradient(x)
+    assert np.array_equal(value, candidate.value(x)) and np.array_equal(gradient, candidate.gradient(x))
+    quadratic = QuadraticLyapunov.identity(2)  # no value_and_gradient: asked twice
+    value, gradient = _value_and_gradient(quadratic, x)
+    assert np.array_equal(value, quadratic.value(x)) and np.array_equal(gradient, quadratic.gradient(x))

@@ -268,16 +268,29 @@ class ELMLyapunov:
         (block, R) states stay in the cache and are reused, where one (n, R) array for a
         scan grid (22 801 points at 2-D) costs a fresh round of page faults on every call.
         """
+        return self._evaluate(x, with_value=False)[1]
+
+    def value_and_gradient(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """``(value(x), gradient(x))``, shapes (n,) and (n, d), from one evaluation of the
+        hidden states (a scan that needs both pays for the states once)."""
+        return self._evaluate(x, with_value=True)
+
+    def _evaluate(self, x: ArrayLike, with_value: bool) -> tuple[np.ndarray | None, np.ndarray]:
         x = self.layer._check(x)
         effective = _effective_weights(self.layer)
         out = np.empty((len(x), self.n_dims))
+        value = np.empty(len(x)) if with_value else None
+        offset = float((self.layer.states(np.zeros((1, self.n_dims))) @ self.weights)[0]) if with_value else 0.0
         for start in range(0, len(x), BLOCK_ROWS):
-            h = self.layer.states(x[start:start + BLOCK_ROWS])
+            rows = slice(start, start + BLOCK_ROWS)
+            h = self.layer.states(x[rows])
+            if value is not None:
+                np.subtract(h @ self.weights, offset, out=value[rows])
             slope = 1.0 - h  # h (1 - h) w, in place (same numbers, no further temporaries)
             slope *= h
             slope *= self.weights
-            np.matmul(slope, effective, out=out[start:start + BLOCK_ROWS])
-        return out
+            np.matmul(slope, effective, out=out[rows])
+        return value, out
 
     @classmethod
     def mean(cls, members: Sequence[ELMLyapunov]) -> ELMLyapunov:

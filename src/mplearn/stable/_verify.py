@@ -77,6 +77,13 @@ def convergence_share(control: VectorField, box: Box, target: ArrayLike, *, dt: 
     return float(np.mean(distances < radius)), distances
 
 
+def _value_and_gradient(candidate, x) -> tuple[np.ndarray, np.ndarray]:
+    """The candidate's value and gradient at ``x``, from one evaluation where it offers
+    ``value_and_gradient`` (L_ELM: its hidden states once); any other candidate is asked twice."""
+    both = getattr(candidate, "value_and_gradient", None)
+    return both(x) if both is not None else (candidate.value(x), candidate.gradient(x))
+
+
 def verify_field(model: NiVF, *, n_grid: int | None = None, n_starts: int = 100, radius: float = 1.0,
                  random_state: Seed = 0) -> dict:
     """Grid scan of ``dL/dt`` and ``n^T v`` and the convergence share of a fitted NiVF.
@@ -113,9 +120,9 @@ def verify_field(model: NiVF, *, n_grid: int | None = None, n_starts: int = 100,
     for start in range(0, len(grid), BLOCK_ROWS):  # block by block, in the cache
         rows = slice(start, start + BLOCK_ROWS)
         part = grid[rows]
-        gradient = model.lyapunov_.gradient(part)
+        value, gradient = _value_and_gradient(model.lyapunov_, part)
         lyap[rows] = np.sum(gradient * model.predict_relative(part), axis=1)
-        cand[rows] = (model.lyapunov_.value(part) <= 0) | (np.sum(part * gradient, axis=1) <= 0)
+        cand[rows] = (value <= 0) | (np.sum(part * gradient, axis=1) <= 0)
     bad = lyap >= 0
     report["lyapunov_violations"] = int(bad.sum())
     report["lyapunov_violation_share"] = float(bad.mean())
