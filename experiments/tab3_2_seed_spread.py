@@ -149,7 +149,9 @@ def main(argv=None) -> int:
                + ("" if args.configs == list(CONFIGS) else " --configs " + " ".join(f"'{c}'" for c in args.configs))
                + ("" if args.jobs == 2 else f" --jobs {args.jobs}")
                + ("" if args.page == PAGE else f" --page {args.page}"))
-    lines = ["# Tab. 3.2, L_ELM: spread over seeds, and what moves it (issue 16)", "",
+    title = ("spread over seeds on all 26 single-pattern shapes" if args.all_shapes
+             else "spread over seeds, and what moves it")
+    lines = [f"# Tab. 3.2, L_ELM: {title} (issue 16)", "",
              shell(command) + f", {len(shapes)} shapes; times are wall-clock, {min(max(args.jobs, 1), 2)} "
              "fit(s) at once. All "
              "configurations in the same run, seeds 0 .. N-1; mean ± std over seeds. E_traj, "
