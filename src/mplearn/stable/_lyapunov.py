@@ -111,7 +111,7 @@ def _skew(theta: np.ndarray, d: int) -> np.ndarray:
 def _expm_frechet(A: np.ndarray, E: np.ndarray) -> np.ndarray:
     """The Frechet derivative ``L_expm(A, E)``: the upper right block of
     ``expm([[A, E], [0, A]])`` (Higham 2008, Functions of Matrices, Thm. 3.6), one small
-    exponential, 8x faster than ``scipy.linalg.expm_frechet`` at d = 2."""
+    exponential, 6x faster than ``scipy.linalg.expm_frechet`` at d = 2 (35 against 209 us)."""
     d = len(A)
     block = np.zeros((2 * d, 2 * d))
     block[:d, :d] = block[d:, d:] = A
