@@ -48,10 +48,10 @@ def _logistic_of_negated(negated: np.ndarray) -> np.ndarray:
 
     In place, without temporaries: on (5000, 100) arrays each fresh temporary costs a
     round of page faults (NiVF scores thousands of candidates per round of Alg. 3.1).
-    ``exp`` rather than the equal ``0.5 (1 + tanh(z / 2))``: numpy's ``exp`` is
-    vectorised where its float64 ``tanh`` is not (2.2x faster on AVX2 here,
-    ``benchmarks/performance.py``), and it keeps its relative precision where ``h``
-    is small, where ``1 + tanh`` cancels.
+    ``exp`` rather than the equal ``0.5 (1 + tanh(z / 2))``: numpy's float64 ``exp`` is
+    2.2x faster than its ``tanh`` (a (5000, 100) array in place: 4.3 against 9.3 ms on 2
+    AMD EPYC cores with AVX2), and it keeps its relative precision where ``h`` is small,
+    where ``1 + tanh`` cancels.
     """
     np.minimum(negated, _EXP_LIMIT, out=negated)
     np.exp(negated, out=negated)
