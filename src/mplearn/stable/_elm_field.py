@@ -6,8 +6,9 @@ where numpy's time goes to the calls of a step rather than to its arithmetic.
 :class:`ELMControl` evaluates ``v(x) = W^T h(project_Omega(x - x*))`` in seven numpy
 calls on arrays prepared once: the input normalisation folded into the weights and
 biases, the logistic as in :meth:`~mplearn.elm.HiddenLayer.states`. The same numbers
-as ``NiVF.control`` to rounding (a different order of the sums), 3-4x faster for a
-batch of seven (``tests/test_elm_field.py`` checks both).
+as ``NiVF.control`` to rounding (a different order of the sums; ``tests/test_elm_field.py``),
+about 1.2x faster for a batch of seven (29 against 35 us on 2 AMD EPYC cores): here a
+numpy call costs microseconds whatever its size, and a step is a handful of them.
 """
 
 from __future__ import annotations
