@@ -108,6 +108,7 @@ def _summary(rows, shapes, configs) -> list[str]:
              "worst and count of per-shape std/mean of E_traj; stability and time over all fits.", "",
              "| configuration | mean E_traj | mean E_rev | worst std/mean | shapes with std/mean <= 0.15 | "
              "min S | fits with S=1 | median t [s] |", "|---|---|---|---|---|---|---|---|"]
+    verdicts = []
     for name in configs:
         per = {shape: np.array([r["e_traj"] for r in rows if r["shape"] == shape and r["config"] == name])
                for shape in shapes}
@@ -120,7 +121,12 @@ def _summary(rows, shapes, configs) -> list[str]:
                      f"{cv[worst]:.2f} ({worst}) | {sum(c <= 0.15 for c in cv.values())}/{len(shapes)} | "
                      f"{stability.min():.2f} | {int(np.sum(stability == 1.0))}/{len(sel)} | "
                      f"{np.median([r['time'] for r in sel]):.2f} |")
-    return lines
+        within = sum(c <= 0.15 for c in cv.values())
+        met = within == len(shapes) and stability.min() == 1.0
+        verdicts.append(f"{name} {'meets' if met else 'misses'} it ({within}/{len(shapes)} shapes, "
+                        f"lowest S {stability.min():.2f})")
+    return lines + ["", "Target (issue 16): E_traj's std/mean over seeds <= 0.15 on every shape, and "
+                    "stability 1 on every fit. " + "; ".join(verdicts) + "."]
 
 
 def main(argv=None) -> int:
