@@ -200,9 +200,12 @@ def against_previous(repeats: int) -> list[str]:
 def limits(nivf_bounds, dmp_outs) -> list[str]:
     decompose = run({"job": "decompose"})
     bootstrap = run({"job": "bootstrap", "iterations": 5})
-    rows = []
+    rows, verdicts = [], []
     for label in ("L_P", "L_ELM"):
         fit, bound, n_rows, floor, rounds, fit_floor, point_steps = np.median(np.array(nivf_bounds[label]), axis=0)
+        verdicts.append(f"{label} {fit / floor:.1f}x the algorithm's floor "
+                        f"({'met' if fit <= 3 * floor else 'MISSED'}), {fit / fit_floor:.1f}x the fit's "
+                        f"({'met' if fit <= 3 * fit_floor else 'MISSED'})")
         job = f"NiVF {label} fit (median over the peer shapes)"
         rows.append((job, f"one DAQP solve of the final QP ({n_rows:.0f} rows, 100 x d unknowns)", fit, bound))
         rows.append((job, f"the algorithm's floor: its QR factorisations, {rounds:.0f} rounds (Alg. 3.1 and, for "
@@ -218,14 +221,6 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
                  decompose["seconds"], decompose["bound_seconds"]))
     rows.append(("bootstrapping, words:Hello, 5 iterations", "its decompositions alone (step 1 of Fig. 8.1)",
                  bootstrap["seconds"], bootstrap["decompose_seconds"]))
-    ratios = {(job, label.split(":")[0]): seconds / bound for job, label, seconds, bound in rows}
-    verdicts = []
-    for label in ("L_P", "L_ELM"):
-        job = f"NiVF {label} fit (median over the peer shapes)"
-        algorithm, fit = ratios[(job, "the algorithm's floor")], ratios[(job, "the fit's floor")]
-        verdicts.append(f"{label} {algorithm:.1f}x the algorithm's floor "
-                        f"({'met' if algorithm <= 3 else 'MISSED'}), {fit:.1f}x the fit's "
-                        f"({'met' if fit <= 3 else 'MISSED'})")
     lines = ["## How far from the limit", "",
              "Target (issue 14): an NiVF fit within 3x of the measured lower bound. Here: "
              + "; ".join(verdicts) + ".", "",
