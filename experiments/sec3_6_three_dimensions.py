@@ -55,6 +55,35 @@ def whole_horizon(skill) -> tuple[float, float]:
     return trajectory_error(paths, skill.demos_), trajectory_error(paths, skill.demos_, reverse=True)
 
 
+def worst_run_note(robot, name: str, label: str, seed: int) -> str:
+    """The Departures line on the execution farthest from its reproduced path, measured
+    again on that candidate and seed (the fit is seeded, so it is the run of the table)."""
+    skill = ReachingSkill(name, robot=robot, random_state=seed).fit(obstacle_demonstrations(seed, robot=robot))
+    runs = skill.evaluate(return_runs=True)["runs"]
+    paths, executions = runs["demo"] + runs["random"], runs["executions"]
+    worst = max(range(len(executions)), key=lambda i: executions[i]["position_error"].max())
+    errors = executions[worst]["position_error"]
+    n_demo = len(runs["demo"])
+    start = paths[worst][0] - skill.model_.target_
+    which = (f"its reproduction of demonstration {worst + 1}" if worst < n_demo else
+             f"one of its {len(runs['random'])} random starts, at (x, y, z) = "
+             f"({start[0]:.3f}, {start[1]:.3f}, {start[2]:.3f}) m relative to the target")
+    field = ("" if worst < n_demo else
+             ", while the field's run itself " + ("converges" if runs["converged"][worst - n_demo]
+                                                  else "does NOT converge"))
+    others = sum(e["position_error"].max() <= 0.001 for i, e in enumerate(executions) if i != worst)
+    others_text = (f"All {others} other runs" if others == len(executions) - 1 else
+                   f"{others} of the other {len(executions) - 1} runs")
+    low, high = REACHABLE_OMEGA
+    return (f"- Where the executed hand leaves the reproduced path, it is the IK, not the field: {label} seed "
+            f"{seed} has {which} (`REACHABLE_OMEGA` spans [{low[0]}, {high[0]}] × [{low[1]}, {high[1]}] × "
+            f"[{low[2]}, {high[2]}] m); the IK's hand stays up to {1000 * errors.max():.0f} mm from the field's "
+            f"path, beyond 1 mm for {np.mean(errors > 0.001):.1%} of that run's samples (a posture damped least "
+            f"squares does not leave){field}. {others_text} of that model "
+            "follow within 1 mm. (Measured again on that seed when this page is written; the robot module's "
+            "IK owns the fix.)")
+
+
 def main(n_seeds: int = 10):
     seeds = range(n_seeds)
     started = time.perf_counter()
@@ -150,12 +179,7 @@ def main(n_seeds: int = 10):
         "- The iCub's Cartesian controller (Pattacini et al. 2010) is replaced by damped least-squares IK on "
         "the URDF's kinematics (pinocchio); a joint that reaches its limit is held there, so the "
         "smallest margin can be 0 (at the limit, never beyond it).",
-        "- Where the executed hand leaves the reproduced path, it is the IK, not the field: with 10 seeds "
-        "(issue 16), L_ELM seed 1 has one of its 75 random starts at y = -0.446 m relative to the target, "
-        "on the edge of `REACHABLE_OMEGA` (-0.45 m); the IK's hand stays up to 459 mm from the field's "
-        "path for 98.5 % of that run's samples (a posture damped least squares does not leave), while "
-        "the field's run itself converges. The other 77 runs of that model follow within 1 mm. "
-        "(Measured once for this page; the robot module's IK owns the fix.)",
+        worst_run_note(robot, dict(CANDIDATES)[worst_label], worst_label, worst_seed),
     ]
     write("sec3_6_three_dimensions", lines)
 
