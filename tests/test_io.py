@@ -51,15 +51,21 @@ def test_single_trajectory_save_and_load(tmp_path):
         load_trajectory(tmp_path / "two.json")
 
 
-def test_trajectory_does_no_file_io_and_imports_only_the_errors_and_type_aliases_of_mplearn():
+def _mplearn_imports(module) -> set[str]:
     import ast
     import inspect
-
-    import mplearn.trajectory
-    tree = ast.parse(inspect.getsource(mplearn.trajectory))
+    tree = ast.parse(inspect.getsource(module))
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
     imported |= {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
-    assert {name for name in imported if name.startswith("mplearn")} <= {"mplearn._errors", "mplearn._typing"}
+    return {name for name in imported if name.startswith("mplearn")}
+
+
+def test_trajectory_does_no_file_io_and_imports_only_leaf_modules_of_mplearn():
+    import mplearn._spline
+    import mplearn.trajectory
+    # the errors, the type aliases and the path spline, which imports nothing of mplearn but the errors
+    assert _mplearn_imports(mplearn.trajectory) <= {"mplearn._errors", "mplearn._typing", "mplearn._spline"}
+    assert _mplearn_imports(mplearn._spline) <= {"mplearn._errors"}
     assert not hasattr(Trajectory, "save") and not hasattr(Trajectory, "load")
 
 

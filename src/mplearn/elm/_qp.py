@@ -140,8 +140,8 @@ class ConstrainedReadout:
         self._sparse = self.solver not in qpsolvers.dense_solvers   # solvers that take CSC only
         self._P = (sparse.identity(self.n_variables, format="csc") if self._sparse
                    else np.eye(self.n_variables))
-        self._G = np.empty((0, self.n_variables))
-        self._h = np.empty(0)
+        # rows live in buffers that double when full: adding k rows copies k rows, not all
+        self._G_buffer, self._h_buffer, self._rows = np.empty((0, self.n_variables)), np.empty(0), 0
         self._A = self._b = None
         self._duals = None
         self.W_ = None
@@ -153,7 +153,16 @@ class ConstrainedReadout:
 
     @property
     def n_inequalities(self) -> int:
-        return len(self._h)
+        return self._rows
+
+    @property
+    def _G(self) -> np.ndarray:
+        """The whitened inequality rows so far, shape (n_inequalities, n_variables) (a view)."""
+        return self._G_buffer[:self._rows]
+
+    @property
+    def _h(self) -> np.ndarray:
+        return self._h_buffer[:self._rows]
 
     @property
     def n_equalities(self) -> int:
@@ -173,8 +182,15 @@ class ConstrainedReadout:
         h_rows : array-like, shape (n_new,)
         """
         G_rows, h_rows = _check_rows("G_rows", "h_rows", G_rows, h_rows, self.n_variables)
-        self._G = np.vstack([self._G, self._whiten(G_rows)])
-        self._h = np.concatenate([self._h, h_rows])
+        end = self._rows + len(G_rows)
+        if end > len(self._h_buffer):
+            capacity = max(end, 2 * len(self._h_buffer), 16)
+            G_buffer, h_buffer = np.empty((capacity, self.n_variables)), np.empty(capacity)
+            G_buffer[:self._rows], h_buffer[:self._rows] = self._G, self._h
+            self._G_buffer, self._h_buffer = G_buffer, h_buffer
+        self._G_buffer[self._rows:end] = self._whiten(G_rows)
+        self._h_buffer[self._rows:end] = h_rows
+        self._rows = end
         return self
 
     def set_equalities(self, A: ArrayLike | None, b: ArrayLike | None) -> ConstrainedReadout:
