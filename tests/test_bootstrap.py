@@ -91,6 +91,27 @@ def test_assignment_threshold_refines_similar_and_creates_new():
         assign_chunks([near], line[None], theta=1.0)
 
 
+def test_assignment_scores_are_r2_scores_against_every_representative_so_far():
+    # the incremental assignment (denominators kept per representative) against the
+    # definition: each chunk scored by r2_scores on the stacked representatives
+    from mplearn.trajectory import arc_length_path
+    rng = np.random.default_rng(3)
+    library = np.stack([arc_length_path(minimum_jerk_curve(0.5, h, 60), 100) for h in (0.0, 0.3)])
+    chunks = [minimum_jerk_curve(rng.uniform(0.2, 0.8), rng.uniform(-0.5, 0.5), int(rng.integers(30, 90)))
+              for _ in range(25)]
+    labels, scores = assign_chunks(chunks, library, theta=0.95)
+    reps = list(library)
+    for chunk, label, score in zip(chunks, labels, scores):
+        path = arc_length_path(chunk, 100)
+        r2 = r2_scores(np.stack(reps), path)
+        assert score == r2.max()                          # bit for bit
+        if label == len(reps):
+            reps.append(path)
+        else:
+            assert label == int(np.argmax(r2)) and score >= 0.95
+    assert len(reps) > len(library)                       # some chunks made new candidates
+
+
 def test_library_grows_from_one_straight_primitive_and_compresses(toy_run):
     history = toy_run.history
     assert history[0]["n_library"] == 1 and history[0]["n_distinct"] == 1

@@ -3,8 +3,8 @@
 The bootstrapping cycle (Ch. 8) resamples thousands of short paths per iteration by arc
 length (:func:`mplearn.trajectory.arc_length_path`): 7545 in the first 4 iterations of
 one demo trial, 10 of its 22 s. For such a path of about 100 points ``CubicSpline``
-spends 0.5 ms per fit on input checks and array-API dispatch, around arithmetic that
-takes a tenth of that. Here is the same arithmetic, in the same order: the tridiagonal
+takes 0.38 ms to fit, most of it input checks and array-API dispatch; the arithmetic
+alone takes 0.15 ms (measured on 2 AMD EPYC cores). Here is that arithmetic, in the same order: the tridiagonal
 system of the first derivatives with the not-a-knot end conditions, solved by
 ``solve_banded`` as scipy does, and the Hermite coefficients, handed to scipy's own
 ``PPoly`` unchecked. The numbers are scipy's bit for bit (``tests/test_spline.py``

@@ -86,12 +86,20 @@ def r_squared(reference: ArrayLike, estimate: ArrayLike) -> float | FloatArray:
     """
     a, b = _pair(reference, estimate)
     residual = np.sum((a - b) ** 2, axis=(-2, -1))
-    total = np.sum((a - a.mean(axis=-2, keepdims=True)) ** 2, axis=(-2, -1))
-    total = np.broadcast_to(total, residual.shape)
+    return _value(_r_squared_of_sums(residual, np.broadcast_to(_total_sum_of_squares(a), residual.shape)))
+
+
+def _total_sum_of_squares(reference: np.ndarray) -> np.ndarray:
+    """``sum |r - mean(r)|^2`` over the last two axes of ``reference`` (..., n_samples, n_dims):
+    the denominator of :func:`r_squared`, for a caller that compares many estimates with one reference."""
+    return np.sum((reference - reference.mean(axis=-2, keepdims=True)) ** 2, axis=(-2, -1))
+
+
+def _r_squared_of_sums(residual: np.ndarray, total: np.ndarray) -> np.ndarray:
+    """``1 - residual / total``; where ``total`` is 0, 1 for a zero residual, else 0 (:func:`r_squared`)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        value = np.where(total > 0, 1.0 - residual / np.where(total > 0, total, 1.0),
-                         np.where(residual == 0, 1.0, 0.0))
-    return _value(value)
+        return np.where(total > 0, 1.0 - residual / np.where(total > 0, total, 1.0),
+                        np.where(residual == 0, 1.0, 0.0))
 
 
 def rmse(reference: ArrayLike, estimate: ArrayLike) -> float | FloatArray:

@@ -9,7 +9,7 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import is_real
 from mplearn._typing import ArrayLike
-from mplearn.metrics import r_squared
+from mplearn.metrics import _r_squared_of_sums, _total_sum_of_squares, r_squared
 from mplearn.trajectory import arc_length_path
 
 __all__ = ["path_r2", "r2_scores", "assign_chunks"]
@@ -95,15 +95,32 @@ def assign_chunks(chunks: Sequence[ArrayLike], library_paths: ArrayLike, theta: 
     reps = list(_check_paths("library_paths", library_paths))
     if reps and reps[0].shape[0] != n_points:
         raise MplearnValueError(f"library_paths must have {n_points} points per path, got {reps[0].shape[0]}")
+    # the representatives in one buffer, each with the denominator of its R^2 computed once
+    # (the numbers of r2_scores on the stacked representatives, bit for bit)
+    paths = np.empty((len(reps) + len(chunks), n_points, 2))
+    totals = np.empty(len(paths))
+    n_reps = 0
+
+    def add(path):
+        nonlocal n_reps
+        paths[n_reps] = path
+        totals[n_reps] = _total_sum_of_squares(path)
+        n_reps += 1
+
+    for path in reps:
+        add(path)
     labels, scores = [], []
     for chunk in chunks:
         x = arc_length_path(chunk, n_points)
-        r2 = r2_scores(np.stack(reps), x) if reps else np.array([-np.inf])
+        if n_reps:
+            r2 = _r_squared_of_sums(np.sum((paths[:n_reps] - x) ** 2, axis=(-2, -1)), totals[:n_reps])
+        else:
+            r2 = np.array([-np.inf])
         best = int(np.argmax(r2))
         scores.append(float(r2[best]))
-        if reps and r2[best] >= theta:
+        if n_reps and r2[best] >= theta:
             labels.append(best)
         else:
-            labels.append(len(reps))
-            reps.append(x)
+            labels.append(n_reps)
+            add(x)
     return labels, scores
