@@ -130,15 +130,32 @@ def integrate(u0: np.ndarray, v0: np.ndarray, q: np.ndarray, dt: float, K: float
         Position and velocity at the sample times; ``U[0] = u0``.
     """
     E = discretise(K, D, tau, dt)
-    U = np.empty_like(q)
-    V = np.empty_like(q)
+    U = np.empty(q.shape)                                    # C order: flat views below
+    V = np.empty(q.shape)
     u, v = np.array(u0, dtype=float), np.array(v0, dtype=float)
     U[0], V[0] = u, v
     slopes = np.diff(q, axis=0) / dt
     uq = E[0, 2] * q[:-1] + E[0, 3] * slopes
     vq = E[1, 2] * q[:-1] + E[1, 3] * slopes
-    e00, e01, e10, e11 = E[0, 0], E[0, 1], E[1, 0], E[1, 1]
-    for k in range(len(q) - 1):
-        u, v = e00 * u + e01 * v + uq[k], e10 * u + e11 * v + vq[k]
-        U[k + 1], V[k + 1] = u, v
+    e00, e01, e10, e11 = (float(e) for e in (E[0, 0], E[0, 1], E[1, 0], E[1, 1]))
+    if u.size > _SCALAR_SIZE:
+        for k in range(len(q) - 1):
+            u, v = e00 * u + e01 * v + uq[k], e10 * u + e11 * v + vq[k]
+            U[k + 1], V[k + 1] = u, v
+        return U, V
+    # a few components (one roll-out of a 2-D primitive): the same operations on Python
+    # floats, IEEE doubles in the same order, so the same numbers without numpy's cost per call
+    U_flat, V_flat = U.reshape(len(q), -1), V.reshape(len(q), -1)
+    uq_flat, vq_flat = uq.reshape(len(q) - 1, -1).T.tolist(), vq.reshape(len(q) - 1, -1).T.tolist()
+    for j, (uj, vj) in enumerate(zip(u.ravel().tolist(), v.ravel().tolist())):
+        us, vs, uqj, vqj = [uj], [vj], uq_flat[j], vq_flat[j]
+        for k in range(len(q) - 1):
+            uj, vj = e00 * uj + e01 * vj + uqj[k], e10 * uj + e11 * vj + vqj[k]
+            us.append(uj)
+            vs.append(vj)
+        U_flat[:, j], V_flat[:, j] = us, vs
     return U, V
+
+
+#: Roll-outs of at most this many components (starts x dimensions) step on Python floats.
+_SCALAR_SIZE = 16
