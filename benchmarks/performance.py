@@ -9,14 +9,15 @@ process, ``benchmarks/_jobs.py``), and every comparison is made inside this run:
 2. peers: NiVF (L_P, L_ELM) against SEDS and against the thesis's MATLAB times (Tab. 3.2);
    mplearn's DMP against ``movement_primitives``; decomposition and bootstrapping against
    their own previous versions (the tree before the last commit that changed
-   ``src/mplearn/decompose`` or ``src/mplearn/bootstrap``, run from a temporary export);
+   ``src/mplearn/decompose``, or a named commit, run from a temporary export); and
+   ``mplearn demo``, the job of ``make demo``, timed in a fresh process;
 3. how far from the limit: a lower bound measured here for each main job and the ratio of
    the job to it, and a pyinstrument profile (the functions with most own time);
 4. costs that scale: time and peak memory against NiVF's samples, demonstrations and
    dimension, decomposition's path length, bootstrapping's iterations and words, and the
    benchmark's draws and Dask workers (pictures).
 
-Run ``make bench`` or ``python benchmarks/performance.py [--quick]`` (about 9 minutes
+Run ``make bench`` or ``python benchmarks/performance.py [--quick]`` (about 11 minutes
 on the shared 2-core machine, ``--quick`` about 4; the 7-D NiVF point, 3 demos x 600
 samples with the default settings against Alg. 3.1's one point per round, is part of
 the full run). Times depend on the machine's load; the ratios are the result.
@@ -40,7 +41,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "experiments"))
 import threads_speed  # noqa: E402
-from _jobs import run  # noqa: E402
+from _jobs import plain_environment, run  # noqa: E402
 
 #: Tab. 3.2's training times (s, MATLAB R2010a, 2+ GHz Intel): A-shape, J-2-shape, all of LASA
 THESIS_SECONDS = {"SEDS": (22.1, 23.0, 22.6), "L_P": (7.8, 36.4, 15.9), "L_ELM": (50.5, 55.2, 52.4)}
@@ -160,6 +161,9 @@ def dmp_against_reference(shapes) -> tuple[list[str], list[dict]]:
 #: NiVF's baseline: the code before the fit's speed work of issue 14's last round (the
 #: logistic by exp, the lean roll-outs) and L_ELM's three-network candidate (issue 16).
 NIVF_BASELINE = "cf57a1c"
+#: Bootstrapping's baseline: the code before this round's work on what the cycle calls most
+#: (arc-length resampling, DMP roll-outs, the chunk assignment), all outside its package.
+BOOTSTRAP_BASELINE = "772db43"
 
 
 def previous_tree(folder: Path, package: str, commit: str | None = None) -> tuple[str, str]:
@@ -178,13 +182,14 @@ def previous_tree(folder: Path, package: str, commit: str | None = None) -> tupl
 def against_previous(repeats: int) -> list[str]:
     jobs = {("decompose", None): [("words:Amarsi", {"job": "decompose"}),
                                   ("words:Amarsi x 4", {"job": "decompose", "repeat": 4})],
-            ("bootstrap", None): [("words:Hello, 5 iterations", {"job": "bootstrap", "iterations": 5})],
+            ("bootstrap", BOOTSTRAP_BASELINE): [("words:Hello, 5 iterations", {"job": "bootstrap", "iterations": 5})],
             ("stable", NIVF_BASELINE): [("NiVF L_P fit, lasa:Angle", {"job": "nivf", "lyapunov": "pquadratic"}),
                                         ("NiVF L_ELM fit, lasa:Angle", {"job": "nivf", "lyapunov": "elm"})]}
     lines = ["### Decomposition, bootstrapping and NiVF against their previous versions", "",
-             "The previous version is the code before the last commit that changed the package, or",
-             f"for NiVF `{NIVF_BASELINE}` (before this round's speed work, and with L_ELM's single",
-             "candidate network where it now averages three). Fresh processes, alternating.", "",
+             "The previous version is the code before the last commit that changed the package; for",
+             f"bootstrapping `{BOOTSTRAP_BASELINE}` (before the resampling, roll-out and assignment work",
+             f"outside its package), for NiVF `{NIVF_BASELINE}` (before the fit's speed work, and with",
+             "L_ELM's single candidate network where it now averages three). Fresh processes, alternating.", "",
              "| job | previous version | previous [s] | now [s] | now / previous |", "|---|---|---|---|---|"]
     for (package, commit), specs in jobs.items():
         with tempfile.TemporaryDirectory() as folder:
@@ -194,6 +199,29 @@ def against_previous(repeats: int) -> list[str]:
                 now, before = np.median(pairs, axis=0)
                 lines.append(f"| {package}: {name} | `{label}` | {before:.3f} | {now:.3f} | {now / before:.2f} |")
     return lines + [""]
+
+
+def demo_time(quick: bool) -> list[str]:
+    """``mplearn demo`` as ``make demo`` runs it after the install: a fresh process, a plain shell."""
+    import json
+    with tempfile.TemporaryDirectory() as folder:
+        command = [str(Path(sys.executable).with_name("mplearn")), "demo", "--out", folder, "--json",
+                   *(["--quick"] if quick else [])]
+        began = time.perf_counter()
+        done = subprocess.run(command, env=plain_environment(), capture_output=True, text=True, check=True)
+        seconds = time.perf_counter() - began
+    summary = json.loads(done.stdout)
+    train, unseen = summary["training"], summary["unseen"]
+    verdict = "" if quick else f" (target <= 90 s: {'met' if seconds <= 90 else 'MISSED'})"
+    return ["### make demo", "",
+            f"`mplearn demo{' --quick' if quick else ''}` (what `make demo` runs once `.venv` is set up), "
+            f"a fresh process: **{seconds:.0f} s** wall-clock{verdict}, of which the "
+            f"{summary['trials']} bootstrapping trial(s) of {summary['iterations']} iterations and the report "
+            f"{summary['seconds']:.0f} s. Its payoff, at equal via points: PMSE "
+            f"{train['equal_via_points']['pmse_ratio_mjm51']:.2f}x mjm51's on the training words (wins on "
+            f"{train['equal_via_points']['n_wins']} of {train['n_words']}), "
+            f"{unseen['equal_via_points']['pmse_ratio_mjm51']:.2f}x on the unseen words (wins on "
+            f"{unseen['equal_via_points']['n_wins']} of {unseen['n_words']}).", ""]
 
 
 # ------------------------------------------------------------------ limits and profiles
@@ -415,7 +443,7 @@ def main(argv=None):
     shapes = PEER_SHAPES[:1] if args.quick else PEER_SHAPES
     nivf_lines, bounds = nivf_against_seds(shapes)
     dmp_lines, dmp_outs = dmp_against_reference(("Angle",) if args.quick else ("Angle", "Sshape"))
-    body += nivf_lines + dmp_lines + against_previous(1 if args.quick else 2)
+    body += nivf_lines + dmp_lines + against_previous(1 if args.quick else 2) + demo_time(args.quick)
     body += limits(bounds, dmp_outs) + profiles()
     scaling_lines, curves = scaling(args.quick)
     body += scaling_lines + ["![time and peak memory against the size of the work](performance.png)", ""]
