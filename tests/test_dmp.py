@@ -302,12 +302,13 @@ def test_step_accepts_a_perturbed_state_and_recovers(worm):
     assert np.linalg.norm(rest[0, -1] - worm[0].goal) < 0.05  # still reaches the goal (mm)
 
 
-@pytest.mark.parametrize("n_starts, n_dims", [(1, 2), (3, 5), (40, 2)])
-def test_rollout_on_python_floats_equals_the_batched_numpy_rollout_bit_for_bit(monkeypatch, n_starts, n_dims):
+@pytest.mark.parametrize("n_steps, n_starts, n_dims", [(300, 1, 2), (300, 3, 5), (300, 40, 2), (1, 1, 2), (2, 1, 3)])
+def test_rollout_on_python_floats_equals_the_batched_numpy_rollout_bit_for_bit(monkeypatch, n_steps, n_starts,
+                                                                                n_dims):
     from mplearn.dmp import _transformation
     rng = np.random.default_rng(n_starts)
     u0, v0 = rng.standard_normal((n_starts, n_dims)), rng.standard_normal((n_starts, n_dims))
-    q = rng.standard_normal((300, n_starts, n_dims)).cumsum(axis=0)
+    q = rng.standard_normal((n_steps, n_starts, n_dims)).cumsum(axis=0)
     args = (u0, v0, q, 0.01, 25.0, 10.0, 1.3)
     scalar = _transformation.integrate(*args)
     monkeypatch.setattr(_transformation, "_SCALAR_SIZE", -1)      # every size on numpy arrays

@@ -145,8 +145,8 @@ def integrate(u0: np.ndarray, v0: np.ndarray, q: np.ndarray, dt: float, K: float
         return U, V
     # a few components (one roll-out of a 2-D primitive): the same operations on Python
     # floats, IEEE doubles in the same order, so the same numbers without numpy's cost per call
-    U_flat, V_flat = U.reshape(len(q), -1), V.reshape(len(q), -1)
-    uq_flat, vq_flat = uq.reshape(len(q) - 1, -1).T.tolist(), vq.reshape(len(q) - 1, -1).T.tolist()
+    U_flat, V_flat = U.reshape(len(q), u.size), V.reshape(len(q), u.size)
+    uq_flat, vq_flat = (w.reshape(len(q) - 1, u.size).T.tolist() for w in (uq, vq))
     for j, (uj, vj) in enumerate(zip(u.ravel().tolist(), v.ravel().tolist())):
         us, vs, uqj, vqj = [uj], [vj], uq_flat[j], vq_flat[j]
         for k in range(len(q) - 1):
