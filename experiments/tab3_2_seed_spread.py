@@ -53,7 +53,8 @@ CONFIGS = {"default": {}, "one network": {"lyapunov": ONE},
                "L_ELM of seed 0": {}}.items()},
            "L_ELM 2 members": {"lyapunov": {"n_members": 2}},
            "L_ELM 3 members": {"lyapunov": {"n_members": 3}},
-           "L_ELM 3 members x 50 neurons": {"lyapunov": {"n_members": 3, "n_hidden": 50}}}
+           "L_ELM 3 members x 50 neurons": {"lyapunov": {"n_members": 3, "n_hidden": 50}},
+           "L_ELM 3 members x 70 neurons": {"lyapunov": {"n_members": 3, "n_hidden": 70}}}
 FIELD_ONLY = "L_ELM of seed 0"  # every seed's field with seed 0's candidate: the field's share of the spread
 
 

@@ -105,7 +105,10 @@ class ELMCandidate(BaseEstimator):
         stability 1.0 on all 260 fits, for a fit about 1.6 times as long (three
         candidate fits, and the field's sampling against 300 neurons). ``K = 2`` leaves
         DoubleBendedLine at 0.26 (tab3_2_seed_spread.md); 3 members of 50 neurons (about
-        the cost of one) raise the mean to 0.0149 and GShape's std/mean to 0.29.
+        the cost of one) raise the mean to 0.0149 and GShape's std/mean to 0.29; 3 of 70
+        (``n_hidden=70``) keep the mean (0.0142) and every shape within 0.15, but only
+        just (BendedLine 0.148 against 0.135), for a median fit of 0.88 against 1.13 s
+        (2 fits at once, tab3_2_ensemble_all.md). The default keeps the margin.
 
     Attributes
     ----------
