@@ -3,7 +3,9 @@
 A candidate learner is a small scikit-learn estimator: its parameters are its own
 (``alpha`` of ``L_P``, the network of ``L_ELM``), and ``fit(X, V, box, ...)`` learns the
 candidate ``L`` from the demonstrations relative to the target (``candidate_``, with
-``value`` and ``gradient``) and what its learning reports (``info_``). The NiVF passes
+``value`` and ``gradient``) and what its learning reports (``info_``; its
+``"violation"``, where given, is ``M`` of Eq. 3.17 of ``candidate_`` on those samples as
+:func:`~mplearn.stable.violation` computes it, which NiVF takes as ``violation_``). The NiVF passes
 its random generator and the settings it shares with the candidate (hidden layer
 shape, constraint sampling), so that one ``random_state`` controls the whole fit, and
 tunes nested parameters the scikit-learn way: ``NiVF(lyapunov=ELMCandidate())

@@ -231,8 +231,8 @@ def fit_pquadratic(X: ArrayLike, V: ArrayLike, *, alpha: float = 0.1, temperatur
         score = (exact(P), surrogate(params, temperature))
         if score < best:
             best_P, best = P, score
-    candidate = QuadraticLyapunov(best_P)
-    return candidate, {"violation": best[0], "violation_quadratic": exact(np.eye(d)),
+    candidate = QuadraticLyapunov(best_P)  # symmetrised: M by `violation`, as every learner reports it
+    return candidate, {"violation": violation(candidate, X, V), "violation_quadratic": exact(np.eye(d)),
                        "surrogate": best[1], "eigenvalues": np.linalg.eigvalsh(best_P).tolist()}
 
 

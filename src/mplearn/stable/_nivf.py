@@ -385,9 +385,9 @@ class NiVF(Persistent, BaseEstimator):
         self.sim_dt_, self.sim_steps_ = simulation_settings(demos)
 
         self.lyapunov_, self.lyapunov_info_ = self._candidate(X, V, box, rng)
-        # L_ELM's learner reports M (Eq. 3.17) of the candidate it returns, computed by
-        # `violation` on these samples; L_P's reports its own reading of M, so it is recomputed
-        learned = self.lyapunov_info_.get("violation") if isinstance(self.lyapunov_, ELMLyapunov) else None
+        # a learner reports M (Eq. 3.17) of the candidate it returns, computed by `violation`
+        # on these samples; a fixed candidate or L_q reports nothing
+        learned = self.lyapunov_info_.get("violation")
         self.violation_ = violation(self.lyapunov_, X, V) if learned is None else float(learned)
 
         scaling = self.input_scaling
