@@ -35,9 +35,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 
 from _nivf_common import failures, over_shapes, seed_stats, seed_values, seeds_note, shell, sweep
-from mplearn.data import LASA_SHAPES
+from mplearn.data import LASA_SINGLE_SHAPES
 
-SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 MODELS = ("L_P", "L_ELM", "SEDS")
 NOTES = [
     "- Times: the fits of the sweep share the cores (two at once, see the header's load), so its "
@@ -139,7 +138,7 @@ def summary(results, shapes) -> list[str]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--shapes", nargs="*", default=SINGLE)
+    parser.add_argument("--shapes", nargs="*", default=LASA_SINGLE_SHAPES)
     parser.add_argument("--seeds", type=int, default=10, help="initialisations 0 .. N-1 per shape")
     parser.add_argument("--jobs", type=int, default=2, help="processes (at most 2)")
     parser.add_argument("--cached", action="store_true",

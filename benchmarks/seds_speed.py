@@ -36,11 +36,9 @@ from pathlib import Path
 import numpy as np
 
 from mplearn.baselines import SEDS
-from mplearn.data import load
-from mplearn.data._lasa import LASA_SHAPES
+from mplearn.data import LASA_SINGLE_SHAPES, load
 from mplearn.stable import evaluate_field, workspace_box
 
-SHAPES = [shape for shape in LASA_SHAPES if not shape.startswith("Multi_Models")]
 QUICK = ["Angle", "JShape_2", "Sshape", "CShape"]
 # thesis Tab. 3.2, SEDS row: (seconds, E_velo, E_traj); MATLAB R2010a, 2+ GHz Intel
 THESIS = {"Angle": (22.1, 0.113, 0.0168), "JShape_2": (23.0, 0.119, 0.0338),
@@ -309,7 +307,7 @@ def main(argv=None) -> dict:
     params = {"objective": args.objective, "epsilon": args.epsilon, "subsample": args.subsample,
               "n_components": args.components, "max_iter": args.max_iter, "tol": args.tol,
               "n_restarts": args.restarts, "select": args.select, "init": args.init}
-    shapes = QUICK if args.quick else SHAPES
+    shapes = QUICK if args.quick else LASA_SINGLE_SHAPES
     if args.seeds is not None:
         if args.seeds < 1 or args.json or args.ablation or any(
                 value != getattr(defaults, name) for name, value in params.items()):

@@ -21,11 +21,10 @@ import numpy as np
 
 from _nivf_common import RESULTS, header, mean_std
 from _results import write
-from mplearn.data import LASA_SHAPES, load
+from mplearn.data import LASA_SINGLE_SHAPES, load
 from mplearn.plot import _pyplot, save_figure
 from mplearn.stable import NiVF, QuadraticLyapunov, training_rmse, violation
 
-SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 EPSILONS = (1e-8, 1e-5, 1e-2)
 
 
@@ -57,11 +56,11 @@ def shape_seed(job) -> dict:
 
 def main(n_seeds: int = 10):
     started = time.perf_counter()
-    jobs = [(shape, seed) for shape in SINGLE for seed in range(n_seeds)]
+    jobs = [(shape, seed) for shape in LASA_SINGLE_SHAPES for seed in range(n_seeds)]
     with multiprocessing.get_context("fork").Pool(2) as pool:
         fits = dict(zip(jobs, pool.map(shape_seed, jobs)))
     rows = {}
-    for shape in SINGLE:
+    for shape in LASA_SINGLE_SHAPES:
         runs = [fits[shape, seed] for seed in range(n_seeds)]
         pick = lambda f: np.array([f(r) for r in runs], dtype=float)
         rows[shape] = {"M_q": pick(lambda r: r["M_q"]), "M_P": pick(lambda r: r["M_P"]),
@@ -70,22 +69,22 @@ def main(n_seeds: int = 10):
         print(shape, rows[shape]["M_q"].mean().round(3), rows[shape]["M_P"].mean().round(3), flush=True)
     plt = _pyplot()
     figure, axes = plt.subplots(5, 1, figsize=(11, 13), sharex=True)
-    x = np.arange(len(SINGLE))
-    axes[0].bar(x - 0.2, [rows[s]["M_q"].mean() for s in SINGLE], 0.4, label="L_q")
-    axes[0].bar(x + 0.2, [rows[s]["M_P"].mean() for s in SINGLE], 0.4, yerr=[rows[s]["M_P"].std() for s in SINGLE],
+    x = np.arange(len(LASA_SINGLE_SHAPES))
+    axes[0].bar(x - 0.2, [rows[s]["M_q"].mean() for s in LASA_SINGLE_SHAPES], 0.4, label="L_q")
+    axes[0].bar(x + 0.2, [rows[s]["M_P"].mean() for s in LASA_SINGLE_SHAPES], 0.4, yerr=[rows[s]["M_P"].std() for s in LASA_SINGLE_SHAPES],
                 label="L_P")
     axes[0].set_ylabel("(a) M")
     axes[0].legend(fontsize=8)
     for k, (key, label) in enumerate((("n_no_border", "(b) #U, no border"), ("n_both", "(c) #U1+#U2"),
                                       ("e_tr", "(d) E_tr / rms speed"), ("time", "(e) time [s]")), start=1):
         for j, eps in enumerate(EPSILONS):
-            axes[k].bar(x + (j - 1) * 0.27, [rows[s][eps][key].mean() for s in SINGLE], 0.27,
-                        yerr=[rows[s][eps][key].std() for s in SINGLE], label=f"ε={eps:g}")
+            axes[k].bar(x + (j - 1) * 0.27, [rows[s][eps][key].mean() for s in LASA_SINGLE_SHAPES], 0.27,
+                        yerr=[rows[s][eps][key].std() for s in LASA_SINGLE_SHAPES], label=f"ε={eps:g}")
         axes[k].set_ylabel(label)
         axes[k].set_ylim(bottom=0)  # a std above the mean (a fit slowed by the shared machine) stays on the axis
     axes[1].legend(fontsize=8)
     axes[-1].set_xticks(x)
-    axes[-1].set_xticklabels(SINGLE, rotation=60, fontsize=8)
+    axes[-1].set_xticklabels(LASA_SINGLE_SHAPES, rotation=60, fontsize=8)
     save_figure(figure, RESULTS / "fig3_8_lasa_shapes.png")
 
     lines = ["# Fig. 3.8: L_q against L_P on every LASA shape", "", header("fig3_8_lasa_shapes.py"), "",
@@ -97,7 +96,7 @@ def main(n_seeds: int = 10):
              "| shape | M(L_q) | M(L_P) | " + " | ".join(
                  f"#U no border ε={e:g} | #U1+#U2 ε={e:g} | rel. E_tr ε={e:g} | time ε={e:g}" for e in EPSILONS) + " | min S/N_s with border | min S/N_s no border |",
              "|---|---|---|" + "---|" * (4 * len(EPSILONS)) + "---|---|"]
-    for s in SINGLE:
+    for s in LASA_SINGLE_SHAPES:
         r = rows[s]
         cells = [f"{r['M_q'].mean():.3f}", mean_std(r["M_P"], 3)]
         for e in EPSILONS:
@@ -105,10 +104,10 @@ def main(n_seeds: int = 10):
                       mean_std(r[e]["time"], 2)]
         cells += [f"{min(r[e][key].min() for e in EPSILONS):.2f}" for key in ("S", "S_no_border")]
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    mean = lambda f: np.mean([np.mean(f(rows[s])) for s in SINGLE])
-    m_p = [rows[s]["M_P"].mean() for s in SINGLE]
-    corr = np.corrcoef(m_p, [rows[s][1e-8]["n_both"].mean() for s in SINGLE])[0, 1]
-    corr_e = np.corrcoef(m_p, [rows[s][1e-8]["e_tr"].mean() for s in SINGLE])[0, 1]
+    mean = lambda f: np.mean([np.mean(f(rows[s])) for s in LASA_SINGLE_SHAPES])
+    m_p = [rows[s]["M_P"].mean() for s in LASA_SINGLE_SHAPES]
+    corr = np.corrcoef(m_p, [rows[s][1e-8]["n_both"].mean() for s in LASA_SINGLE_SHAPES])[0, 1]
+    corr_e = np.corrcoef(m_p, [rows[s][1e-8]["e_tr"].mean() for s in LASA_SINGLE_SHAPES])[0, 1]
     min_s, min_free = _min_stability(rows, "S"), _min_stability(rows, "S_no_border")
     lines += ["", f"Means: M(L_q) = {mean(lambda r: r['M_q']):.3f}, M(L_P) = {mean(lambda r: r['M_P']):.3f}; "
               + "; ".join(f"ε={e:g}: #U (no border) {mean(lambda r: r[e]['n_no_border']):.1f}, "

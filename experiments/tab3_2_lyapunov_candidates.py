@@ -31,9 +31,8 @@ from _nivf_common import (
     sweep,
 )
 from _results import write
-from mplearn.data import LASA_SHAPES
+from mplearn.data import LASA_SINGLE_SHAPES
 
-SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 READINGS_TEXT = [
     "## Reading", "",
     "- **No reading reproduces both of the thesis's SEDS values.** As printed (`e_traj`), our "
@@ -162,7 +161,7 @@ def readings(results, shapes) -> list[str]:
 
 def main():
     quick = "--quick" in sys.argv
-    shapes = ["Angle", "JShape_2", "Sshape", "Leaf_1", "Worm", "CShape"] if quick else SINGLE
+    shapes = ["Angle", "JShape_2", "Sshape", "Leaf_1", "Worm", "CShape"] if quick else LASA_SINGLE_SHAPES
     seeds = range(2) if quick else range(10)
     results = sweep(MODELS, shapes, seeds, compute="--cached" not in sys.argv)
     lines = ["# Tab. 3.2: Lyapunov candidates against SEDS", "", header("tab3_2_lyapunov_candidates.py"), "",

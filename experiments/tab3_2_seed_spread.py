@@ -29,11 +29,10 @@ import numpy as np
 
 from _nivf_common import cache_dir, shell
 from _results import write
-from mplearn.data import LASA_SHAPES, load
+from mplearn.data import LASA_SINGLE_SHAPES, load
 from mplearn.stable import ELMCandidate, NiVF, reproduce, trajectory_error
 
 PAGE = "tab3_2_seed_spread"
-SINGLE = [s for s in LASA_SHAPES if not s.startswith("Multi_Models")]
 SHAPES = ("LShape", "Leaf_2", "heee", "BendedLine", "DoubleBendedLine", "Khamesh")
 # name -> NiVF parameters; "lyapunov" names the candidate learner's parameters and
 # FIELD_ONLY fixes the candidate. "default" is NiVF's default (the outlier redraw on, the
@@ -141,7 +140,7 @@ def main(argv=None) -> int:
     parser.add_argument("--page", default=PAGE,
                         help="write docs/results/<page>.md (the reading below the tables only on the default)")
     args = parser.parse_args(argv)
-    shapes = SINGLE if args.all_shapes else args.shapes
+    shapes = LASA_SINGLE_SHAPES if args.all_shapes else args.shapes
     jobs = [(shape, seed, name) for shape in shapes for name in args.configs
             for seed in range(args.seeds)]
     rows = []

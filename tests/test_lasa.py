@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mplearn.data import LASA_SHAPES, list_sources, load
+from mplearn.data import LASA_SHAPES, LASA_SINGLE_SHAPES, list_sources, load
 from mplearn.data._lasa import lasa_dt
 
 
@@ -9,6 +9,12 @@ def test_all_thirty_shapes_have_seven_planar_demos():
     lasa = [source for source in list_sources() if source["uri"].startswith("lasa:")]
     assert len(lasa) == 30 == len(LASA_SHAPES)
     assert all(source["n_demos"] == 7 and source["n_dims"] == 2 for source in lasa)
+
+
+def test_single_pattern_shapes_are_the_26_without_multi_models_in_order():
+    multi = [shape for shape in LASA_SHAPES if shape.startswith("Multi_Models")]
+    assert len(multi) == 4 and len(LASA_SINGLE_SHAPES) == 26
+    assert [shape for shape in LASA_SHAPES if shape not in multi] == list(LASA_SINGLE_SHAPES)
 
 
 def test_lasa_demos_end_at_the_origin_with_recorded_velocities():

@@ -12,10 +12,10 @@
     A ``.csv``, ``.npz`` or ``.json`` file (see :mod:`mplearn.io`).
 """
 
-from mplearn.data._lasa import LASA_SHAPES, load_lasa
+from mplearn.data._lasa import LASA_SHAPES, LASA_SINGLE_SHAPES, load_lasa
 from mplearn.data._uri import list_sources, load
 
-__all__ = ["LASA_SHAPES", "join_strokes", "list_sources", "load", "load_lasa"]
+__all__ = ["LASA_SHAPES", "LASA_SINGLE_SHAPES", "join_strokes", "list_sources", "load", "load_lasa"]
 
 
 def __getattr__(name):

@@ -19,7 +19,7 @@ from scipy.io import loadmat
 from mplearn._errors import MplearnValueError
 from mplearn.trajectory import Trajectory
 
-__all__ = ["LASA_SHAPES", "load_lasa", "lasa_dt"]
+__all__ = ["LASA_SHAPES", "LASA_SINGLE_SHAPES", "load_lasa", "lasa_dt"]
 
 LASA_SHAPES = (
     "Angle", "BendedLine", "CShape", "DoubleBendedLine", "GShape", "heee", "JShape",
@@ -28,6 +28,10 @@ LASA_SHAPES = (
     "Saeghe", "Sharpc", "Sine", "Snake", "Spoon", "Sshape", "Trapezoid", "Worm", "WShape",
     "Zshape",
 )
+
+#: The 26 shapes of one pattern each, without the four ``Multi_Models`` sets (Tab. 3.2's
+#: LASA rows and every Ch. 3 table over the data set).
+LASA_SINGLE_SHAPES = tuple(shape for shape in LASA_SHAPES if not shape.startswith("Multi_Models"))
 
 
 @functools.cache
