@@ -55,33 +55,36 @@ def whole_horizon(skill) -> tuple[float, float]:
     return trajectory_error(paths, skill.demos_), trajectory_error(paths, skill.demos_, reverse=True)
 
 
-def worst_run_note(robot, name: str, label: str, seed: int) -> str:
-    """The Departures line on the execution farthest from its reproduced path, measured
-    again on that candidate and seed (the fit is seeded, so it is the run of the table)."""
-    skill = ReachingSkill(name, robot=robot, random_state=seed).fit(obstacle_demonstrations(seed, robot=robot))
-    runs = skill.evaluate(return_runs=True)["runs"]
+def worst_execution(skill, runs) -> dict:
+    """What the Departures line says of a fitted skill's execution farthest from its reproduced path."""
     paths, executions = runs["demo"] + runs["random"], runs["executions"]
     worst = max(range(len(executions)), key=lambda i: executions[i]["position_error"].max())
-    errors = executions[worst]["position_error"]
-    n_demo = len(runs["demo"])
-    start = paths[worst][0] - skill.model_.target_
-    which = (f"its reproduction of demonstration {worst + 1}" if worst < n_demo else
-             f"one of its {len(runs['random'])} random starts, at (x, y, z) = "
+    errors, n_demo = executions[worst]["position_error"], len(runs["demo"])
+    return {"demo": worst + 1 if worst < n_demo else None, "n_random": len(runs["random"]),
+            "start": (paths[worst][0] - skill.model_.target_).tolist(),
+            "converged": None if worst < n_demo else bool(runs["converged"][worst - n_demo]),
+            "max_mm": 1000 * float(errors.max()), "share_over_1mm": float(np.mean(errors > 0.001)),
+            "others": int(sum(e["position_error"].max() <= 0.001 for i, e in enumerate(executions) if i != worst)),
+            "n_others": len(executions) - 1}
+
+
+def worst_run_note(facts: dict, label: str, seed: int) -> str:
+    """The Departures line on the worst execution of the table (:func:`worst_execution`)."""
+    start = facts["start"]
+    which = (f"its reproduction of demonstration {facts['demo']}" if facts["demo"] else
+             f"one of its {facts['n_random']} random starts, at (x, y, z) = "
              f"({start[0]:.3f}, {start[1]:.3f}, {start[2]:.3f}) m relative to the target")
-    field = ("" if worst < n_demo else
-             ", while the field's run itself " + ("converges" if runs["converged"][worst - n_demo]
-                                                  else "does NOT converge"))
-    others = sum(e["position_error"].max() <= 0.001 for i, e in enumerate(executions) if i != worst)
-    others_text = (f"All {others} other runs" if others == len(executions) - 1 else
-                   f"{others} of the other {len(executions) - 1} runs")
+    field = ("" if facts["demo"] else
+             ", while the field's run itself " + ("converges" if facts["converged"] else "does NOT converge"))
+    others_text = (f"All {facts['others']} other runs" if facts["others"] == facts["n_others"] else
+                   f"{facts['others']} of the other {facts['n_others']} runs")
     low, high = REACHABLE_OMEGA
     return (f"- Where the executed hand leaves the reproduced path, it is the IK, not the field: {label} seed "
             f"{seed} has {which} (`REACHABLE_OMEGA` spans [{low[0]}, {high[0]}] × [{low[1]}, {high[1]}] × "
-            f"[{low[2]}, {high[2]}] m); the IK's hand stays up to {1000 * errors.max():.0f} mm from the field's "
-            f"path, beyond 1 mm for {np.mean(errors > 0.001):.1%} of that run's samples (a posture damped least "
-            f"squares does not leave){field}. {others_text} of that model "
-            "follow within 1 mm. (Measured again on that seed when this page is written; the robot module's "
-            "IK owns the fix.)")
+            f"[{low[2]}, {high[2]}] m); the IK's hand stays up to {facts['max_mm']:.0f} mm from the field's "
+            f"path, beyond 1 mm for {facts['share_over_1mm']:.1%} of that run's samples (a posture damped least "
+            f"squares does not leave){field}. {others_text} of that model follow within 1 mm. (The robot "
+            "module's IK owns the fix.)")
 
 
 def main(n_seeds: int = 10):
@@ -97,7 +100,10 @@ def main(n_seeds: int = 10):
         for label, name in CANDIDATES:
             cpu = time.process_time()
             skill = ReachingSkill(name, robot=robot, random_state=seed).fit(demos)
-            result = skill.evaluate(return_runs=seed == 0)
+            result = skill.evaluate(return_runs=True)
+            result["worst_execution"] = worst_execution(skill, result["runs"])
+            if seed != 0:  # the figures show seed 0's runs
+                del result["runs"]
             result["cpu_seconds"] = time.process_time() - cpu
             result["e_traj_whole"], result["e_rev_whole"] = whole_horizon(skill)
             rows[name].append(result)
@@ -179,7 +185,7 @@ def main(n_seeds: int = 10):
         "- The iCub's Cartesian controller (Pattacini et al. 2010) is replaced by damped least-squares IK on "
         "the URDF's kinematics (pinocchio); a joint that reaches its limit is held there, so the "
         "smallest margin can be 0 (at the limit, never beyond it).",
-        worst_run_note(robot, dict(CANDIDATES)[worst_label], worst_label, worst_seed),
+        worst_run_note(rows[dict(CANDIDATES)[worst_label]][worst_seed]["worst_execution"], worst_label, worst_seed),
     ]
     write("sec3_6_three_dimensions", lines)
 
