@@ -4,7 +4,8 @@ Each job loads its data first, then times the work alone (``seconds``) and repor
 peak resident memory the work added (``peak_mb``: ``ru_maxrss`` after the work minus the
 resident size before it), so that the points of a scaling curve do not share a heap. The
 spec's ``"guard": false`` switches mplearn's single-thread guard off (the behaviour before
-it existed: thread pools as the environment leaves them), to measure whether threads help.
+it existed: thread pools as the environment leaves them), to measure whether threads help;
+``"scan_threads": n`` sets the threads of mplearn's block scans (``mplearn.set_scan_threads``).
 
 Jobs (keys of the spec besides ``job``):
 
@@ -398,6 +399,9 @@ def main(argv=None):
         from mplearn import _threads
         _threads._SingleThread.__enter__ = lambda self: self
         _threads._SingleThread.__exit__ = lambda self, *exc: False
+    if "scan_threads" in spec:
+        from mplearn import set_scan_threads
+        set_scan_threads(spec["scan_threads"])
     warnings.simplefilter("ignore")
     start()
     job = globals()["job_" + spec["job"]]

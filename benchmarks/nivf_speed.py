@@ -38,10 +38,18 @@ from _nivf_common import failures, over_shapes, seed_stats, seed_values, seeds_n
 from mplearn.data import LASA_SINGLE_SHAPES
 
 MODELS = ("L_P", "L_ELM", "SEDS")
+def time_note(jobs: int) -> str:
+    """How the sweep's fit times were taken, for ``jobs`` processes."""
+    if jobs == 1:
+        return ("- Times: one fit at a time, its block scans on both cores (`mplearn.set_scan_threads`), "
+                "as a user fitting one shape gets them; docs/results/performance.md times single fits, "
+                "each in a fresh process.")
+    return ("- Times: the fits of the sweep share the cores (two at once, see the header's load), so its "
+            "medians are above a lone fit's; docs/results/performance.md times single fits, each "
+            "in a fresh process.")
+
+
 NOTES = [
-    "- Times: the fits of the sweep share the cores (two at once, see the header's load), so its "
-    "medians are a little above a lone fit's; docs/results/performance.md times single fits, each "
-    "in a fresh process.",
     "- E_traj and E_rev are measured on reproductions that run the whole horizon (5 times the "
     "longest demo; Sec. 3.5 runs its trajectories for N_max steps), the default of "
     "`evaluate_field` since issue 16; the columns 'stop rule' are the same fits with the "
@@ -163,7 +171,7 @@ def main(argv=None) -> int:
             f"{platform.machine()}; times are wall-clock, with {args.jobs} fits at once. Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
             "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
-            "## Notes", "", *NOTES, "",
+            "## Notes", "", time_note(min(args.jobs, 2)), *NOTES, "",
             "## Failed fits (raised instead of returning a model)", "",
             *(failures(results) or ["none"]), "", "## Per shape", "", *table]
     print("\n".join(text))

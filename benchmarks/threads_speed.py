@@ -5,8 +5,10 @@
    ``train_seconds`` in a plain shell (no thread variable set) against the same command
    under ``OPENBLAS_NUM_THREADS=1``; target: plain <= 0.5 s and <= 1.5x the single-thread run.
 2. Every main job (``benchmarks/_jobs.py``) in three settings: plain shell, plain shell
-   with ``OPENBLAS_NUM_THREADS=1``, and plain shell with mplearn's single-thread guard
-   switched off (the thread pools as the environment leaves them: do threads help?).
+   with ``OPENBLAS_NUM_THREADS=1``, plain shell with mplearn's single-thread guard
+   switched off (the thread pools as the environment leaves them: do BLAS threads help?),
+   and plain shell with mplearn's block scans on one thread (``set_scan_threads(1)``: what
+   do the scans' threads, one per core, bring?).
 
 Run: ``python benchmarks/threads_speed.py [--repeats 3]``. The ratios are what counts on a
 shared machine; :mod:`benchmarks.performance` includes these tables.
@@ -36,7 +38,9 @@ JOBS = (
     ("bootstrapping, 5 iterations, words:Hello", {"job": "bootstrap", "iterations": 5}),
 )
 SETTINGS = (("plain shell", {}), ("OPENBLAS_NUM_THREADS=1", {"OPENBLAS_NUM_THREADS": "1"}),
-            ("guard off (threads on)", {"guard": False}))
+            ("guard off (threads on)", {"guard": False}), ("scans on one thread", {"scan_threads": 1}))
+#: settings that are job options, not environment variables
+JOB_OPTIONS = ("guard", "scan_threads")
 
 
 def cli_seconds(**env) -> float:
@@ -65,8 +69,8 @@ def job_comparison(repeats: int) -> list[dict]:
         times = {name: [] for name, _ in SETTINGS}
         for _ in range(repeats):
             for name, setting in SETTINGS:
-                env = {k: v for k, v in setting.items() if k != "guard"}
-                job = {**spec, **({"guard": False} if "guard" in setting else {})}
+                env = {k: v for k, v in setting.items() if k not in JOB_OPTIONS}
+                job = {**spec, **{k: v for k, v in setting.items() if k in JOB_OPTIONS}}
                 times[name].append(run(job, **env)["seconds"])
         rows.append({"job": label, "repeats": repeats,
                      **{name: statistics.median(t) for name, t in times.items()}})
@@ -87,13 +91,16 @@ def lines(cli: dict, rows: list[dict]) -> list[str]:
         f"Main jobs (median of {rows[0]['repeats']} run(s) per setting, seconds of the work alone; ratios to the",
         "plain shell; on a loaded machine one run varies by up to 2x, see the command's runs above):",
         "",
-        "| job | plain shell [s] | OPENBLAS_NUM_THREADS=1 [s] | guard off, threads on [s] | plain / single | guard off / plain |",
-        "|---|---|---|---|---|---|",
+        "| job | plain shell [s] | OPENBLAS_NUM_THREADS=1 [s] | guard off, threads on [s] "
+        "| scans on one thread [s] | plain / single | guard off / plain | one scan thread / plain |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
-        plain, single, off = (row[name] for name, _ in SETTINGS)
-        out.append(f"| {row['job']} | {plain:.3f} | {single:.3f} | {off:.3f} | {plain / single:.2f} | "
-                   f"{off / plain:.2f} |")
+        plain, single, off, serial = (row[name] for name, _ in SETTINGS)
+        out.append(f"| {row['job']} | {plain:.3f} | {single:.3f} | {off:.3f} | {serial:.3f} | "
+                   f"{plain / single:.2f} | {off / plain:.2f} | {serial / plain:.2f} |")
+    out += ["", "A ratio above 1 in the last column is the time the block scans' threads save; "
+            "below 1, what they cost."]
     return out
 
 

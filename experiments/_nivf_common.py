@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from _results import RESULTS  # noqa: F401  (used by the scripts)
-from mplearn import Trajectory
+from mplearn import Trajectory, set_scan_threads
 from mplearn.stable import NiVF, evaluate_field, reproduce, trajectory_error, workspace_box
 
 
@@ -204,7 +204,11 @@ def sweep(models, shapes, seeds, jobs: int = 2, compute: bool = True) -> dict:
         print(f"sweep: {len(todo)} of {len(results) + len(todo)} jobs to run on "
               f"{min(jobs, 2)} processes, cache {folder.relative_to(ROOT)}", flush=True)
         started, last = time.perf_counter(), 0.0
-        with multiprocessing.get_context("fork").Pool(max(1, min(int(jobs), 2))) as pool:
+        processes = max(1, min(int(jobs), 2))
+        # each fit's block scans get the cores its process may share: both for one process
+        threads = max(1, len(os.sched_getaffinity(0)) // processes)
+        with multiprocessing.get_context("fork").Pool(processes, initializer=set_scan_threads,
+                                                      initargs=(threads,)) as pool:
             for done, (job, row) in enumerate(pool.imap_unordered(_star_cached, todo), 1):
                 results[job] = row
                 elapsed = time.perf_counter() - started

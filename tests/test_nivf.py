@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from mplearn import Trajectory
+from mplearn._blocks import BLOCK_ROWS
 from mplearn.data import load
 from mplearn.elm import draw_hidden_layer, ridge_readout
-from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable import (
     Box,
     ConstraintType,

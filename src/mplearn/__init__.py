@@ -5,8 +5,10 @@ benchmark of motion generators, and the decomposition and bootstrapping of primi
 libraries from complex trajectories.
 """
 
+from mplearn._blocks import set_scan_threads
 from mplearn._errors import MissingExtraError, MplearnError, MplearnTypeError, MplearnValueError
 from mplearn.trajectory import Trajectory
 
 __version__ = "0.1.0"
-__all__ = ["MissingExtraError", "MplearnError", "MplearnTypeError", "MplearnValueError", "Trajectory", "__version__"]
+__all__ = ["MissingExtraError", "MplearnError", "MplearnTypeError", "MplearnValueError", "Trajectory", "__version__",
+           "set_scan_threads"]

@@ -10,7 +10,8 @@ cores; k-means in SEDS's initialisation 0.4 s instead of 0.01 s; ``nivf fit`` on
 inside :func:`single_thread`, so that a user gets the single-thread speed without
 setting ``OPENBLAS_NUM_THREADS=1``; ``benchmarks/performance.py`` measures both.
 Parallelism, where it pays, comes from processes over independent units (benchmark
-runs, bootstrap trials).
+runs, bootstrap trials) and from threads over the row blocks of large scans
+(:mod:`mplearn._blocks`), each block a one-thread BLAS call.
 
 A host program keeps its own settings: the guard records each pool's thread count on
 the way in and restores exactly that count on the way out (also after an exception).

@@ -20,16 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mplearn._blocks import for_each_block
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed
 
 __all__ = ["HiddenLayer", "draw_hidden_layer", "logistic"]
-
-#: Rows per block of the hidden-layer evaluations: (1024, 100) states are 0.8 MB, so a
-#: block stays in the cache between its steps and its memory is reused, where one
-#: (n, R) pass per step over a scan of thousands of points streams through memory and,
-#: array by array, through fresh pages.
-BLOCK_ROWS = 1024
 
 
 def logistic(z: np.ndarray) -> np.ndarray:
@@ -125,18 +120,24 @@ class HiddenLayer:
     def _net(self, x, factor: float, *, squash: bool = False) -> np.ndarray:
         """``factor`` times the net inputs ``z``, or with ``squash`` ``logistic(-factor z)``.
 
-        One fresh array, filled in blocks of :data:`BLOCK_ROWS` rows, each finished
-        (bias, and the logistic with ``squash``) while it is in the cache.
+        One fresh array, filled in blocks of :data:`~mplearn._blocks.BLOCK_ROWS` rows
+        (on the cores, :func:`~mplearn._blocks.for_each_block`), each finished (bias, and
+        the logistic with ``squash``) while it is in the cache: one (n, R) pass per step
+        over a scan of thousands of points would stream through memory and, array by
+        array, through fresh pages.
         """
         x = self._check(x)
         weights, bias = self._scaled(factor)
         net = np.empty((len(x), self.n_hidden))
-        for start in range(0, len(x), BLOCK_ROWS):
-            block = net[start:start + BLOCK_ROWS]
-            np.matmul(x[start:start + BLOCK_ROWS] - self.input_center, weights, out=block)
+
+        def fill(rows):
+            block = net[rows]
+            np.matmul(x[rows] - self.input_center, weights, out=block)
             block += bias
             if squash:
                 _logistic_of_negated(block)
+
+        for_each_block(len(x), fill)
         return net
 
     def states(self, x: ArrayLike) -> np.ndarray:

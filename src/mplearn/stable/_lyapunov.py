@@ -23,10 +23,11 @@ from scipy.linalg import expm
 from scipy.optimize import minimize
 from scipy.special import expit
 
+from mplearn._blocks import for_each_block
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.elm import HiddenLayer, draw_hidden_layer
-from mplearn.elm._hidden import BLOCK_ROWS, _logistic_of_negated
+from mplearn.elm._hidden import _logistic_of_negated
 from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints
 
 __all__ = ["ELMLyapunov", "QuadraticLyapunov", "fit_pquadratic", "learn_elm_lyapunov",
@@ -264,7 +265,7 @@ class ELMLyapunov:
     def gradient(self, x: ArrayLike) -> np.ndarray:
         """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``.
 
-        Evaluated in blocks of :data:`~mplearn.elm._hidden.BLOCK_ROWS` rows: the
+        Evaluated in blocks of :data:`~mplearn._blocks.BLOCK_ROWS` rows: the
         (block, R) states stay in the cache and are reused, where one (n, R) array for a
         scan grid (22 801 points at 2-D) costs a fresh round of page faults on every call.
         """
@@ -281,8 +282,8 @@ class ELMLyapunov:
         out = np.empty((len(x), self.n_dims))
         value = np.empty(len(x)) if with_value else None
         offset = float((self.layer.states(np.zeros((1, self.n_dims))) @ self.weights)[0]) if with_value else 0.0
-        for start in range(0, len(x), BLOCK_ROWS):
-            rows = slice(start, start + BLOCK_ROWS)
+
+        def fill(rows):
             h = self.layer.states(x[rows])
             if value is not None:
                 np.subtract(h @ self.weights, offset, out=value[rows])
@@ -290,6 +291,8 @@ class ELMLyapunov:
             slope *= h
             slope *= self.weights
             np.matmul(slope, effective, out=out[rows])
+
+        for_each_block(len(x), fill)
         return value, out
 
     @classmethod
@@ -444,8 +447,8 @@ def _candidate_conditions(layer: HiddenLayer, box: Box, margin: float) -> list[C
         if n not in buffers:
             buffers[n] = np.empty((n, n_hidden)), np.empty((n, n_hidden))
         h, radial = buffers[n]
-        for start in range(0, n, BLOCK_ROWS):  # block by block, in the cache
-            rows = slice(start, start + BLOCK_ROWS)
+
+        def fill(rows):  # block by block, in the cache
             a = layer.activations(u[rows])
             _logistic_of_negated(np.negative(a, out=h[rows]))
             # d h(u) / d u applied to u: h (1 - h) (a(u) - a(0)), shape (n, R), in place
@@ -453,6 +456,8 @@ def _candidate_conditions(layer: HiddenLayer, box: Box, margin: float) -> list[C
             radial[rows] *= h[rows]
             a -= a0
             radial[rows] *= a
+
+        for_each_block(n, fill)
         return u, h, radial
 
     def positive_score(W, c):

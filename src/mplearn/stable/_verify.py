@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mplearn._blocks import for_each_block
 from mplearn._typing import ArrayLike, Seed, VectorField
-from mplearn.elm._hidden import BLOCK_ROWS
 from mplearn.stable._sampling import Box
 
 if TYPE_CHECKING:
@@ -117,12 +117,14 @@ def verify_field(model: NiVF, *, n_grid: int | None = None, n_starts: int = 100,
     report = {"grid_points": int(len(grid))}
     lyap = np.empty(len(grid))
     cand = np.zeros(len(grid), dtype=bool)
-    for start in range(0, len(grid), BLOCK_ROWS):  # block by block, in the cache
-        rows = slice(start, start + BLOCK_ROWS)
+
+    def scan(rows):  # block by block, in the cache
         part = grid[rows]
         value, gradient = _value_and_gradient(model.lyapunov_, part)
         lyap[rows] = np.sum(gradient * model.predict_relative(part), axis=1)
         cand[rows] = (value <= 0) | (np.sum(part * gradient, axis=1) <= 0)
+
+    for_each_block(len(grid), scan)
     bad = lyap >= 0
     report["lyapunov_violations"] = int(bad.sum())
     report["lyapunov_violation_share"] = float(bad.mean())

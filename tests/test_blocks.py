@@ -1,0 +1,114 @@
+"""Row blocks on the machine's cores (mplearn._blocks): same numbers, every row once."""
+
+import multiprocessing
+import threading
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+import mplearn
+from mplearn import _blocks
+from mplearn._blocks import BLOCK_ROWS, for_each_block
+from mplearn.data import load
+from mplearn.elm import draw_hidden_layer
+from mplearn.stable import ELMCandidate, NiVF, verify_field
+
+
+@pytest.fixture
+def threads():
+    """Set the scan threads for one test, and the default back afterwards."""
+    yield mplearn.set_scan_threads
+    mplearn.set_scan_threads(None)
+
+
+def test_every_row_is_done_once_and_on_the_pool_with_two_threads(threads):
+    threads(2)
+    n = 5 * BLOCK_ROWS + 17
+    done = np.zeros(n, dtype=int)
+    names = set()
+
+    def work(rows):
+        done[rows] += 1
+        names.add(threading.current_thread().name)
+
+    for_each_block(n, work)
+    assert np.all(done == 1)
+    assert names and all(name.startswith("mplearn-scan") for name in names)
+
+
+def test_one_thread_runs_on_the_caller(threads):
+    threads(1)
+    names = set()
+    for_each_block(3 * BLOCK_ROWS, lambda rows: names.add(threading.current_thread().name))
+    assert names == {threading.current_thread().name}
+
+
+def test_a_failing_block_raises_in_the_caller(threads):
+    threads(2)
+
+    def work(rows):
+        if rows.start == 2 * BLOCK_ROWS:
+            raise RuntimeError("block 2 failed")
+
+    with pytest.raises(RuntimeError, match="block 2 failed"):
+        for_each_block(4 * BLOCK_ROWS, work)
+
+
+def test_a_nested_scan_in_a_pool_thread_runs_there(threads):
+    """All pool threads waiting on nested blocks would deadlock; they run them serially."""
+    threads(2)
+    n = 4 * BLOCK_ROWS
+    done = np.zeros((n, n // BLOCK_ROWS), dtype=int)
+
+    def outer(rows):
+        column = rows.start // BLOCK_ROWS
+        inner_names = set()
+
+        def inner(inner_rows):
+            done[inner_rows, column] += 1
+            inner_names.add(threading.current_thread().name)
+
+        for_each_block(n, inner)
+        assert inner_names == {threading.current_thread().name}
+
+    for_each_block(n, outer)
+    assert np.all(done == 1)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2"])
+def test_bad_thread_counts_are_refused(threads, bad):
+    with pytest.raises(mplearn.MplearnValueError, match="positive integer or None"):
+        threads(bad)
+
+
+def _threads_in_worker(_):
+    return _blocks._threads()
+
+
+def test_a_process_pool_worker_scans_on_one_thread():
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert pool.submit(_threads_in_worker, None).result(timeout=60) == 1
+
+
+def test_states_and_gradients_are_bit_equal_on_one_and_two_threads(threads):
+    layer = draw_hidden_layer(2, 300, input_scaling=4.0, input_low=[-1, -1], input_high=[1, 1],
+                              random_state=3)
+    x = np.random.default_rng(4).uniform(-1, 1, size=(5 * BLOCK_ROWS + 5, 2))
+    threads(1)
+    serial = layer.states(x)
+    threads(2)
+    assert np.array_equal(layer.states(x), serial)
+
+
+def test_a_fitted_field_and_its_check_are_bit_equal_on_one_and_two_threads(threads):
+    demos = load("lasa:Angle")[:3]
+    fits = {}
+    for n in (1, 2):
+        threads(n)
+        model = NiVF(ELMCandidate(n_hidden=30, n_members=2), n_hidden=40, random_state=0,
+                     on_unstable="ignore").fit(demos)
+        fits[n] = model.coef_, model.lyapunov_.weights, verify_field(model, n_grid=61)
+    assert np.array_equal(fits[1][0], fits[2][0])
+    assert np.array_equal(fits[1][1], fits[2][1])
+    assert fits[1][2] == fits[2][2]
