@@ -414,8 +414,14 @@ def main(argv=None):
 
 
 def profiled(job, spec, top: int = 6) -> dict:
-    """Run ``job`` under pyinstrument; returns its output and the functions with most own time."""
+    """Run ``job`` under pyinstrument; returns its output and the functions with most own time.
+
+    The block scans stay on the calling thread, the one pyinstrument samples.
+    """
     from pyinstrument import Profiler
+
+    from mplearn import set_scan_threads
+    set_scan_threads(1)
     profiler = Profiler(interval=0.001)
     profiler.start()
     out = job(spec)

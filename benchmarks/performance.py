@@ -282,7 +282,10 @@ def profiles() -> list[str]:
             ("DMP fit + 100 roll-outs", {"job": "dmp", "reference": False}),
             ("decomposition, words:Amarsi", {"job": "decompose"}),
             ("bootstrapping, words:Hello, 5 iterations", {"job": "bootstrap", "iterations": 5}))
-    lines = ["### Where the time goes (pyinstrument, share of own time)", ""]
+    lines = ["### Where the time goes (pyinstrument, share of own time)", "",
+             "Profiled with the block scans on the calling thread (`set_scan_threads(1)`): "
+             "pyinstrument samples that thread alone, so the scans' kernels would otherwise show "
+             "as waiting. The times in brackets are those of the profiled, one-thread runs.", ""]
     for label, spec in jobs:
         out = run({**spec, "profile": True})
         lines.append(f"- **{label}** ({out['seconds']:.2f} s): " + "; ".join(

@@ -112,3 +112,26 @@ def test_a_fitted_field_and_its_check_are_bit_equal_on_one_and_two_threads(threa
     assert np.array_equal(fits[1][0], fits[2][0])
     assert np.array_equal(fits[1][1], fits[2][1])
     assert fits[1][2] == fits[2][2]
+
+
+def _scan_in_forked_child(queue):
+    done = np.zeros(3 * BLOCK_ROWS, dtype=int)
+
+    def work(rows):
+        done[rows] += 1
+
+    for_each_block(len(done), work)
+    queue.put(int(done.sum()))
+
+
+def test_a_forked_child_scans_on_threads_of_its_own(threads):
+    """The parent's pool has no threads in a fork; the child makes its own (no hang)."""
+    threads(2)
+    for_each_block(3 * BLOCK_ROWS, lambda rows: None)  # the parent's pool exists
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_scan_in_forked_child, args=(queue,))
+    child.start()
+    assert queue.get(timeout=60) == 3 * BLOCK_ROWS
+    child.join(timeout=60)
+    assert child.exitcode == 0

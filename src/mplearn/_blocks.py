@@ -52,7 +52,8 @@ def _available_cores() -> int:
 
 
 def set_scan_threads(n: int | None) -> None:
-    """Set the threads of mplearn's large scans from now on (process-wide).
+    """Set the threads of mplearn's large scans from now on (process-wide; call it between
+    scans, not while another thread runs one).
 
     Parameters
     ----------
@@ -100,8 +101,15 @@ def _mark_worker() -> None:
     _local.worker = True
 
 
-# A forked child has the parent's pool object but none of its threads: it starts afresh.
-os.register_at_fork(after_in_child=lambda: _state.update(pool=None))
+def _after_fork_in_child() -> None:
+    """A forked child has the parent's pool object but none of its threads, and maybe a
+    lock that a parent's thread held: it starts afresh."""
+    global _lock
+    _lock = threading.Lock()
+    _state["pool"] = None
+
+
+os.register_at_fork(after_in_child=_after_fork_in_child)
 
 
 def for_each_block(n_rows: int, work: Callable[[slice], None], block: int = BLOCK_ROWS) -> None:
