@@ -2,7 +2,7 @@
 
 import multiprocessing
 import threading
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -135,3 +135,31 @@ def test_a_forked_child_scans_on_threads_of_its_own(threads):
     assert queue.get(timeout=60) == 3 * BLOCK_ROWS
     child.join(timeout=60)
     assert child.exitcode == 0
+
+
+def test_an_interrupted_wait_cancels_the_blocks_not_started(threads, monkeypatch):
+    """Ctrl-C while the caller waits: the queued blocks are dropped, not run after it."""
+    threads(2)
+    started = []
+    release = threading.Event()
+
+    def work(rows):
+        started.append(rows.start)
+        release.wait(5)
+
+    calls = {"n": 0}
+    real_exception = Future.exception
+
+    def interrupted(self, timeout=None):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise KeyboardInterrupt
+        return real_exception(self, timeout)
+
+    monkeypatch.setattr(Future, "exception", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        for_each_block(20 * BLOCK_ROWS, work)
+    release.set()
+    monkeypatch.undo()
+    for_each_block(2 * BLOCK_ROWS, lambda rows: None)  # the pool still works, and has drained
+    assert len(started) <= 2  # at most the blocks already running on the two threads, not all 20

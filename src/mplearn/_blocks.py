@@ -117,7 +117,8 @@ def for_each_block(n_rows: int, work: Callable[[slice], None], block: int = BLOC
 
     ``work`` writes its results into arrays of its own rows only. With more than one
     block and more than one thread the blocks run in the pool, the calling thread
-    waiting; an exception of any block is raised here, after every block ended.
+    waiting; an exception of any block is raised here, after every block ended. An
+    interrupt of the wait (Ctrl-C) cancels the blocks that have not started.
     """
     slices = [slice(start, start + block) for start in range(0, int(n_rows), block)]
     threads = _threads()
@@ -126,7 +127,12 @@ def for_each_block(n_rows: int, work: Callable[[slice], None], block: int = BLOC
             work(rows)
         return
     futures = [_pool(threads).submit(work, rows) for rows in slices]
-    errors = [future.exception() for future in futures]
+    try:
+        errors = [future.exception() for future in futures]
+    except BaseException:  # Ctrl-C while waiting: the blocks not yet started are dropped
+        for future in futures:
+            future.cancel()
+        raise
     for error in errors:
         if error is not None:
             raise error
