@@ -72,7 +72,7 @@ def test_a_nested_scan_in_a_pool_thread_runs_there(threads):
         for_each_block(n, inner)
         assert inner_names == {threading.current_thread().name}
 
-    for_each_block(n, outer)
+    for_each_block(n, outer, BLOCK_ROWS)
     assert np.all(done == 1)
 
 
@@ -163,3 +163,23 @@ def test_an_interrupted_wait_cancels_the_blocks_not_started(threads, monkeypatch
     monkeypatch.undo()
     for_each_block(2 * BLOCK_ROWS, lambda rows: None)  # the pool still works, and has drained
     assert len(started) <= 2  # at most the blocks already running on the two threads, not all 20
+
+
+@pytest.mark.parametrize("n", [1, 1000, 1024, 1500, 2100, 3000, 5000, 22801, 40401])
+def test_blocks_are_row_groups_of_at_most_block_rows_and_spread_evenly(n):
+    rows = _blocks.block_rows(n)
+    n_blocks = -(-n // rows)
+    assert rows % _blocks.ROW_GROUP == 0 and rows <= BLOCK_ROWS
+    assert n_blocks >= (8 if n >= 4096 else 4 if n >= 2048 else 2 if n >= 1024 else 1)
+    assert n - (n_blocks - 1) * rows > 0  # no empty last block
+
+
+def test_a_split_into_row_groups_gives_the_numbers_of_blocks_of_1024(threads, monkeypatch):
+    """The claim behind ROW_GROUP: the rows of a block of 640 come out as in a block of 1024."""
+    threads(1)
+    layer = draw_hidden_layer(3, 300, input_scaling=4.0, input_low=[-1] * 3, input_high=[1] * 3,
+                              random_state=5)
+    x = np.random.default_rng(6).uniform(-1, 1, size=(5000, 3))
+    split = layer.states(x)
+    monkeypatch.setattr(_blocks, "block_rows", lambda n: BLOCK_ROWS)
+    assert np.array_equal(layer.states(x), split)

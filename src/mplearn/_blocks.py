@@ -29,11 +29,16 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 
-__all__ = ["BLOCK_ROWS", "MAX_THREADS", "for_each_block", "set_scan_threads"]
+__all__ = ["BLOCK_ROWS", "MAX_THREADS", "ROW_GROUP", "block_rows", "for_each_block", "set_scan_threads"]
 
-#: Rows per block: (1024, 100) float64 states are 0.8 MB, so a block stays in the
+#: Most rows per block: (1024, 100) float64 states are 0.8 MB, so a block stays in the
 #: cache between its steps and its memory is reused.
 BLOCK_ROWS = 1024
+
+#: Rows per block are a multiple of this: BLAS kernels compute rows in groups of 4 to 16,
+#: so a row's numbers are those of any other such split (checked on 2-D to 7-D layers of
+#: 100 and 300 neurons: bit for bit equal to blocks of 1024).
+ROW_GROUP = 16
 
 #: Most threads a scan uses, however many cores there are: beyond, a 2-D NiVF's scans
 #: (5 to 40 blocks) have too few blocks to share.
@@ -112,14 +117,33 @@ def _after_fork_in_child() -> None:
 os.register_at_fork(after_in_child=_after_fork_in_child)
 
 
-def for_each_block(n_rows: int, work: Callable[[slice], None], block: int = BLOCK_ROWS) -> None:
-    """Call ``work(rows)`` for the slices ``rows`` of consecutive ``block`` rows of ``n_rows``.
+def block_rows(n_rows: int) -> int:
+    """Rows per block of a scan of ``n_rows`` rows: at most :data:`BLOCK_ROWS`, a multiple
+    of :data:`ROW_GROUP`, and at least 2, 4 or 8 blocks from 1024, 2048 or 4096 rows on,
+    of nearly equal size, so that they spread evenly over 2, 4 or 8 threads (5000 NiVF
+    candidates: 8 blocks of 640 rows, where blocks of 1024 would leave one of two threads
+    a block more). A function of ``n_rows`` alone: one thread and many split alike.
+    """
+    n_rows = int(n_rows)
+    splits = 8 if n_rows >= 4096 else 4 if n_rows >= 2048 else 2 if n_rows >= 1024 else 1
+    n_blocks = max(_ceil_div(n_rows, BLOCK_ROWS), splits)
+    return max(ROW_GROUP, _ceil_div(_ceil_div(n_rows, n_blocks), ROW_GROUP) * ROW_GROUP)
+
+
+def _ceil_div(a: int, b: int) -> int:
+    return -(-a // b)
+
+
+def for_each_block(n_rows: int, work: Callable[[slice], None], block: int | None = None) -> None:
+    """Call ``work(rows)`` for the slices ``rows`` of consecutive ``block`` rows of ``n_rows``
+    (default :func:`block_rows`).
 
     ``work`` writes its results into arrays of its own rows only. With more than one
     block and more than one thread the blocks run in the pool, the calling thread
     waiting; an exception of any block is raised here, after every block ended. An
     interrupt of the wait (Ctrl-C) cancels the blocks that have not started.
     """
+    block = block_rows(n_rows) if block is None else int(block)
     slices = [slice(start, start + block) for start in range(0, int(n_rows), block)]
     threads = _threads()
     if len(slices) < 2 or threads < 2 or getattr(_local, "worker", False):
