@@ -14,6 +14,9 @@ Jobs (keys of the spec besides ``job``):
   ``per_round`` (``constraints_per_round``), ``epsilon``, ``bound`` (also the lower
   bounds of :func:`_nivf_floor`), ``check_radius`` (after the fit: the share
   of 100 random starts ending within this radius, and E_traj of the reproductions);
+- ``nivf_scans``: ``lyapunov``, ``data``, ``pairs``: in one process, after a warm-up fit,
+  ``pairs`` fits with the block scans on one thread alternating with as many on the
+  default threads (``mplearn.set_scan_threads``): their median ``train_seconds``;
 - ``seds``: ``data``;
 - ``dmp``: ``data``, ``n_starts``, ``n_basis``, ``reference`` (also time movement_primitives);
 - ``decompose``: ``word``, ``repeat``, ``n_samples`` (0: as loaded);
@@ -133,6 +136,26 @@ def job_nivf(spec):
         out.update(_nivf_floor(model, demos, last["readout"], int(model.sampling_["rounds"]),
                                int(model.lyapunov_info_.get("rounds", 0)), counts["point_steps"]))
     return out
+
+
+def job_nivf_scans(spec):
+    from mplearn import set_scan_threads
+    from mplearn.stable import NiVF
+    demos = _demos(spec)
+
+    def fit() -> float:
+        return NiVF(spec.get("lyapunov", "pquadratic"), on_unstable="ignore", random_state=0).fit(demos).train_seconds_
+
+    fit()  # warm-up: imports and caches of the first fit are in neither column
+    times: dict = {1: [], None: []}
+    started = start()
+    for _ in range(spec.get("pairs", 7)):
+        for threads in times:
+            set_scan_threads(threads)
+            times[threads].append(fit())
+    set_scan_threads(None)
+    return {"seconds": time.perf_counter() - started, "one_thread": float(np.median(times[1])),
+            "default": float(np.median(times[None])), "pairs": spec.get("pairs", 7)}
 
 
 def _fastest(work, repeats: int = 5) -> float:
@@ -382,7 +405,7 @@ def run(spec: dict, python: str | None = None, pythonpath: str | None = None, ti
 
 
 #: modules a job imports, loaded before the memory baseline and the profiler start
-IMPORTS = {"nivf": ["mplearn.stable"], "seds": ["mplearn.baselines", "sklearn.mixture", "sklearn.cluster"],
+IMPORTS = {"nivf": ["mplearn.stable"], "nivf_scans": ["mplearn.stable"], "seds": ["mplearn.baselines", "sklearn.mixture", "sklearn.cluster"],
            "dmp": ["mplearn.dmp", "movement_primitives.dmp"], "decompose": ["mplearn.decompose"],
            "bootstrap": ["mplearn.bootstrap", "mplearn.decompose", "mplearn.dmp"],
            "benchmark": ["mplearn.benchmark", "distributed"], "etraj": ["mplearn.metrics", "scipy.spatial"]}

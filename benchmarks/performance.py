@@ -442,7 +442,8 @@ def main(argv=None):
     load = os.getloadavg()[0]
     began = time.perf_counter()
     cli = threads_speed.cli_comparison(5)
-    body = threads_speed.lines(cli, threads_speed.job_comparison(3)) + [""]
+    body = (threads_speed.lines(cli, threads_speed.job_comparison(3))
+            + threads_speed.scan_lines(threads_speed.scan_comparison(3 if args.quick else 7)) + [""])
     shapes = PEER_SHAPES[:1] if args.quick else PEER_SHAPES
     nivf_lines, bounds = nivf_against_seds(shapes)
     dmp_lines, dmp_outs = dmp_against_reference(("Angle",) if args.quick else ("Angle", "Sshape"))

@@ -10,6 +10,10 @@
    and plain shell with mplearn's block scans on one thread (``set_scan_threads(1)``: what
    do the scans' threads, one per core, bring?).
 
+3. The block scans' threads in one process (``job_nivf_scans``): NiVF fits with the scans
+   on one thread alternating with fits on the default threads, after a warm-up fit, so
+   that the host's drift between fresh processes does not hide a gain of a few percent.
+
 Run: ``python benchmarks/threads_speed.py [--repeats 3]``. The ratios are what counts on a
 shared machine; :mod:`benchmarks.performance` includes these tables.
 """
@@ -77,6 +81,27 @@ def job_comparison(repeats: int) -> list[dict]:
     return rows
 
 
+#: (shape, candidate) of the in-process comparison of the scans' threads
+SCAN_FITS = (("Angle", "pquadratic"), ("Angle", "elm"), ("JShape_2", "pquadratic"), ("JShape_2", "elm"))
+
+
+def scan_comparison(pairs: int) -> list[dict]:
+    return [{"shape": shape, "lyapunov": lyapunov,
+             **run({"job": "nivf_scans", "data": f"lasa:{shape}", "lyapunov": lyapunov, "pairs": pairs})}
+            for shape, lyapunov in SCAN_FITS]
+
+
+def scan_lines(rows: list[dict]) -> list[str]:
+    out = ["", f"The block scans' threads, in one process per row ({rows[0]['pairs']} fits each way, alternating, "
+           "after a warm-up fit; median `train_seconds`):", "",
+           "| shape | candidate | scans on one thread [s] | default threads [s] | one thread / default |",
+           "|---|---|---|---|---|"]
+    for row in rows:
+        out.append(f"| {row['shape']} | {row['lyapunov']} | {row['one_thread']:.3f} | {row['default']:.3f} | "
+                   f"{row['one_thread'] / row['default']:.2f} |")
+    return out
+
+
 def lines(cli: dict, rows: list[dict]) -> list[str]:
     out = [
         "## Threads: a plain shell against OPENBLAS_NUM_THREADS=1",
@@ -108,7 +133,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
-    print("\n".join(lines(cli_comparison(args.repeats), job_comparison(args.repeats))))
+    print("\n".join(lines(cli_comparison(args.repeats), job_comparison(args.repeats))
+                    + scan_lines(scan_comparison(7))))
 
 
 if __name__ == "__main__":
