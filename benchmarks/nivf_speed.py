@@ -42,8 +42,9 @@ def time_note(jobs: int) -> str:
     """How the sweep's fit times were taken, for ``jobs`` processes."""
     if jobs == 1:
         return ("- Times: one fit at a time, its block scans on both cores (`mplearn.set_scan_threads`), "
-                "as a user fitting one shape gets them; docs/results/performance.md times single fits, "
-                "each in a fresh process.")
+                "as a user fitting one shape gets them; the models take turns (L_ELM, SEDS, L_P for each "
+                "shape and seed), so a drift of the host's speed during the sweep slows all three alike; "
+                "docs/results/performance.md times single fits, each in a fresh process.")
     return ("- Times: the fits of the sweep share the cores (two at once, see the header's load), so its "
             "medians are above a lone fit's; docs/results/performance.md times single fits, each "
             "in a fresh process.")
@@ -157,7 +158,8 @@ def main(argv=None) -> int:
         parser.error("--seeds must be >= 1")
     warnings.simplefilter("ignore")
     seeds = range(args.seeds)
-    # L_ELM first: a sweep cut short (and reported with --cached) has the model the targets judge
+    # the sweep interleaves the models: one cut short (reported with --cached) has all three
+    # for its first shapes
     results = sweep(("L_ELM", "SEDS", "L_P"), args.shapes, seeds, jobs=args.jobs, compute=not args.cached)
     table = ["| shape | model | " + " | ".join(label for _, label, _ in KEYS) + " |",
              "|---|---|" + "---|" * len(KEYS)]

@@ -194,7 +194,9 @@ def sweep(models, shapes, seeds, jobs: int = 2, compute: bool = True) -> dict:
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     results, todo = {}, []
-    for job in ((m, s, int(k)) for m in models for s in shapes for k in seeds):
+    # models interleaved (every model of a shape and seed, then the next): a host whose speed
+    # drifts over the sweep slows every model alike, so their times stay comparable
+    for job in ((m, s, int(k)) for s in shapes for k in seeds for m in models):
         path = folder / f"{job[0]}_{job[1]}_{job[2]}.json"
         if path.exists():
             results[job] = json.loads(path.read_text())
