@@ -19,7 +19,10 @@ without the ex-post verification). Results are cached (``experiments/_nivf_commo
 formats. Run in a plain shell (mplearn keeps its fits on one BLAS thread itself,
 ``mplearn._threads``)::
 
-    python benchmarks/nivf_speed.py --seeds 10 --out docs/results/nivf_speed.md
+    python benchmarks/nivf_speed.py --seeds 10 --jobs 1 --out docs/results/nivf_speed.md
+
+(``--jobs 1``: one fit at a time, its scans on both cores, as the page was made; the
+default, 2, runs two fits at once, faster through the sweep, slower per fit.)
 """
 
 from __future__ import annotations
@@ -167,13 +170,16 @@ def main(argv=None) -> int:
         for m in MODELS:
             table.append(f"| {shape} | {m} | " + " | ".join(
                 _cell(results, m, shape, key, digits) for key, _, digits in KEYS) + " |")
-    command = f"python benchmarks/nivf_speed.py --seeds {args.seeds}{' --cached' if args.cached else ''}"
+    jobs = min(args.jobs, 2)
+    command = (f"python benchmarks/nivf_speed.py --seeds {args.seeds}{f' --jobs {jobs}' if jobs != 2 else ''}"
+               f"{' --cached' if args.cached else ''}")
+    at_once = "one fit at a time" if jobs == 1 else f"{jobs} fits at once"
     text = ["# nivf_speed: NiVF (L_P, L_ELM) and SEDS on the single-pattern LASA shapes", "",
             f"{shell(command)}, {len(args.shapes)} shapes, {seeds_note(results, MODELS, args.shapes)}, "
-            f"{platform.machine()}; times are wall-clock, with {args.jobs} fits at once. Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
+            f"{platform.machine()}; times are wall-clock, {at_once}. Per shape: mean ± std over seeds. E_traj: Eq. 3.22 "
             "(reproduction -> demonstration); E_rev: demonstration -> reproduction; M: violation of the "
             "model's Lyapunov function (SEDS: |x|^2).", "", *summary(results, args.shapes), "",
-            "## Notes", "", time_note(min(args.jobs, 2)), *NOTES, "",
+            "## Notes", "", time_note(jobs), *NOTES, "",
             "## Failed fits (raised instead of returning a model)", "",
             *(failures(results) or ["none"]), "", "## Per shape", "", *table]
     print("\n".join(text))
