@@ -113,6 +113,10 @@ def lines(cli: dict, rows: list[dict]) -> list[str]:
         f"runs: plain {', '.join(f'{t:.2f}' for t in cli['plain_all'])}; "
         f"single {', '.join(f'{t:.2f}' for t in cli['single_all'])}).",
         "",
+        "Every number of this report outside the `OPENBLAS_NUM_THREADS=1` and guard-off columns is from a "
+        "plain shell, as users run mplearn; those columns exist only for the issue's ratio and the question "
+        "whether BLAS threads help.",
+        "",
         f"Main jobs (median of {rows[0]['repeats']} run(s) per setting, seconds of the work alone; ratios to the",
         "plain shell; on a loaded machine one run varies by up to 2x, see the command's runs above):",
         "",

@@ -59,10 +59,11 @@ def test_a_nested_scan_in_a_pool_thread_runs_there(threads):
     """All pool threads waiting on nested blocks would deadlock; they run them serially."""
     threads(2)
     n = 4 * BLOCK_ROWS
-    done = np.zeros((n, n // BLOCK_ROWS), dtype=int)
+    block = _blocks.block_rows(n)
+    done = np.zeros((n, -(-n // block)), dtype=int)
 
     def outer(rows):
-        column = rows.start // BLOCK_ROWS
+        column = rows.start // block
         inner_names = set()
 
         def inner(inner_rows):
@@ -72,7 +73,7 @@ def test_a_nested_scan_in_a_pool_thread_runs_there(threads):
         for_each_block(n, inner)
         assert inner_names == {threading.current_thread().name}
 
-    for_each_block(n, outer, BLOCK_ROWS)
+    for_each_block(n, outer)
     assert np.all(done == 1)
 
 

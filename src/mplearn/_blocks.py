@@ -41,7 +41,7 @@ BLOCK_ROWS = 1024
 ROW_GROUP = 16
 
 #: Most threads a scan uses, however many cores there are: beyond, a 2-D NiVF's scans
-#: (5 to 40 blocks) have too few blocks to share.
+#: (8 to 40 blocks) have too few blocks to share.
 MAX_THREADS = 8
 
 _state: dict = {"threads": None, "pool": None}
@@ -134,16 +134,16 @@ def _ceil_div(a: int, b: int) -> int:
     return -(-a // b)
 
 
-def for_each_block(n_rows: int, work: Callable[[slice], None], block: int | None = None) -> None:
-    """Call ``work(rows)`` for the slices ``rows`` of consecutive ``block`` rows of ``n_rows``
-    (default :func:`block_rows`).
+def for_each_block(n_rows: int, work: Callable[[slice], None]) -> None:
+    """Call ``work(rows)`` for the slices ``rows`` of consecutive :func:`block_rows` rows of
+    ``n_rows``.
 
     ``work`` writes its results into arrays of its own rows only. With more than one
     block and more than one thread the blocks run in the pool, the calling thread
     waiting; an exception of any block is raised here, after every block ended. An
     interrupt of the wait (Ctrl-C) cancels the blocks that have not started.
     """
-    block = block_rows(n_rows) if block is None else int(block)
+    block = block_rows(n_rows)
     slices = [slice(start, start + block) for start in range(0, int(n_rows), block)]
     threads = _threads()
     if len(slices) < 2 or threads < 2 or getattr(_local, "worker", False):

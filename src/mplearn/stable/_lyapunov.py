@@ -265,9 +265,10 @@ class ELMLyapunov:
     def gradient(self, x: ArrayLike) -> np.ndarray:
         """``grad L(x)`` (Eq. 3.20), shape (n, d): ``sum_j w_j h_j (1 - h_j) a_j W_ji g_i``.
 
-        Evaluated in blocks of :data:`~mplearn._blocks.BLOCK_ROWS` rows: the
-        (block, R) states stay in the cache and are reused, where one (n, R) array for a
-        scan grid (22 801 points at 2-D) costs a fresh round of page faults on every call.
+        Evaluated in blocks of rows (:func:`~mplearn._blocks.for_each_block`, on the
+        cores): the (block, R) states stay in the cache and are reused, where one (n, R)
+        array for a scan grid (22 801 points at 2-D) costs a fresh round of page faults
+        on every call.
         """
         return self._evaluate(x, with_value=False)[1]
 
