@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import platform
 import resource
 import sys
 import time
@@ -36,6 +37,24 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+
+
+def cpu_name() -> str:
+    """The CPU's model name (``/proc/cpuinfo``), else what :mod:`platform` knows."""
+    try:
+        with open("/proc/cpuinfo") as stream:
+            return next(line.split(":", 1)[1].strip() for line in stream if line.startswith("model name"))
+    except (OSError, StopIteration):
+        return platform.processor() or platform.machine()
+
+
+def cpu_flags() -> set[str]:
+    """The CPU's feature flags (``/proc/cpuinfo``; empty where there is none)."""
+    try:
+        with open("/proc/cpuinfo") as stream:
+            return set(next(line.split(":", 1)[1].split() for line in stream if line.startswith("flags")))
+    except (OSError, StopIteration):
+        return set()
 
 
 def rss_mb() -> float:

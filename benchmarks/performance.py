@@ -41,7 +41,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "experiments"))
 import threads_speed  # noqa: E402
-from _jobs import plain_environment, run  # noqa: E402
+from _jobs import cpu_name, plain_environment, run  # noqa: E402
 
 #: Tab. 3.2's training times (s, MATLAB R2010a, 2+ GHz Intel): A-shape, J-2-shape, all of LASA
 THESIS_SECONDS = {"SEDS": (22.1, 23.0, 22.6), "L_P": (7.8, 36.4, 15.9), "L_ELM": (50.5, 55.2, 52.4)}
@@ -56,12 +56,7 @@ def header(started_load) -> list[str]:
     from importlib.metadata import version
 
     from threadpoolctl import threadpool_info
-    cpu = platform.processor() or platform.machine()
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
-                   if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+    cpu = cpu_name()
     blas = ", ".join(sorted({f"{p['internal_api']} {p['version']}" for p in threadpool_info()
                              if p["user_api"] == "blas"}))
     packages = ", ".join(f"{name} {version(name)}" for name in
@@ -271,6 +266,11 @@ def limits(nivf_bounds, dmp_outs) -> list[str]:
         "L_P's L-BFGS candidate (Eq. 3.14) is in neither floor. A DMP",
         "roll-out evaluates the forcing term's features at every step, which the bound (one",
         "product per step) leaves out.",
+        "",
+        "Both NiVF floors are numpy's: its float64 logistic, a scalar libm `exp` on CPUs without",
+        "AVX-512, is about half of a fit. What a compiled logistic would save a fit, and what numba's",
+        "start would cost each process, is measured in `logistic_floor.md`",
+        "(`benchmarks/logistic_floor.py`).",
         "",
     ]
 
