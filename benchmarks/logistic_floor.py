@@ -255,14 +255,18 @@ def report(times, errors, start, fits, started_load, seconds) -> str:
         f"## NiVF fits of lasa:Angle (median `train_seconds` of {next(iter(fits.values()))['fits']} fits each, "
         "alternating, one process)",
         "",
-        "| candidate | numpy kernel [s] | compiled kernel [s] | saved per fit [s] | numba's start [s] | "
-        "stable (numpy, compiled) | constraints (numpy, compiled) | coef_ apart (relative) |",
+        "Pairs are (numpy kernel, compiled kernel); `coef_` apart is the largest difference of the read-outs "
+        "over the largest read-out.",
+        "",
+        "| candidate | numpy [s] | compiled [s] | saved [s] | numba's start [s] | stable | constraints | "
+        "`coef_` apart |",
         "|---|---|---|---|---|---|---|---|",
     ]
     start_total = start["import"] + start["first_call"]
     for name, out in fits.items():
         lines.append(f"| {name} | {out['numpy']:.3f} | {out['compiled']:.3f} | {out['numpy'] - out['compiled']:.3f} | "
-                     f"{start_total:.2f} | {out['stable']} | {out['constraints']} | {out['coef_difference']:.1e} |")
+                     f"{start_total:.2f} | {', '.join('yes' if ok else 'no' for ok in out['stable'])} | "
+                     f"{out['constraints'][0]}, {out['constraints'][1]} | {out['coef_difference']:.1e} |")
     elm = fits["elm"]
     saved = elm["numpy"] - elm["compiled"]
     lines += [
