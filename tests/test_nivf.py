@@ -23,6 +23,7 @@ from mplearn.stable import (
     evaluate_field,
     fit_pquadratic,
     learn_elm_lyapunov,
+    lies_flat,
     reproduce,
     rollout,
     sample_constraints,
@@ -565,6 +566,48 @@ def test_epsilon_defaults_to_the_thesis_value_up_to_3d_and_lets_a_5d_joint_field
     assert share == 1.0
     assert NiVF(n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-8
     assert NiVF(epsilon=1e-6, n_candidates=500, random_state=0).fit(lasa("Angle")[:2]).epsilon_ == 1e-6
+
+
+def test_lies_flat_finds_a_line_in_2d_and_a_plane_in_3d_and_not_lasa():
+    rng = np.random.default_rng(0)
+    line = np.outer(rng.uniform(-1, 1, 50), [0.6, 0.8]) + [3.0, -2.0]
+    assert lies_flat(line)
+    plane = rng.normal(size=(80, 2)) @ np.array([[1.0, 0.0, 0.5], [0.0, 1.0, -0.25]])
+    assert lies_flat(plane)
+    assert not lies_flat(plane + [[0.0, 0.0, 1e-3]] * rng.normal(size=(80, 1)))
+    assert lies_flat(np.ones((4, 2)))               # one point repeated
+    assert lies_flat(rng.normal(size=(2, 3)))       # fewer points than a 3-D simplex
+    assert not lies_flat(np.vstack([d.x for d in load("lasa:Line")]))
+    with pytest.raises(ValueError, match=r"\(n, d\)"):
+        lies_flat(np.ones(3))
+
+
+@pytest.mark.parametrize("lyapunov", ["pquadratic", "elm"])
+def test_a_straight_stroke_gets_a_larger_epsilon_and_a_stable_field_of_sensible_speed(lyapunov):
+    # every sample on one line: off it the thesis's epsilon lets the QP drive the field to
+    # 20-160 times the demonstrated speed and the fit fails its check (docs/results/flat_demos.md)
+    demos = load("synthetic:stroke")
+    model = NiVF(lyapunov=lyapunov, random_state=0).fit(demos)
+    assert model.epsilon_ == 1e-4
+    assert model.stable_ and model.sampling_["attempts"] == 1
+    speeds = np.linalg.norm(model.predict(model.workspace_.sample_interior(np.random.default_rng(0), 500)), axis=1)
+    assert speeds.max() < 20 * np.linalg.norm(demos[0].v, axis=1).max()
+    told = NiVF(lyapunov=lyapunov, epsilon=1e-6, n_candidates=500, refine_rounds=0, verify=False, random_state=0)
+    assert told.fit(demos).epsilon_ == 1e-6
+
+
+def test_the_elm_candidate_regularises_flat_demos_more_unless_told():
+    stroke = load("synthetic:stroke")[0]
+    X, V = stroke.x - stroke.goal, stroke.v
+    box = workspace_box(X, include=np.zeros(2))
+    fitted = {}
+    for epsilon in (None, 1e-5, 1e-8):
+        candidate = ELMCandidate(n_members=1, epsilon=epsilon).fit(X, V, box, random_state=0, n_candidates=500)
+        fitted[epsilon] = candidate.candidate_.weights
+    assert np.array_equal(fitted[None], fitted[1e-5])
+    assert not np.allclose(fitted[None], fitted[1e-8])
+    with pytest.raises(ValueError, match="lyapunov__epsilon must be > 0"):
+        NiVF(lyapunov=ELMCandidate(epsilon=0.0)).fit(load("synthetic:stroke"))
 
 
 def test_value_and_gradient_from_one_evaluation_equal_the_two_calls():

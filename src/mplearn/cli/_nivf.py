@@ -75,7 +75,8 @@ def nivf_fit(context: typer.Context, data: str = typer.Option(..., "--data", hel
                                              suffixes=(".npz",)),
              epsilon: float | None = typer.Option(default_of(NiVF, "epsilon"), "--epsilon",
                                                   help="Ridge regularisation (Eq. 3.10); default 1e-8 "
-                                                       "up to 3-D, 1e-5 beyond."),
+                                                       "up to 3-D (1e-4 for demos on one line or "
+                                                       "plane), 1e-5 beyond."),
              n_candidates: int = bounded_int_option(default_of(NiVF, "n_candidates"), "--n-candidates",
                                                     help="N_C of Alg. 3.1.",
                                                     limit="N_CANDIDATES"),

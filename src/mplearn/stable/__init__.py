@@ -26,6 +26,7 @@ from mplearn.stable._sampling import (
                                         ConstraintType,
                                         SamplingResult,
                                         WhitenedReadout,
+                                        lies_flat,
                                         sample_constraints,
                                         workspace_box,
 )
@@ -35,7 +36,7 @@ __all__ = ["Box", "ConstraintType", "ELMCandidate", "ELMLyapunov", "FixedCandida
            "LYAPUNOV_CANDIDATES", "NiVF", "PQuadraticCandidate", "QuadraticCandidate",
            "QuadraticLyapunov", "Rollout", "SamplingResult", "UnstableModelError",
            "WhitenedReadout", "controlled_velocity", "convergence_share", "evaluate_field",
-           "fit_pquadratic", "integrate", "learn_elm_lyapunov", "lyapunov_learner", "lyapunov_violation",
+           "fit_pquadratic", "integrate", "learn_elm_lyapunov", "lies_flat", "lyapunov_learner", "lyapunov_violation",
            "reproduce", "rollout", "sample_constraints", "simulation_settings", "stability_ratio",
            "training_rmse", "trajectory_error", "velocity_error", "verify_field", "violation",
            "workspace_box"]

@@ -30,7 +30,7 @@ from mplearn.stable._lyapunov import (
     learn_elm_lyapunov,
     violation,
 )
-from mplearn.stable._sampling import Box
+from mplearn.stable._sampling import Box, lies_flat
 
 __all__ = ["QuadraticCandidate", "PQuadraticCandidate", "ELMCandidate", "FixedCandidate",
            "LYAPUNOV_CANDIDATES", "lyapunov_learner"]
@@ -68,6 +68,10 @@ class PQuadraticCandidate(BaseEstimator):
         return self
 
 
+#: L_ELM's default ``epsilon`` for demonstrations that lie flat in at most three dimensions.
+FLAT_CANDIDATE_EPSILON = 1e-5
+
+
 class ELMCandidate(BaseEstimator):
     """``L_ELM``, a network learned under sampled constraints (Eq. 3.18-3.20, Alg. 3.2).
 
@@ -75,8 +79,10 @@ class ELMCandidate(BaseEstimator):
     ----------
     n_hidden : int, default 100
         Hidden neurons (Sec. 3.5.3: 100).
-    epsilon : float, default 1e-8
-        Ridge regularisation (Sec. 3.5.3: 1e-8).
+    epsilon : float, optional
+        Ridge regularisation (Sec. 3.5.3: 1e-8). Default: 1e-8, and 1e-5 for
+        demonstrations that lie flat in at most three dimensions
+        (:func:`~mplearn.stable.lies_flat`, see NiVF's ``epsilon``).
     input_scaling : float, default 4
         Input weights uniform in ``[-s, s]`` on Omega mapped to ``[-1, 1]^d``. With
         ``s = 1`` the candidate is too smooth to follow curved demonstrations (J-2:
@@ -125,7 +131,7 @@ class ELMCandidate(BaseEstimator):
 
     kind = "elm"
 
-    def __init__(self, n_hidden: int = 100, epsilon: float = 1e-8, input_scaling: float = 4.0,
+    def __init__(self, n_hidden: int = 100, epsilon: float | None = None, input_scaling: float = 4.0,
                  targets: str = "direction", n_members: int = 3):
         self.n_hidden = n_hidden
         self.epsilon = epsilon
@@ -151,7 +157,11 @@ class ELMCandidate(BaseEstimator):
             raise MplearnValueError(f"n_members * n_hidden = {K * self.n_hidden} exceeds the limit of "
                                     f"{limit('N_HIDDEN')} hidden neurons of a Lyapunov network")
         rng = np.random.default_rng(random_state)  # a Generator passes through: members in sequence
-        fits = [learn_elm_lyapunov(X, V, box, n_hidden=self.n_hidden, epsilon=self.epsilon,
+        epsilon = self.epsilon
+        if epsilon is None:
+            X = np.asarray(X, dtype=float)
+            epsilon = FLAT_CANDIDATE_EPSILON if X.shape[1] <= 3 and lies_flat(X) else 1e-8
+        fits = [learn_elm_lyapunov(X, V, box, n_hidden=self.n_hidden, epsilon=epsilon,
                                    input_scaling=self.input_scaling, targets=self.targets,
                                    random_state=rng, **shared) for _ in range(int(K))]
         if K == 1:

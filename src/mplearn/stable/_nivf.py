@@ -52,7 +52,14 @@ from mplearn.stable._control import controlled_velocity
 from mplearn.stable._elm_field import ELMControl
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov, violation
 from mplearn.stable._measures import simulation_settings
-from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints, workspace_box
+from mplearn.stable._sampling import (
+    Box,
+    ConstraintType,
+    WhitenedReadout,
+    lies_flat,
+    sample_constraints,
+    workspace_box,
+)
 from mplearn.trajectory import Trajectory, as_trajectories
 
 __all__ = ["NiVF", "UnstableModelError", "LYAPUNOV_CANDIDATES"]
@@ -68,12 +75,20 @@ class UnstableModelError(MplearnValueError):
     """The learned field missed its stability target (raised with ``on_unstable="raise"``)."""
 
 
-def _default_epsilon(n_dims: int) -> float:
+#: NiVF's default ``epsilon`` for demonstrations that lie flat in at most three dimensions
+#: (:func:`~mplearn.stable.lies_flat`; see :class:`NiVF`).
+FLAT_EPSILON = 1e-4
+
+
+def _default_epsilon(n_dims: int, flat: bool) -> float:
     """NiVF's ridge regularisation ``epsilon`` for data of ``n_dims`` dimensions.
 
-    1e-8 (Tab. 4.2) up to three dimensions, 1e-5 beyond (see :class:`NiVF`).
+    1e-8 (Tab. 4.2) up to three dimensions, :data:`FLAT_EPSILON` there for demonstrations
+    that lie flat, 1e-5 beyond (see :class:`NiVF`).
     """
-    return 1e-8 if n_dims <= 3 else 1e-5
+    if n_dims > 3:
+        return 1e-5
+    return FLAT_EPSILON if flat else 1e-8
 
 
 class NiVF(Persistent, BaseEstimator):
@@ -96,7 +111,15 @@ class NiVF(Persistent, BaseEstimator):
         (2-D) and in Sec. 3.6 (3-D); 1e-5 beyond, where 1e-8 leaves a field too stiff for
         its Euler steps to settle (joint-space demos: none of 100 random starts within
         0.01 rad of the target at 5-D and 6-D, against all of them with 1e-5, at a fifth of
-        the fit time; ``benchmarks/performance.py``). The value used is ``epsilon_``.
+        the fit time; ``benchmarks/performance.py``). Up to three dimensions, demonstrations
+        that lie flat (:func:`~mplearn.stable.lies_flat`: a straight stroke in 2-D, a planar
+        motion in 3-D) get 1e-4, and L_ELM's candidate 1e-5: no sample constrains the
+        field off their line or plane, and with 1e-8 the QP drives it there to tens or
+        hundreds of times the demonstrated speed. On five such cases x 5 seeds x both
+        candidates, 26 of 50 fits then passed their own check (the slowest after 161 s of
+        repairs and redraws) and reproduced with a mean E_traj of 1.6, against 49 of 50
+        in at most 5 s and 0.0038 (docs/results/flat_demos.md). The value used is
+        ``epsilon_``.
     input_scaling : float, optional
         Input weights of the field's hidden layer, uniform in ``[-s, s]`` on Omega
         mapped to ``[-1, 1]^d`` (Tab. 4.2: 1). Default: 2 with ``L_ELM``, 1 otherwise.
@@ -250,9 +273,8 @@ class NiVF(Persistent, BaseEstimator):
         learner = lyapunov_learner(self.lyapunov)
         if self.on_unstable not in ("warn", "raise", "ignore"):
             raise MplearnValueError(f"on_unstable must be 'warn', 'raise' or 'ignore', got {self.on_unstable!r}")
-        for name, value in (("epsilon", 1.0 if self.epsilon is None else self.epsilon),
-                            ("lyapunov__epsilon", getattr(learner, "epsilon", 1.0))):
-            if not np.isfinite(value) or value <= 0:
+        for name, value in (("epsilon", self.epsilon), ("lyapunov__epsilon", getattr(learner, "epsilon", None))):
+            if value is not None and (not np.isfinite(value) or value <= 0):
                 raise MplearnValueError(f"{name} must be > 0, got {value}")
         if not np.isfinite(self.lyapunov_margin) or self.lyapunov_margin < 0:
             raise MplearnValueError(f"lyapunov_margin must be >= 0, got {self.lyapunov_margin}")
@@ -396,7 +418,7 @@ class NiVF(Persistent, BaseEstimator):
         self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=scaling,
                                         slope=self.slope, bias_range=self.bias_range,
                                         input_low=box.low, input_high=box.high, random_state=rng)
-        self.epsilon_ = _default_epsilon(d) if self.epsilon is None else float(self.epsilon)
+        self.epsilon_ = _default_epsilon(d, lies_flat(X)) if self.epsilon is None else float(self.epsilon)
         readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon_,
                                   solver=self.solver)
         if self.fixed_point:

@@ -40,7 +40,7 @@ from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed
 from mplearn.elm._qp import ConstrainedReadout, QPSolverError
 
-__all__ = ["Box", "ConstraintType", "SamplingResult", "WhitenedReadout", "sample_constraints",
+__all__ = ["Box", "ConstraintType", "SamplingResult", "WhitenedReadout", "lies_flat", "sample_constraints",
            "workspace_box"]
 
 
@@ -220,6 +220,35 @@ def workspace_box(points: ArrayLike, margin: float = 0.4, include: ArrayLike | N
     span = high - low
     span = np.where(span > 0, span, max(float(span.max()), 1.0))
     return Box(low - 0.5 * margin * span, high + 0.5 * margin * span)
+
+
+#: Positions lie flat when their spread in some direction is below this share of their
+#: largest spread (:func:`lies_flat`).
+FLAT_SPREAD = 1e-6
+
+
+def lies_flat(points: ArrayLike) -> bool:
+    """Whether ``points`` lie in a proper affine subspace: a straight stroke in 2-D, a
+    planar motion in 3-D.
+
+    True when the smallest singular value of the centred points is at most
+    ``FLAT_SPREAD`` (1e-6) times the largest (``d`` values; fewer than ``d + 1`` points
+    always lie flat). Off such a subspace no sample constrains a field learned from
+    the points (see NiVF's ``epsilon``). Data that are not exactly flat are far above
+    the bound: the LASA shapes at least 0.16 (Line), a single LASA demonstration 0.009,
+    a straight stroke with 0.1 % noise 0.0025 (docs/results/flat_demos.md).
+
+    Parameters
+    ----------
+    points : array-like, shape (n, d)
+    """
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or len(points) == 0:
+        raise MplearnValueError(f"points must be an (n, d) array, got shape {points.shape}")
+    spread = np.zeros(points.shape[1])
+    values = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    spread[:len(values)] = values
+    return bool(spread[-1] <= FLAT_SPREAD * spread[0])
 
 
 class WhitenedReadout:
