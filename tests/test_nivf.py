@@ -596,6 +596,17 @@ def test_a_straight_stroke_gets_a_larger_epsilon_and_a_stable_field_of_sensible_
     assert told.fit(demos).epsilon_ == 1e-6
 
 
+def test_the_epsilon_used_is_saved_and_read_back_and_older_files_get_their_default(tmp_path):
+    model = NiVF(n_candidates=500, refine_rounds=0, verify=False, random_state=0).fit(load("synthetic:stroke"))
+    model.save(tmp_path / "stroke.npz")
+    assert NiVF.load(tmp_path / "stroke.npz").epsilon_ == model.epsilon_ == 1e-4
+    meta, arrays = model._to_document()
+    del meta["stats"]["epsilon"]                    # as written before epsilon_ was saved
+    assert NiVF._from_document(meta, arrays).epsilon_ == 1e-8
+    meta["params"]["epsilon"] = 1e-6
+    assert NiVF._from_document(meta, arrays).epsilon_ == 1e-6
+
+
 def test_the_elm_candidate_regularises_flat_demos_more_unless_told():
     stroke = load("synthetic:stroke")[0]
     X, V = stroke.x - stroke.goal, stroke.v

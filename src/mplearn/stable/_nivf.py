@@ -713,7 +713,8 @@ class NiVF(Persistent, BaseEstimator):
                           "sampling": self.sampling_, "train_seconds": self.train_seconds_,
                           "verification": self.verification_, "stable": self.stable_,
                           "speed_scale": self.speed_scale_, "sim_dt": self.sim_dt_,
-                          "sim_steps": self.sim_steps_, "lyapunov_info": _jsonable(self.lyapunov_info_)}}
+                          "sim_steps": self.sim_steps_, "epsilon": self.epsilon_,
+                          "lyapunov_info": _jsonable(self.lyapunov_info_)}}
         arrays = {**{f"field_{k}": v for k, v in self.layer_.to_arrays().items()},
                   "coef": self.coef_, "target": self.target_, "box_low": self.box_.low,
                   "box_high": self.box_.high, **self.lyapunov_.to_arrays()}
@@ -773,6 +774,10 @@ class NiVF(Persistent, BaseEstimator):
         model.speed_scale_ = meta_number(stats, "speed_scale", positive=True)
         model.sim_dt_ = meta_number(stats, "sim_dt", positive=True)
         model.sim_steps_ = meta_number(stats, "sim_steps", 1, limit("STEPS"), integer=True)
+        if "epsilon" in stats:
+            model.epsilon_ = meta_number(stats, "epsilon", positive=True)
+        else:  # a file from before epsilon_ was saved, and before the default knew flat demos
+            model.epsilon_ = _default_epsilon(d, flat=False) if model.epsilon is None else float(model.epsilon)
         model.lyapunov_info_ = dict(stats.get("lyapunov_info", {}))
         model.constraint_points_ = {}
         return model
