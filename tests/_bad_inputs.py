@@ -275,8 +275,8 @@ def _model_mutations(raw: dict) -> dict:
 
 
 #: metadata that is only reported or tunes a later check: odd values there are usable
-_HARMLESS = {"stats.train_seconds", "stats.violation", "stats.speed_scale", "stats.sim_dt", "report.fit_seconds",
-             "report.objective_value", "fitted.n_seen", "report.n_iter", "report.n_constraints"}
+_HARMLESS = {"stats.train_seconds", "stats.violation", "stats.speed_scale", "stats.sim_dt", "stats.epsilon",
+             "report.fit_seconds", "report.objective_value", "fitted.n_seen", "report.n_iter", "report.n_constraints"}
 
 
 def _harmless(label: str) -> bool:
