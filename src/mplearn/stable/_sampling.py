@@ -241,6 +241,10 @@ def lies_flat(points: ArrayLike) -> bool:
     Parameters
     ----------
     points : array-like, shape (n, d)
+
+    Returns
+    -------
+    bool
     """
     points = np.asarray(points, dtype=float)
     if points.ndim != 2 or len(points) == 0:
