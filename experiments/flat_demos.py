@@ -33,7 +33,7 @@ from _results import write
 from mplearn.data import load
 from mplearn.data._lasa import LASA_SINGLE_SHAPES
 from mplearn.metrics import trajectory_error
-from mplearn.stable import ELMCandidate, NiVF, lies_flat
+from mplearn.stable import ELMCandidate, NiVF, lies_flat, relative_spread
 from mplearn.stable._candidates import FLAT_CANDIDATE_EPSILON
 from mplearn.stable._measures import finite_reproductions
 from mplearn.stable._nivf import FLAT_EPSILON
@@ -60,12 +60,9 @@ def cases() -> dict[str, list[Trajectory]]:
                                                                   .standard_normal(stroke.x.shape))]}
 
 
-def relative_spread(demos) -> float:
-    """Smallest over largest singular value of the demos' centred positions (what
-    ``lies_flat`` compares with ``FLAT_SPREAD``)."""
-    X = np.vstack([d.x for d in demos])
-    values = np.linalg.svd(X - X.mean(axis=0), compute_uv=False)
-    return float(values[-1] / values[0]) if len(values) == X.shape[1] else 0.0
+def relative_spread_of(demos) -> float:
+    """The demos' positions' ``relative_spread`` (what ``lies_flat`` compares with 1e-6)."""
+    return relative_spread(np.vstack([d.x for d in demos]))
 
 
 def fit(job) -> dict:
@@ -84,8 +81,9 @@ def fit(job) -> dict:
 
 def main() -> None:
     started = time.perf_counter()
-    names = list(cases())
-    flat = {name: lies_flat(np.vstack([d.x for d in demos])) for name, demos in cases().items()}
+    demos = cases()
+    names = list(demos)
+    flat = {name: lies_flat(np.vstack([d.x for d in demos[name]])) for name in names}
     jobs = [(case, model, setting, seed) for case in names for model in MODELS for setting, _, _ in SETTINGS
             for seed in SEEDS]
     with multiprocessing.get_context("spawn").Pool(2) as pool:
@@ -126,9 +124,9 @@ def main() -> None:
               f"- Mean E_traj on the flat cases: {statistics.mean(o['e_traj'] for o in thesis):.4f} under the "
               f"thesis's epsilon, {statistics.mean(o['e_traj'] for o in default):.4f} with the default.",
               "- Data that do not lie flat keep the thesis's 1e-8: the smallest relative spread (smallest over "
-              f"largest singular value) of a LASA shape is {min(relative_spread(d) for d in lasa):.3f}, of a single "
-              f"LASA demonstration {min(relative_spread([x]) for d in lasa for x in d):.4f}, of the stroke with "
-              f"{100 * NOISE:g} % noise {relative_spread(cases()[names[-1]]):.4f}, against "
+              f"largest singular value) of a LASA shape is {min(relative_spread_of(d) for d in lasa):.3f}, of a single "
+              f"LASA demonstration {min(relative_spread_of([x]) for d in lasa for x in d):.4f}, of the stroke with "
+              f"{100 * NOISE:g} % noise {relative_spread_of(demos[names[-1]]):.4f}, against "
               "`FLAT_SPREAD` = 1e-6.", ""]
     write("flat_demos", lines)
 

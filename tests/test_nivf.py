@@ -24,6 +24,7 @@ from mplearn.stable import (
     fit_pquadratic,
     learn_elm_lyapunov,
     lies_flat,
+    relative_spread,
     reproduce,
     rollout,
     sample_constraints,
@@ -580,6 +581,15 @@ def test_lies_flat_finds_a_line_in_2d_and_a_plane_in_3d_and_not_lasa():
     assert not lies_flat(np.vstack([d.x for d in load("lasa:Line")]))
     with pytest.raises(ValueError, match=r"\(n, d\)"):
         lies_flat(np.ones(3))
+
+
+def test_relative_spread_is_the_ratio_of_the_smallest_to_the_largest_spread():
+    rng = np.random.default_rng(1)
+    frame = np.linalg.qr(rng.normal(size=(2, 2)))[0]   # any rotation: the spread is a property of the shape
+    ellipse = np.array([[3.0 * np.cos(a), 0.6 * np.sin(a)] for a in np.linspace(0, 2 * np.pi, 400, endpoint=False)])
+    assert relative_spread(ellipse @ frame.T + [5.0, -1.0]) == pytest.approx(0.2, rel=1e-9)
+    assert relative_spread(np.ones((5, 3))) == 0.0
+    assert relative_spread(rng.normal(size=(3, 3))) < 1e-12   # 3 points span a plane of 3-D, to rounding
 
 
 @pytest.mark.parametrize("lyapunov", ["pquadratic", "elm"])

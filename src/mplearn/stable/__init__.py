@@ -27,6 +27,7 @@ from mplearn.stable._sampling import (
                                         SamplingResult,
                                         WhitenedReadout,
                                         lies_flat,
+                                        relative_spread,
                                         sample_constraints,
                                         workspace_box,
 )
@@ -37,6 +38,6 @@ __all__ = ["Box", "ConstraintType", "ELMCandidate", "ELMLyapunov", "FixedCandida
            "QuadraticLyapunov", "Rollout", "SamplingResult", "UnstableModelError",
            "WhitenedReadout", "controlled_velocity", "convergence_share", "evaluate_field",
            "fit_pquadratic", "integrate", "learn_elm_lyapunov", "lies_flat", "lyapunov_learner", "lyapunov_violation",
-           "reproduce", "rollout", "sample_constraints", "simulation_settings", "stability_ratio",
+           "relative_spread", "reproduce", "rollout", "sample_constraints", "simulation_settings", "stability_ratio",
            "training_rmse", "trajectory_error", "velocity_error", "verify_field", "violation",
            "workspace_box"]

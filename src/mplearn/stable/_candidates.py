@@ -72,6 +72,13 @@ class PQuadraticCandidate(BaseEstimator):
 FLAT_CANDIDATE_EPSILON = 1e-5
 
 
+def flat_up_to_3d(X: np.ndarray) -> bool:
+    """Whether positions ``X`` (n, d) have at most three dimensions and lie flat
+    (:func:`~mplearn.stable.lies_flat`): where NiVF's and L_ELM's default ``epsilon``
+    regularise more (see :class:`~mplearn.stable.NiVF`)."""
+    return X.shape[1] <= 3 and lies_flat(X)
+
+
 class ELMCandidate(BaseEstimator):
     """``L_ELM``, a network learned under sampled constraints (Eq. 3.18-3.20, Alg. 3.2).
 
@@ -159,8 +166,7 @@ class ELMCandidate(BaseEstimator):
         rng = np.random.default_rng(random_state)  # a Generator passes through: members in sequence
         epsilon = self.epsilon
         if epsilon is None:
-            X = np.asarray(X, dtype=float)
-            epsilon = FLAT_CANDIDATE_EPSILON if X.shape[1] <= 3 and lies_flat(X) else 1e-8
+            epsilon = FLAT_CANDIDATE_EPSILON if flat_up_to_3d(np.asarray(X, dtype=float)) else 1e-8
         fits = [learn_elm_lyapunov(X, V, box, n_hidden=self.n_hidden, epsilon=epsilon,
                                    input_scaling=self.input_scaling, targets=self.targets,
                                    random_state=rng, **shared) for _ in range(int(K))]

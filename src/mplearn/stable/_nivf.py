@@ -46,6 +46,7 @@ from mplearn.stable._candidates import (
     ELMCandidate,
     FixedCandidate,
     PQuadraticCandidate,
+    flat_up_to_3d,
     lyapunov_learner,
 )
 from mplearn.stable._control import controlled_velocity
@@ -56,7 +57,6 @@ from mplearn.stable._sampling import (
     Box,
     ConstraintType,
     WhitenedReadout,
-    lies_flat,
     sample_constraints,
     workspace_box,
 )
@@ -80,11 +80,12 @@ class UnstableModelError(MplearnValueError):
 FLAT_EPSILON = 1e-4
 
 
-def _default_epsilon(n_dims: int, flat: bool) -> float:
+def _default_epsilon(n_dims: int, flat: bool = False) -> float:
     """NiVF's ridge regularisation ``epsilon`` for data of ``n_dims`` dimensions.
 
     1e-8 (Tab. 4.2) up to three dimensions, :data:`FLAT_EPSILON` there for demonstrations
-    that lie flat, 1e-5 beyond (see :class:`NiVF`).
+    that lie flat (``flat``, :func:`~mplearn.stable._candidates.flat_up_to_3d`), 1e-5
+    beyond (see :class:`NiVF`).
     """
     if n_dims > 3:
         return 1e-5
@@ -418,7 +419,7 @@ class NiVF(Persistent, BaseEstimator):
         self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=scaling,
                                         slope=self.slope, bias_range=self.bias_range,
                                         input_low=box.low, input_high=box.high, random_state=rng)
-        self.epsilon_ = _default_epsilon(d, lies_flat(X)) if self.epsilon is None else float(self.epsilon)
+        self.epsilon_ = _default_epsilon(d, flat_up_to_3d(X)) if self.epsilon is None else float(self.epsilon)
         readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon_,
                                   solver=self.solver)
         if self.fixed_point:
@@ -777,7 +778,7 @@ class NiVF(Persistent, BaseEstimator):
         if "epsilon" in stats:
             model.epsilon_ = meta_number(stats, "epsilon", positive=True)
         else:  # a file from before epsilon_ was saved, and before the default knew flat demos
-            model.epsilon_ = _default_epsilon(d, flat=False) if model.epsilon is None else float(model.epsilon)
+            model.epsilon_ = _default_epsilon(d) if model.epsilon is None else float(model.epsilon)
         model.lyapunov_info_ = dict(stats.get("lyapunov_info", {}))
         model.constraint_points_ = {}
         return model

@@ -40,8 +40,8 @@ from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed
 from mplearn.elm._qp import ConstrainedReadout, QPSolverError
 
-__all__ = ["Box", "ConstraintType", "SamplingResult", "WhitenedReadout", "lies_flat", "sample_constraints",
-           "workspace_box"]
+__all__ = ["Box", "ConstraintType", "SamplingResult", "WhitenedReadout", "lies_flat", "relative_spread",
+           "sample_constraints", "workspace_box"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,16 +227,37 @@ def workspace_box(points: ArrayLike, margin: float = 0.4, include: ArrayLike | N
 FLAT_SPREAD = 1e-6
 
 
+def relative_spread(points: ArrayLike) -> float:
+    """The smallest over the largest singular value of the centred ``points``: 0 when they
+    lie in a proper affine subspace (a line in 2-D, a plane in 3-D; always for fewer than
+    ``d + 1`` points), 1 when they spread alike in every direction.
+
+    Parameters
+    ----------
+    points : array-like, shape (n, d)
+
+    Returns
+    -------
+    float
+    """
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or len(points) == 0:
+        raise MplearnValueError(f"points must be an (n, d) array, got shape {points.shape}")
+    values = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    if len(values) < points.shape[1] or not values[0] > 0:
+        return 0.0
+    return float(values[-1] / values[0])
+
+
 def lies_flat(points: ArrayLike) -> bool:
     """Whether ``points`` lie in a proper affine subspace: a straight stroke in 2-D, a
     planar motion in 3-D.
 
-    True when the smallest singular value of the centred points is at most
-    ``FLAT_SPREAD`` (1e-6) times the largest (``d`` values; fewer than ``d + 1`` points
-    always lie flat). Off such a subspace no sample constrains a field learned from
-    the points (see NiVF's ``epsilon``). Data that are not exactly flat are far above
-    the bound: the LASA shapes at least 0.16 (Line), a single LASA demonstration 0.009,
-    a straight stroke with 0.1 % noise 0.0025 (docs/results/flat_demos.md).
+    True when their :func:`relative_spread` is at most ``FLAT_SPREAD`` (1e-6). Off such
+    a subspace no sample constrains a field learned from the points (see NiVF's
+    ``epsilon``). Data that are not exactly flat are far above the bound: the LASA shapes
+    at least 0.16 (Line), a single LASA demonstration 0.009, a straight stroke with 0.1 %
+    noise 0.0025 (docs/results/flat_demos.md).
 
     Parameters
     ----------
@@ -246,13 +267,7 @@ def lies_flat(points: ArrayLike) -> bool:
     -------
     bool
     """
-    points = np.asarray(points, dtype=float)
-    if points.ndim != 2 or len(points) == 0:
-        raise MplearnValueError(f"points must be an (n, d) array, got shape {points.shape}")
-    spread = np.zeros(points.shape[1])
-    values = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
-    spread[:len(values)] = values
-    return bool(spread[-1] <= FLAT_SPREAD * spread[0])
+    return relative_spread(points) <= FLAT_SPREAD
 
 
 class WhitenedReadout:
