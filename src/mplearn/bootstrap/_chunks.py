@@ -33,8 +33,8 @@ from mplearn.trajectory import Trajectory, arc_length_path, cumulative_arc_lengt
 if TYPE_CHECKING:
     from mplearn.decompose import Decomposition
 
-__all__ = ["CHUNK_SOURCES", "generate_chunks", "chunk_trajectory", "demonstrated_pieces",
-           "reproduced_pieces"]
+__all__ = ["CHUNK_SOURCES", "generate_chunks", "chunk_trajectory", "cut_pieces", "demonstrated_pieces",
+           "singles_and_pairs", "reproduced_pieces"]
 
 #: Where the chunks are cut from (see the module notes).
 CHUNK_SOURCES = ("reproduction", "demonstration")
@@ -48,8 +48,13 @@ def reproduced_pieces(decomposition: Decomposition, n_points: int = 50) -> list[
 
 def demonstrated_pieces(decomposition: Decomposition, n_points: int = 50) -> list[np.ndarray]:
     """The demonstration between consecutive segmentation points, shape (n_points, 2) each."""
-    path = decomposition.path
-    return [arc_length_path(path[s.start_index:s.end_index + 1], n_points) for s in decomposition.segments]
+    segments = decomposition.segments
+    return cut_pieces(decomposition.path, [s.start_index for s in segments] + [segments[-1].end_index], n_points)
+
+
+def cut_pieces(path: np.ndarray, points, n_points: int = 50) -> list[np.ndarray]:
+    """``path`` between consecutive sample indices ``points``, shape (n_points, 2) each."""
+    return [arc_length_path(path[a:b + 1], n_points) for a, b in zip(points[:-1], points[1:])]
 
 
 def _place(path: np.ndarray, start, end, n_points: int) -> np.ndarray:
@@ -86,6 +91,11 @@ def generate_chunks(decomposition: Decomposition, n_points: int = 50, min_chord:
     if source not in CHUNK_SOURCES:
         raise MplearnValueError(f"source must be one of {CHUNK_SOURCES}, got {source!r}")
     pieces = (reproduced_pieces if source == "reproduction" else demonstrated_pieces)(decomposition, n_points)
+    return singles_and_pairs(pieces, min_chord)
+
+
+def singles_and_pairs(pieces: list[np.ndarray], min_chord: float = 1e-9) -> tuple[list[np.ndarray], int]:
+    """Every piece and every two consecutive pieces joined, normalised (:func:`generate_chunks`)."""
     candidates = list(pieces) + [np.vstack([a, b[1:]]) for a, b in zip(pieces[:-1], pieces[1:])]
     chunks, skipped = [], 0
     for path in candidates:

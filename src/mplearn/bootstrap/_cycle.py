@@ -56,6 +56,7 @@ from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
 from mplearn.bootstrap._polish import polish
+from mplearn.bootstrap._select import select_iteration, straight_budgets
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
 from mplearn.decompose import Decomposer, Decomposition, PrimitiveLibrary, load_library, validate_path
@@ -63,17 +64,27 @@ from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.metrics import decomposition_error
 from mplearn.trajectory import Trajectory
 
-__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "CYCLES", "TAB_8_1", "STOP_RULES", "margin_decomposer"]
+__all__ = ["Bootstrapper", "bootstrap", "BootstrapResult", "CYCLES", "STRATEGIES", "TAB_8_1", "STOP_RULES",
+           "margin_decomposer"]
 
 #: How the decomposition of step (1) finalises a segment: the intersection and reach
 #: tests of Sec. 7.2.3 at precision ``1 / epsilon``, or a maximum error of ``epsilon``
 #: times the drawing size (:class:`mplearn.decompose.Decomposer`, ``max_error``).
 STOP_RULES = ("intersection", "max_error")
 
-#: Presets of :class:`Bootstrapper` (``mplearn bootstrap --cycle``): ``"payoff"`` is the
-#: default (the measured departures from the text), ``"thesis"`` the cycle as Sec. 8.2 reads.
-CYCLES = {"payoff": {},
-          "thesis": {"chunks": "reproduction", "polish_rounds": 0}}
+#: How the library learns: ``"select"`` (the default) keeps the primitives that pay at a
+#: via-point budget (:mod:`mplearn.bootstrap._select`); ``"grow"`` is Fig. 8.1 as Sec. 8.2
+#: reads it (OS-ELM refinement, deletion by the life counter).
+STRATEGIES = ("select", "grow")
+
+#: Presets of :class:`Bootstrapper` (``mplearn bootstrap --cycle``): ``"compact"`` is the
+#: default; ``"payoff"`` the grow cycle with the measured departures of the previous
+#: default (demonstration chunks, the final polish); ``"thesis"`` the cycle as Sec. 8.2
+#: reads, with Tab. 8.1's hidden layer.
+_GROW = {"strategy": "grow", "input_scaling": 1.0, "bias_scaling": 1.0, "patience": None}
+CYCLES = {"compact": {},
+          "payoff": {**_GROW, "polish_rounds": 3},
+          "thesis": {**_GROW, "chunks": "reproduction", "polish_rounds": 0}}
 
 #: The defaults of Tab. 8.1 (experiments of Sec. 8.3).
 TAB_8_1 = {"error_margin": 0.025, "reach": 2, "regularization": 1e-10, "n_hidden": 15,
@@ -167,12 +178,28 @@ class BootstrapResult:
 class Bootstrapper(BaseEstimator):
     """Bootstrap a primitive library from complex 2-D trajectories (Ch. 8, Fig. 8.1).
 
-    Defaults are those of Tab. 8.1 and Sec. 8.3, except the departures named in the module notes.
+    Defaults are those of Tab. 8.1 and Sec. 8.3, except the departures named in the module
+    notes: the default is the compact cycle (``strategy="select"``,
+    :mod:`mplearn.bootstrap._select`); ``CYCLES["payoff"]`` and ``CYCLES["thesis"]`` are the
+    grow cycle of Fig. 8.1.
 
     Parameters
     ----------
     iterations : int, default 100
-        ``G``, cycles of Fig. 8.1.
+        ``G``, cycles of Fig. 8.1 (at most, with ``patience``).
+    strategy : {"select", "grow"}, default "select"
+        How the library learns (:data:`STRATEGIES`): keep the ``n_primitives`` most used at
+        the via-point ``budget`` (the compact cycle), or refine by OS-ELM and delete by the
+        life counter (Fig. 8.1 as Sec. 8.2 reads).
+    n_primitives : int, default 100
+        ``N``, the compact cycle's library size at most, the straight primitive included
+        (at most twice mjm51's 51; chosen by held-out words, ``fig8_ablation.md``).
+    budget : sequence of float, default (0.4, 0.6)
+        The compact cycle's via-point budgets per demonstration, as fractions of the via
+        points that the straight primitive alone needs under the cycle's stop rule.
+    patience : int or None, default 3
+        Stop after this many iterations without a lower training objective (the compact
+        cycle's ``budget_pmse``, the grow cycle's ``pmse``); ``None`` runs all ``iterations``.
     theta : float, default 0.98
         ``theta``: R^2 (Eq. 8.1) at or above which a chunk refines an existing primitive.
     life : int, default 1
@@ -190,9 +217,10 @@ class Bootstrapper(BaseEstimator):
         ``R``: ELM hidden neurons of each DMP.
     regularization : float, default 1e-10
         ``lambda`` of Eq. (8.2).
-    input_scaling, bias_scaling : float, default 1
+    input_scaling, bias_scaling : float, default 10
         ELM input weights and biases uniform in ``[-a, a]`` (the phase is mapped onto
-        ``[-1, 1]`` first).
+        ``[-1, 1]`` first). Tab. 8.1's ``a = 1`` (the grow presets) leaves the sigmoids
+        nearly linear on the phase, so 15 neurons span little more than a cubic.
     stiffness : float, default 20
         ``K``; the damping is ``2 sqrt(K)``.
     n_steps : int, default 200
@@ -209,9 +237,9 @@ class Bootstrapper(BaseEstimator):
         Cut the training chunks from the demonstration between the segmentation
         points (departure, see the module notes) or, as Sec. 8.2.1 and Fig. 8.2 read,
         from the reproduced trajectory (:func:`generate_chunks`).
-    polish_rounds : int, default 3
+    polish_rounds : int, default 0
         Rounds of the final refinement against the demonstration
-        (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle.
+        (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle, 3 the ``payoff`` preset.
     polish_scaling : float, default 10
         ELM input weights and biases of the refined primitives, uniform in
         ``[-polish_scaling, polish_scaling]``.
@@ -225,17 +253,24 @@ class Bootstrapper(BaseEstimator):
         Per iteration: ``iteration, n_library`` (at its decomposition), ``n_used``
         (segments of the reproduction, all demonstrations), ``n_distinct`` (distinct
         primitives used), ``rmse, pmse, n_via_points, n_chunks, n_new, n_refined,
-        n_deleted, n_library_after``.
+        n_deleted, n_library_after``; the compact cycle adds ``budget_pmse`` and
+        ``n_candidates``.
     result_ : BootstrapResult
         With the decomposition by the final (refined) library.
     """
 
-    def __init__(self, iterations: int = 100, *, decomposer: Decomposer | None = None, theta: float = 0.98,
-                 life: int = 1, n_hidden: int = 15, regularization: float = 1e-10, input_scaling: float = 1.0,
-                 bias_scaling: float = 1.0, stiffness: float = 20.0, n_steps: int = 200, n_points: int = 100,
-                 fit_target: str = "forcing", chunks: str = "demonstration", polish_rounds: int = 3,
+    def __init__(self, iterations: int = 100, *, strategy: str = "select", n_primitives: int = 100,
+                 budget: Sequence[float] = (0.4, 0.6), patience: int | None = 3,
+                 decomposer: Decomposer | None = None, theta: float = 0.98,
+                 life: int = 1, n_hidden: int = 15, regularization: float = 1e-10, input_scaling: float = 10.0,
+                 bias_scaling: float = 10.0, stiffness: float = 20.0, n_steps: int = 200, n_points: int = 100,
+                 fit_target: str = "forcing", chunks: str = "demonstration", polish_rounds: int = 0,
                  polish_scaling: float = 10.0, random_state: int | np.random.Generator | None = None):
         self.iterations = iterations
+        self.strategy = strategy
+        self.n_primitives = n_primitives
+        self.budget = budget
+        self.patience = patience
         self.decomposer = decomposer
         self.theta = theta
         self.life = life
@@ -269,6 +304,15 @@ class Bootstrapper(BaseEstimator):
         integer("n_steps", 10)
         integer("n_points", 10)
         integer("polish_rounds", 0)
+        integer("n_primitives", 2)
+        if self.patience is not None:
+            integer("patience", 1)
+        if self.strategy not in STRATEGIES:
+            raise MplearnValueError(f"strategy must be one of {STRATEGIES}, got {self.strategy!r}")
+        budget = self.budget
+        if (isinstance(budget, (str, bytes)) or not hasattr(budget, "__len__") or len(budget) == 0
+                or not all(is_real(b) and np.isfinite(b) and b > 0 for b in budget)):
+            raise MplearnValueError(f"budget must be a non-empty sequence of positive numbers, got {budget!r}")
         for name in ("regularization", "input_scaling", "bias_scaling", "stiffness", "polish_scaling"):
             positive(name)
         if not is_real(self.theta) or not 0.0 < self.theta < 1.0:
@@ -337,12 +381,17 @@ class Bootstrapper(BaseEstimator):
         library.primitives.precision = self.precision
         params = self._record()
         started = time.perf_counter()
-        history = []
+        history: list[dict] = []
+        budgets = straight_budgets(self, paths) if self.strategy == "select" else None
+        objective = "budget_pmse" if self.strategy == "select" else "pmse"
         for g in range(1, int(self.iterations) + 1):
-            entry = self._iteration(g, paths, library, params, rng)
+            entry = (self._iteration(g, paths, library, params, rng) if budgets is None
+                     else select_iteration(self, g, paths, library, params, rng, budgets))
             history.append(entry)
             if callback is not None:
                 callback(entry)
+            if self.patience is not None and _stalled([e[objective] for e in history], int(self.patience)):
+                break
         decompositions = polish(self, paths, library, params, self.polish_rounds, rng)
         self.library_, self.history_ = library, history
         seed = self.random_state if isinstance(self.random_state, (int, np.integer, type(None))) else None
@@ -397,6 +446,11 @@ class Bootstrapper(BaseEstimator):
                 "decomposition_iterations": int(sum(d.iterations for d in decompositions)),
                 "n_chunks": len(chunks), "n_new": n_new, "n_refined": n_refined,
                 "n_deleted": n_deleted, "n_library_after": len(library)}
+
+
+def _stalled(objective: list[float], patience: int) -> bool:
+    """Whether the last ``patience`` values of ``objective`` all failed to lower its best before them."""
+    return len(objective) > patience and min(objective[-patience:]) >= min(objective[:-patience])
 
 
 def bootstrap(X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory], iterations: int = 100,

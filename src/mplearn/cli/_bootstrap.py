@@ -47,9 +47,14 @@ def bootstrap(
         scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address for the trials."),
         jobs: int | None = typer.Option(None, "--jobs", "-j", help="Worker processes (default: CPUs)."),
         demo: int | None = typer.Option(None, "--demo", help="Which demonstration of each URI (default: the first)."),
-        cycle: str | None = typer.Option(None, "--cycle", help="A preset of the cycle: 'thesis' (Sec. 8.2 "
-                                                               "as written) or the default 'payoff' (see "
-                                                               "Bootstrapper)."),
+        cycle: str | None = typer.Option(None, "--cycle", help="A preset of the cycle: the default "
+                                                               "'compact' (keeps what pays at a via-point "
+                                                               "budget), 'payoff' (the grow cycle with a "
+                                                               "final polish) or 'thesis' (Sec. 8.2 as "
+                                                               "written); see Bootstrapper."),
+        n_primitives: int | None = typer.Option(None, "--n-primitives", help="N: the compact cycle's library "
+                                                                            "size at most (default "
+                                                                            f"{default_of(Bootstrapper, 'n_primitives')})."),
         theta: float | None = typer.Option(None, "--theta", help="R^2 threshold of Eq. (8.1)."),
         life: int | None = typer.Option(None, "--life", help="gamma: initial life counter."),
         error_margin: float | None = typer.Option(None, "--error-margin",
@@ -63,8 +68,11 @@ def bootstrap(
     """Bootstrap a library from one straight primitive (Fig. 8.1); report the learning history.
 
     Every PMSE and via-point count is measured under the cycle's decomposition settings
-    (reported as `precision` and `stop_rule`), and the static sets mjm7 and mjm51 are
-    decomposed under the same settings beside the learned library.
+    (reported as `precision` and `stop_rule`), and the static sets mjm7 and mjm51 and the
+    one-pass library of the same size (no cycle: chunks cut once at mjm51's segmentation
+    points, each encoded as the cycle encodes a primitive) are decomposed under the same
+    settings beside the learned library, split into training data, unseen words and
+    LASA recordings.
     """
     import time
 
@@ -80,9 +88,9 @@ def bootstrap(
         raise MplearnValueError(f"--jobs must be >= 1, got {jobs}")
     X = [d for uri in data for d in _demos(uri, demo)]
     tests = {uri: _demos(uri, None) for uri in (test or [])}
-    given = {"theta": theta, "life": life, "chunks": chunks,
+    given = {"theta": theta, "life": life, "chunks": chunks, "n_primitives": n_primitives,
              "decomposer": None if error_margin is None else margin_decomposer(error_margin)}
-    params: dict[str, Any] = {**CYCLES[cycle or "payoff"], **{k: v for k, v in given.items() if v is not None}}
+    params: dict[str, Any] = {**CYCLES[cycle or "compact"], **{k: v for k, v in given.items() if v is not None}}
     model = Bootstrapper(iterations, **params)
     model._check_params()
     started = time.perf_counter()
@@ -108,23 +116,29 @@ def bootstrap(
 
 
 def _document(model, results, X, tests: dict, data: list[str], seeds: list[int], started: float) -> dict[str, Any]:
-    """The command's JSON document: history, means (and std over trials), static sets beside, tests.
+    """The command's JSON document: history, means (and std over trials), static sets and baselines beside, tests.
 
     ``seconds`` counts from ``started`` (``time.perf_counter``) to the end of the comparisons.
     """
     import time
 
-    from mplearn.bootstrap import compare_with_static, trial_summary
+    from mplearn.bootstrap import compare_with_static, group_totals, same_size_one_pass, trial_summary
     libraries = [r.library for r in results]
-    training = compare_with_static(model, libraries, X)
-    test_rows = [{"uri": uri, **compare_with_static(model, libraries, demos)} for uri, demos in tests.items()]
+    baselines = {"one_pass": same_size_one_pass(X, libraries, model, seeds)}
+    training = compare_with_static(model, libraries, X, baselines=baselines)
+    test_rows = [{"uri": uri, **compare_with_static(model, libraries, demos, baselines=baselines)}
+                 for uri, demos in tests.items()]
+    lasa = [row["uri"] for row in test_rows if row["uri"].startswith("lasa:")]
+    groups = group_totals({"training": training, **{row["uri"]: row for row in test_rows}},
+                          {"training": ["training"], "unseen": [row["uri"] for row in test_rows
+                                                                if row["uri"] not in lasa], "lasa": lasa})
     settings = results[0].decompositions[0].settings
     return {"uri": data[0] if len(data) == 1 else data, "iterations": model.iterations, "trials": len(results),
             "seeds": seeds, **trial_summary(results),
             "precision": settings["precision"], "stop_rule": settings["stop_rule"],
-            "settings": settings, "static": training["static"],
+            "settings": settings, "static": training["static"], "baselines": training["baselines"],
             "pmse_ratio_mjm51": training["pmse_ratio_mjm51"],
-            "equal_via_points": training["equal_via_points"],
+            "equal_via_points": training["equal_via_points"], "groups": groups,
             "seconds": time.perf_counter() - started, "test": test_rows,
             "params": {**results[0].params, "random_state": None}}
 
@@ -147,6 +161,12 @@ def _lines(document: dict[str, Any], data: list[str], out: Path | None) -> list[
               f"(ratio {equal['pmse_ratio_mjm51']:.2f})"
               for label, row in [("training", document), *((f"test {r['uri']}", r) for r in document["test"])]
               for equal in [row["equal_via_points"]]]
+    lines += [f"{name} ({group['n']}): at equal via points learned / mjm51 = "
+              f"{group['equal_via_points']['pmse_ratio_mjm51']:.2f}, learned / one-pass library of the same size "
+              f"(no cycle) = {group['equal_via_points']['pmse_ratio_one_pass']:.2f} (geometric means); under the "
+              f"cycle's rule learned / mjm51 = {group['pmse_ratio_mjm51']:.2f}, wins on PMSE and via points "
+              f"{group['n_wins']} of {group['n']}"
+              for name, group in document["groups"].items()]
     if out is not None:
         lines.append(f"wrote {out}/library.npz and {out}/bootstrap.json")
     return lines
