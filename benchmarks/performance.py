@@ -214,9 +214,10 @@ def demo_time(quick: bool) -> list[str]:
             f"{summary['trials']} bootstrapping trial(s) of {summary['iterations']} iterations and the report "
             f"{summary['seconds']:.0f} s. Its payoff, at equal via points: PMSE "
             f"{train['equal_via_points']['pmse_ratio_mjm51']:.2f}x mjm51's on the training words (wins on "
-            f"{train['equal_via_points']['n_wins']} of {train['n_words']}), "
+            f"{train['equal_via_points']['n_wins']} of {train['n']}), "
             f"{unseen['equal_via_points']['pmse_ratio_mjm51']:.2f}x on the unseen words (wins on "
-            f"{unseen['equal_via_points']['n_wins']} of {unseen['n_words']}).", ""]
+            f"{unseen['equal_via_points']['n_wins']} of {unseen['n']}; "
+            f"{unseen['equal_via_points']['pmse_ratio_one_pass']:.2f}x the one-pass library's of the same size).", ""]
 
 
 # ------------------------------------------------------------------ limits and profiles

@@ -32,7 +32,6 @@ from mplearn.bootstrap import (
     CYCLES,
     Bootstrapper,
     compare_words,
-    group_totals,
     one_pass_library,
     random_cut_library,
     run_trials,
@@ -169,7 +168,6 @@ def main():
     X = [load(f"words:{word}")[0] for word in TRAIN_WORDS]
     data = tests(TEST_WORDS, TEST_LASA)
     validation = tests(VALIDATION_WORDS, VALIDATION_LASA)
-    model = Bootstrapper()
     sections, presets = {}, {}
     for label, params, iterations in (("compact cycle (the default)", {}, 100),
                                       (f"payoff preset (G = {GROW_ITERATIONS})", CYCLES["payoff"], GROW_ITERATIONS),
@@ -181,7 +179,7 @@ def main():
         libraries = same_size(X, [r.library for r in runs], SEEDS, preset)
         evaluated = evaluate(preset, libraries, data)
         sizes = {name: [len(lib) for lib in libs] for name, libs in libraries.items()}
-        sections[label] = (evaluated, sizes, seconds, [len(r.history) for r in runs], runs)
+        sections[label] = (evaluated, sizes, seconds, [len(r.history) for r in runs])
         presets[f"{label.split(' (')[0]}, G = {iterations}"] = (float(np.mean(sizes["learned"])),
                                                              float(np.mean([v["all"] for v in evaluated["learned"]])))
         print(f"{label}: {time.perf_counter() - t0:.0f} s", versus_one_pass(evaluated), flush=True)
@@ -204,7 +202,7 @@ def report(sections: dict, points: dict, seconds: float, n_tests: int) -> list[s
              f"mjm51's, mean ± std over {len(SEEDS)} seeds (each baseline seeded like its learned library); "
              "lower is better, below 1 beats the hand-made set. The thesis compares no library without a cycle; "
              "its only comparison is Tab. 8.2 (`Hello`, 0.52 x mjm51's PMSE with fewer via points).", ""]
-    for label, (evaluated, sizes, secs, iterations, runs) in sections.items():
+    for label, (evaluated, sizes, secs, iterations) in sections.items():
         gain = versus_one_pass(evaluated)
         lines += [f"## {label}", "",
                   f"Fit {np.median(secs):.0f} s median ({np.min(secs):.0f}-{np.max(secs):.0f} s, two fits at once "

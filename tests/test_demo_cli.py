@@ -13,7 +13,8 @@ def test_demo_quick_writes_pictures_and_a_summary(cli, tmp_path):
     assert summary["history"][0]["n_library"] == 1 and summary["n_library"] > 1
     trained = [row for row in summary["words"] if row["trained"]]
     unseen = [row for row in summary["words"] if not row["trained"]]
-    assert [row["word"] for row in trained] == summary["train"] and len(unseen) == len(summary["test"]) > 0
+    assert [row["word"] for row in trained] == summary["train"]
+    assert len(unseen) == len(summary["test"]) + len(summary["test_lasa"]) and summary["test_lasa"]
     # the learned library needs fewer via points than the straight primitive it grew from
     assert sum(row["n_via_points"] for row in trained) < summary["before"]["n_via_points"]
     for row in summary["words"]:        # every learned number beside mjm51's, under the same settings
@@ -23,7 +24,13 @@ def test_demo_quick_writes_pictures_and_a_summary(cli, tmp_path):
         equal = row["equal_via_points"]
         assert equal["via_points"] == row["static"]["mjm51"]["n_via_points"]
         assert equal["n_via_points"] <= equal["via_points"] and equal["static"]["mjm51"]["n_via_points"] <= equal["via_points"]
-    assert summary["unseen"]["equal_via_points"]["n_wins"] == sum(row["equal_via_points"]["wins"] for row in unseen)
+    words = [row for row in unseen if row["word"] in summary["test"]]
+    assert summary["unseen"]["equal_via_points"]["n_wins"] == sum(row["equal_via_points"]["wins"] for row in words)
+    assert summary["lasa"]["n"] == len(summary["test_lasa"])
+    for row in summary["words"]:        # the library without a cycle, of the learned library's size, beside it
+        equal = row["equal_via_points"]
+        assert equal["pmse_ratio_one_pass"] == pytest.approx(equal["pmse"] / equal["baselines"]["one_pass"]["pmse"])
+    assert summary["n_baseline"] == summary["n_library"]
     assert summary["settings"]["precision"] == 40 and summary["settings"]["stop_rule"] == "intersection"
     assert set(summary["pictures"]) == {"library", "decompositions", "learning_curves", "payoff"}
     assert all((tmp_path / name).read_bytes()[:4] == b"\x89PNG" for name in summary["pictures"].values())

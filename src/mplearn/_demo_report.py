@@ -19,32 +19,42 @@ def _verdict(wins: bool) -> str:
 
 def _row(r: dict) -> str:
     mjm51, e = r["static"]["mjm51"], r["equal_via_points"]
-    return (f"<tr><td>{html.escape(r['word'])}</td><td>{'training' if r['trained'] else 'unseen'}</td>"
+    kind = "training" if r["trained"] else ("LASA, unseen" if r["word"].startswith("LASA") else "unseen")
+    return (f"<tr><td>{html.escape(r['word'])}</td><td>{kind}</td>"
             f"<td>{r['pmse']:.3f} &plusmn; {r['pmse_std']:.3f}</td><td>{mjm51['pmse']:.3f}</td>"
             f"<td>{r['n_via_points']:.1f} &plusmn; {r['n_via_points_std']:.1f}</td>"
             f"<td>{mjm51['n_via_points']:g}</td><td>{_verdict(r['wins'])}</td>"
             f"<td>{e['via_points']:g}</td><td>{e['pmse']:.4f} &plusmn; {e['pmse_std']:.4f}</td>"
-            f"<td>{e['static']['mjm51']['pmse']:.4f}</td><td>{e['pmse_ratio_mjm51']:.2f}</td>"
-            f"<td>{_verdict(e['wins'])}</td></tr>")
+            f"<td>{e['baselines']['one_pass']['pmse']:.4f}</td>"
+            f"<td>{e['static']['mjm51']['pmse']:.4f}</td><td>{e['pmse_ratio_one_pass']:.2f}</td>"
+            f"<td>{e['pmse_ratio_mjm51']:.2f}</td><td>{_verdict(e['wins'])}</td></tr>")
+
+
+_GROUPS = (("training", "training words"), ("unseen", "words it never saw"),
+           ("lasa", "LASA recordings it never saw (human handwriting on a tablet)"))
 
 
 def _headline(s: dict) -> str:
-    t, u = s["training"], s["unseen"]
-    text = (f"On the {t['n_words']} training word(s), under the thesis's stop rule, the learned library "
-            f"reproduces the handwriting with <b>{t['pmse_ratio_mjm51']:.2f}&times;</b> the PMSE of the "
-            f"hand-made mjm51 set, using <b>{t['n_via_points']:.1f}</b> via points instead of "
-            f"{t['n_via_points_mjm51']:.1f} (it wins on both counts on {t['n_wins']} of {t['n_words']}).")
-    if u:
-        e = u["equal_via_points"]
-        text += (f" On {u['n_words']} word(s) it never saw, that rule lets it stop at fewer via points "
-                 f"({u['n_via_points']:.1f} against {u['n_via_points_mjm51']:.1f}) with a larger PMSE "
-                 f"({u['pmse_ratio_mjm51']:.2f}&times;; it wins on both counts on {u['n_wins']} of {u['n_words']}). "
-                 f"Given the same number of via points as mjm51 needs, its PMSE is <b>{e['pmse_ratio_mjm51']:.2f}"
-                 f"&times;</b> mjm51's and it wins on <b>{e['n_wins']} of {u['n_words']}</b>.")
-        if e["n_wins"] < u["n_words"]:
-            text += (" Bad: where it loses, the words' shapes (another font, new letters) are not among the "
-                     "pieces of its training words.")
-    return text
+    items = []
+    for key, label in _GROUPS:
+        g = s.get(key)
+        if not g:
+            continue
+        e = g["equal_via_points"]
+        items.append(f"<li>On the {g['n']} {label}, given the via points mjm51 needs: PMSE <b>"
+                     f"{e['pmse_ratio_mjm51']:.2f}&times;</b> mjm51's and <b>{e['pmse_ratio_one_pass']:.2f}&times;"
+                     f"</b> the one-pass library's of the same size (geometric means; it beats mjm51 on "
+                     f"{e['n_wins']} of {g['n']}). Under the thesis's stop rule: {g['pmse_ratio_mjm51']:.2f}&times; "
+                     f"mjm51's PMSE with {g['n_via_points']:.1f} via points against {g['n_via_points_mjm51']:.1f} "
+                     f"(better on both counts on {g['n_wins']} of {g['n']}).</li>")
+    bad = [label for key, label in _GROUPS if s.get(key) and s[key]["equal_via_points"]["pmse_ratio_one_pass"] > 1]
+    verdict = ("Good: below 1 against the one-pass library means the cycle bought accuracy that cutting the "
+               "training words once does not. " +
+               (f"Bad: on the {' and the '.join(bad)} the library cut once is better: there the cycle does not "
+                "earn its keep." if bad else
+                "Bad: under the thesis's stop rule the learned library stops at longer, looser segments on "
+                "handwriting it never saw, so it wins there less often than at equal via points."))
+    return f"<ul>{''.join(items)}</ul><p>{verdict}</p>"
 
 
 def render_demo_report(s: dict, thesis: str) -> str:
@@ -58,9 +68,11 @@ def render_demo_report(s: dict, thesis: str) -> str:
 <style>{_STYLE}</style></head><body>
 <h1>Bootstrapping movement primitives from complex trajectories</h1>
 <p>The system of {thesis} (Ch. 8): a library that starts with <b>one straight primitive</b> decomposes
-handwritten words into primitives, learns new primitives from the pieces it finds, refines and deletes
-them, {s['iterations']} times (Fig. 8.1). Trained on {', '.join(html.escape(w) for w in s['train'])};
-{s['trials']} trial(s) with different seeds; {s['seconds']:.0f} s in all.</p>
+handwritten words into primitives, makes candidates of the pieces it finds and keeps the
+{s['n_library']:.0f} primitives that reproduce the training words best at a budget of via points
+({s['n_iterations']:.1f} iterations on average, at most {s['iterations']}; Fig. 8.1 with the compact
+consolidation). Trained on {', '.join(html.escape(w) for w in s['train'])}; {s['trials']} trial(s) with
+different seeds; {s['seconds']:.0f} s in all.</p>
 <div class="box">{_headline(s)}</div>
 <div class="defs"><b>How to read the numbers.</b> A word is <i>decomposed</i> into a sequence of library
 primitives, each rotated and scaled onto a piece of the word (Ch. 7).
@@ -69,7 +81,10 @@ its reproduction by the primitives, in mm&sup2; (letters are 25 mm high): <b>low
 <b>Via points</b> are the points inside the word where one primitive hands over to the next: <b>fewer is
 more compact</b>. Both libraries are judged under identical settings: precision p = {settings['precision']:g}
 (the primitives' thickness is 1/p of the drawing's height) and stop rule '{settings['stop_rule']}' ({stop}).
-mjm51 and mjm7 are the hand-made minimum-jerk sets of Ch. 7 (51 and 7 primitives).
+mjm51 and mjm7 are the hand-made minimum-jerk sets of Ch. 7 (51 and 7 primitives). The <b>one-pass
+library</b> is what the cycle must beat: no cycle at all, the training words decomposed once by mjm51, every
+segment and pair of segments cut out and encoded as the cycle encodes a primitive, a random subset of the
+learned library's size ({s['n_baseline']:.0f} primitives).
 <b>Two comparisons.</b> Under the stop rule a library of many handwriting pieces stops at longer, looser
 segments: it spends what it learned on compactness, and its PMSE answers a different question than
 mjm51's. <i>At equal via points</i> each word gets the number of via points mjm51 needs, and every
@@ -77,26 +92,26 @@ library the decomposition with the least PMSE within that budget (a dynamic prog
 then only accuracy differs.</div>
 <h2>What the learned library buys</h2>
 <table><tr><th colspan="7" style="text-align:left">the cycle's stop rule (each library finds its own via
-points)</th><th colspan="5" style="text-align:left">at equal via points K (the number mjm51 needs)</th></tr>
+points)</th><th colspan="7" style="text-align:left">at equal via points K (the number mjm51 needs)</th></tr>
 <tr><th>word</th><th></th><th>learned PMSE [mm&sup2;]</th><th>mjm51 PMSE</th><th>learned via points</th>
-<th>mjm51 via points</th><th></th><th>K</th><th>learned PMSE</th><th>mjm51 PMSE</th><th>learned / mjm51</th>
-<th></th></tr>{rows}</table>
+<th>mjm51 via points</th><th></th><th>K</th><th>learned PMSE</th><th>one-pass PMSE</th><th>mjm51 PMSE</th>
+<th>learned / one-pass</th><th>learned / mjm51</th><th></th></tr>{rows}</table>
 <figure><img src="{p['payoff']}" alt="PMSE and via points per word">
 <figcaption>Left and middle: PMSE (log scale) and via points per word under the cycle's stop rule; right:
-PMSE when every library gets the same number of via points. Good: a green bar lower than the grey one
-(mjm51). Bad: a word where the learned library needs more via points or has a larger PMSE; words marked *
-were never seen in training.</figcaption></figure>
+PMSE when every library gets the same number of via points. Good: a green bar (learned) lower than the
+blue one (one pass, no cycle) and the grey one (mjm51). Bad: a word where the learned library needs more via
+points or has a larger PMSE; words and recordings marked * were never seen in training.</figcaption></figure>
 <h2>Decompositions side by side</h2>
 <figure><img src="{p['decompositions']}" alt="decompositions">
 <figcaption>Grey: the written word; green: its reproduction by the placed primitives; purple dots: the via
 points and the two ends. Left the learned library, right mjm51, under the same settings: the training word
-under the cycle's stop rule, the unseen words at equal via points. Good: the green line covers the grey one
-with few dots.</figcaption></figure>
+under the cycle's stop rule, an unseen word and a LASA recording at equal via points. Good: the green line
+covers the grey one with few dots.</figcaption></figure>
 <h2>The learned library</h2>
 <figure><img src="{p['library']}" alt="library">
 <figcaption>Every primitive in its own frame, from its start (dot) to its end at distance 1 (dashed chord
 for scale). The first is the straight primitive the cycle started from; the others are pieces of
-handwriting that the cycle learned (Sec. 8.2). u = how often the decompositions used it, a = iterations
+handwriting that the cycle kept (Sec. 8.2). u = how often the budget decompositions used it, a = iterations
 in the library, l = life counter (a primitive is deleted when it drops below 1, Sec. 8.2.3).</figcaption></figure>
 <h2>Learning curves</h2>
 <figure><img src="{p['learning_curves']}" alt="learning curves">
@@ -104,14 +119,16 @@ in the library, l = life counter (a primitive is deleted when it drops below 1, 
 decomposition; middle: the reproduction's RMSE (&radic;PMSE); right: via points. With only the straight
 primitive (iteration 1) the {len(s['train'])} training word(s) need {s['before']['n_via_points']} via points in all,
 for a mean PMSE of {s['before']['pmse']:.3f} mm&sup2;. Within a few iterations learned primitives replace runs of short segments:
-the via points drop from {s['history'][0]['n_via_points']:.0f} to {s['history'][-1]['n_via_points']:.0f} and the error <i>rises</i> to the decomposition's tolerance (the cycle buys
-compactness, not accuracy). Spikes are single trials in which a new primitive briefly gave a worse
-decomposition; the next iteration recovers. The accuracy in the table above comes after the last
-iteration, when the used primitives are refined against the handwriting itself.</figcaption></figure>
+the via points drop from {s['history'][0]['n_via_points']:.0f} to {s['history'][-1]['n_via_points']:.0f} and the error <i>rises</i> to the decomposition's tolerance (under the
+stop rule the cycle buys compactness). The accuracy at equal via points in the table above is what the
+cycle optimises: the least PMSE of the training words at a budget of via points. Curves end where the
+cycle stopped (no lower training PMSE for 3 iterations); a trial that stopped early holds its last value.</figcaption></figure>
 <h2>Where this departs from the thesis</h2>
-<p>The cycle's defaults depart from the text where measurement showed it pays off (each departure, its
-measurement and the text's reading, which stays available as <code>mplearn bootstrap --cycle thesis</code>,
+<p>The cycle's defaults depart from the text where measurement showed it pays off: the consolidation keeps
+the primitives a least-PMSE decomposition at a via-point budget uses most, instead of refining by OS-ELM and
+deleting by the life counter alone, since that cycle bought nothing over a library cut once (each departure,
+its measurement and the text's reading, which stays available as <code>mplearn bootstrap --cycle thesis</code>,
 are listed in the documentation of <code>mplearn.bootstrap.Bootstrapper</code> and in
-<code>docs/results/tab8_2_static_vs_bootstrapped.md</code>). The words are Hershey font renderings, not the
-thesis's tablet recordings.</p>
+<code>docs/results/fig8_ablation.md</code>). The training words are Hershey font renderings, not the
+thesis's tablet recordings; the LASA recordings are human handwriting.</p>
 </body></html>"""

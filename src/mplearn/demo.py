@@ -5,12 +5,15 @@ A library that starts with one straight primitive is bootstrapped (Ch. 8, Fig. 8
 (:data:`TRAIN_WORDS`, Hershey renderings shipped with the package), in several trials.
 Every learned library and the static hand-made sets ``mjm51`` and ``mjm7`` (Ch. 7) then
 decompose the training words and words the library never saw (:data:`TEST_WORDS`)
-under *identical* decomposition settings, in two ways: under the cycle's stop rule
-(each library finds its own number of via points; the thesis's comparison, Tab. 8.2) and
-at equal via points (each word gets the number mjm51 needs, every library the least
-point-wise mean squared error, PMSE, within it). So the report shows what bootstrapping
-bought: compactness on the words it learned from, accuracy at equal compactness on words
-it never saw. Written to the output folder: ``report.html`` and its pictures,
+and the first LASA recording of a few shapes (human handwriting on a tablet,
+:data:`TEST_LASA`) under *identical* decomposition settings, in two ways: under the
+cycle's stop rule (each library finds its own number of via points; the thesis's
+comparison, Tab. 8.2) and at equal via points (each word gets the number mjm51 needs,
+every library the least point-wise mean squared error, PMSE, within it). Beside them
+stands the library *without a cycle* of the same size (:func:`mplearn.bootstrap.
+one_pass_library`: the chunks of one decomposition by mjm51, each encoded once), so the
+report shows what the cycle bought over not running it. Written to the output folder:
+``report.html`` and its pictures,
 ``library.npz`` (the first trial's library, loadable by ``mplearn decompose
 --library``) and ``summary.json`` with the ratios.
 """
@@ -27,14 +30,16 @@ import numpy as np
 from mplearn._atomic import atomic_write
 from mplearn._typing import PathLike
 
-__all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "THESIS"]
+__all__ = ["run_demo", "TRAIN_WORDS", "TEST_WORDS", "TEST_LASA", "THESIS"]
 
 #: The words the library is bootstrapped from (Tab. 8.2's word and seven more: 24 letters).
 TRAIN_WORDS = ("Hello", "world", "quick", "brown", "fox", "jumps", "over", "lazy")
 #: Words the library never saw: other words and another font.
 TEST_WORDS = ("minimum", "lemma", "Amarsi", "dog", "Hello@scriptc")
-#: Iterations and trial seeds of the full demo and of ``quick``.
-FULL, QUICK = (10, (0, 1)), (3, (0,))
+#: Human handwriting the library never saw: the first LASA recording of these shapes.
+TEST_LASA = ("Sshape", "Leaf_1", "Snake", "Khamesh")
+#: Iterations (at most: the cycle stops once it stalls) and trial seeds of the full demo and of ``quick``.
+FULL, QUICK = (100, (0, 1)), (3, (0,))
 #: The reference the demo reproduces.
 THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajectories</i>, "
           "doctoral thesis, Bielefeld University")
@@ -48,8 +53,8 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
     out : str or Path
         Output folder (created when missing).
     quick : bool
-        One trial of 3 iterations on two training words and two test words (seconds)
-        instead of two trials of 10 on all of them.
+        One trial of 3 iterations on two training words, two test words and one LASA
+        recording (seconds) instead of two trials on all of them.
     progress : rich.progress.Progress or mplearn.cli._common.PlainProgress, optional
         Advanced once per finished trial and once for the report.
     n_jobs : int, optional
@@ -60,38 +65,51 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
     dict
         The summary written to ``summary.json``.
     """
-    from mplearn.bootstrap import BootstrapLibrary, Bootstrapper, run_trials, trial_history
+    from mplearn.bootstrap import (
+        BootstrapLibrary,
+        Bootstrapper,
+        compare_words,
+        group_totals,
+        run_trials,
+        same_size_one_pass,
+        trial_history,
+    )
     from mplearn.data import load
 
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    words, test_words = (TRAIN_WORDS[:2], TEST_WORDS[:2]) if quick else (TRAIN_WORDS, TEST_WORDS)
+    words, test_words, shapes = ((TRAIN_WORDS[:2], TEST_WORDS[:2], TEST_LASA[:1]) if quick
+                                 else (TRAIN_WORDS, TEST_WORDS, TEST_LASA))
     iterations, trial_seeds = QUICK if quick else FULL
     seeds = list(trial_seeds)
     train = [load(f"words:{word}")[0] for word in words]
     tests = {word: load(f"words:{word}")[0] for word in test_words}
+    recordings = {f"LASA {shape}": load(f"lasa:{shape}")[0] for shape in shapes}
     model = Bootstrapper(iterations)
     task = (progress.add_task(f"{len(seeds)} bootstrapping trial(s), then the report", total=len(seeds) + 1)
             if progress is not None else None)
     results = run_trials(train, seeds, iterations, n_jobs=n_jobs,
                          on_done=(lambda r: progress.advance(task)) if progress is not None else None)
-    from mplearn.bootstrap import compare_words
-    compared = compare_words(model, [r.library for r in results],
-                             {word: [demo] for word, demo in [*zip(words, train), *tests.items()]}, n_jobs=n_jobs)
+    libraries = [r.library for r in results]
+    baselines = {"one_pass": same_size_one_pass(train, libraries, model, seeds)}
+    data = {word: [demo] for word, demo in [*zip(words, train), *tests.items(), *recordings.items()]}
+    compared = compare_words(model, libraries, data, n_jobs=n_jobs, baselines=baselines)
     rows = [{"word": word, "trained": word in words, **row} for word, row in compared.items()]
-    summary = {"out": str(out), "train": list(words), "test": list(test_words), "iterations": iterations,
-               "trials": len(results), "seeds": seeds, "quick": quick,
-               "settings": results[0].decompositions[0].settings, "words": rows,
-               "training": _totals([r for r in rows if r["trained"]]),
-               "unseen": _totals([r for r in rows if not r["trained"]]),
+    groups = group_totals(compared, {"training": list(words), "unseen": list(tests), "lasa": list(recordings)})
+    summary = {"out": str(out), "train": list(words), "test": list(test_words), "test_lasa": list(recordings),
+               "iterations": iterations, "trials": len(results), "seeds": seeds, "quick": quick,
+               "settings": results[0].decompositions[0].settings, "words": rows, **groups,
                "n_library": float(np.mean([len(r.library) for r in results])),
+               "n_baseline": float(np.mean([len(b) for b in baselines["one_pass"]])),
+               "n_iterations": float(np.mean([len(r.history) for r in results])),
                "history": trial_history(results), "library_file": "library.npz", "report": "report.html"}
     before = model.decompose(train, BootstrapLibrary(precision=model.precision))   # the straight primitive alone
     summary["before"] = {"pmse": float(np.mean([d.pmse for d in before])),
                          "n_via_points": int(sum(d.n_via_points for d in before))}
     results[0].library.save(out / "library.npz")
-    summary["pictures"] = _figures(out, model, results, summary, train[0], tests)
+    shown = {**dict(list(tests.items())[:1]), **dict(list(recordings.items())[:1])}
+    summary["pictures"] = _figures(out, model, results, summary, train[0], shown)
     if progress is not None:
         progress.advance(task)
     summary["seconds"] = time.perf_counter() - started
@@ -99,20 +117,6 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
     with atomic_write(out / "summary.json") as stream:
         json.dump(summary, stream, indent=2)
     return summary
-
-
-def _totals(rows: list[dict]) -> dict:
-    """Means over words of the ratio and the via points, and how many words the library wins."""
-    if not rows:
-        return {}
-    equal = [r["equal_via_points"] for r in rows]
-    return {"n_words": len(rows), "pmse_ratio_mjm51": float(np.mean([r["pmse_ratio_mjm51"] for r in rows])),
-            "n_via_points": float(np.mean([r["n_via_points"] for r in rows])),
-            "n_via_points_mjm51": float(np.mean([r["static"]["mjm51"]["n_via_points"] for r in rows])),
-            "n_wins": int(sum(r["wins"] for r in rows)),
-            "equal_via_points": {"pmse_ratio_mjm51": float(np.mean([e["pmse_ratio_mjm51"] for e in equal])),
-                                 "via_points": float(np.mean([e["via_points"] for e in equal])),
-                                 "n_wins": int(sum(e["wins"] for e in equal))}}
 
 
 def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> dict:
@@ -130,14 +134,17 @@ def _figures(out: Path, model, results, summary: dict, first, tests: dict) -> di
               (axes[1], lambda r: r, "n_via_points", "via points, cycle's stop rule"),
               (axes[2], lambda r: r["equal_via_points"], "pmse", "PMSE [mm²] at equal via points"))
     for ax, part, key, label in panels:
-        ax.bar(x - 0.27, [part(r)[key] for r in rows], 0.27, yerr=[part(r)[f"{key}_std"] for r in rows],
+        ax.bar(x - 0.3, [part(r)[key] for r in rows], 0.2, yerr=[part(r)[f"{key}_std"] for r in rows],
                capsize=2, label=f"learned (mean ± std of {len(results)} trials)", color="tab:green")
-        ax.bar(x, [part(r)["static"]["mjm51"][key] for r in rows], 0.27, label="static mjm51", color="tab:gray")
-        ax.bar(x + 0.27, [part(r)["static"]["mjm7"][key] for r in rows], 0.27, label="static mjm7", color="0.8")
+        ax.bar(x - 0.1, [part(r)["baselines"]["one_pass"][key] for r in rows], 0.2,
+               yerr=[part(r)["baselines"]["one_pass"][f"{key}_std"] for r in rows], capsize=2,
+               label="one pass, no cycle, same size", color="tab:blue")
+        ax.bar(x + 0.1, [part(r)["static"]["mjm51"][key] for r in rows], 0.2, label="static mjm51", color="tab:gray")
+        ax.bar(x + 0.3, [part(r)["static"]["mjm7"][key] for r in rows], 0.2, label="static mjm7", color="0.8")
         ax.set_xticks(x, names, rotation=45, ha="right", fontsize=8)
         ax.set_ylabel(label + (" (lower is better)" if key == "pmse" else " (fewer is more compact)"),
                       fontsize=8)
-        ax.set_xlabel("word (* = never seen in training)")
+        ax.set_xlabel("word or LASA recording (* = never seen in training)")
         if key == "pmse":
             ax.set_yscale("log")
     axes[0].legend(fontsize=7)

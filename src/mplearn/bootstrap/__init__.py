@@ -41,11 +41,11 @@ from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._similarity import assign_chunks, path_r2, r2_scores
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary, PrimitiveState
 from mplearn.bootstrap._toy import three_parabolas
-from mplearn.bootstrap._trials import HISTORY_KEYS, run_trials, trial_history, trial_summary
+from mplearn.bootstrap._trials import HISTORY_KEYS, held_histories, run_trials, trial_history, trial_summary
 from mplearn.bootstrap._variants import AMARSI_RECIPES, amarsi_demonstrations, vary_handwriting
 
 __all__ = ["BASELINES", "one_pass_library", "random_cut_library", "same_size_one_pass", "group_totals", "STRATEGIES",
            "CHUNK_SOURCES", "CYCLES", "STATIC_LIBRARIES", "compare_with_static", "compare_words", "STOP_RULES", "STRAIGHT", "TAB_8_1", "polish", "BootstrapLibrary", "BootstrapResult", "Bootstrapper",
            "PrimitiveState", "assign_chunks", "bootstrap", "chunk_trajectory", "demonstrated_pieces", "generate_chunks",
            "path_r2", "r2_scores", "reproduced_pieces", "run_trials", "three_parabolas", "AMARSI_RECIPES", "amarsi_demonstrations", "vary_handwriting", "plot_learning_curves",
-           "margin_decomposer", "HISTORY_KEYS", "trial_history", "trial_summary"]
+           "margin_decomposer", "HISTORY_KEYS", "held_histories", "trial_history", "trial_summary"]

@@ -25,13 +25,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mplearn._errors import MplearnValueError
-from mplearn._typing import ArrayLike, LibrarySpec
+from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import cut_pieces, generate_chunks, singles_and_pairs
 from mplearn.bootstrap._select import encode_chunks
 from mplearn.bootstrap._state import BootstrapLibrary
 
 if TYPE_CHECKING:
     from mplearn.bootstrap._cycle import Bootstrapper
+    from mplearn.decompose import PrimitiveLibrary
     from mplearn.trajectory import Trajectory
 
 __all__ = ["one_pass_library", "random_cut_library", "BASELINES"]
@@ -41,7 +42,7 @@ BASELINES = ("one_pass", "random_cuts")
 
 
 def one_pass_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], size: int | None = None, *,
-                     segmentation: LibrarySpec = "mjm51", model: Bootstrapper | None = None,
+                     segmentation: PrimitiveLibrary | BootstrapLibrary | str = "mjm51", model: Bootstrapper | None = None,
                      random_state: int | np.random.Generator | None = None) -> BootstrapLibrary:
     """The one-pass library: chunks at one decomposition's segmentation points, each encoded once.
 
@@ -50,8 +51,8 @@ def one_pass_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike
     X : Trajectory, array-like (n_steps, 2), or list of them
         The training demonstrations.
     size : int, optional
-        Primitives of the library, the straight one included (at least 2); default every
-        chunk. A random subset of the chunks when fewer.
+        Primitives of the library, the straight one included (at least 2): a random subset
+        of the chunks, or every chunk when there are fewer (the default).
     segmentation : library spec, default "mjm51"
         The library whose decomposition under the cycle's stop rule cuts the chunks.
     model : Bootstrapper, optional
@@ -70,7 +71,7 @@ def one_pass_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike
 
 
 def random_cut_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], size: int | None = None, *,
-                       segmentation: LibrarySpec = "mjm51", model: Bootstrapper | None = None,
+                       segmentation: PrimitiveLibrary | BootstrapLibrary | str = "mjm51", model: Bootstrapper | None = None,
                        random_state: int | np.random.Generator | None = None) -> BootstrapLibrary:
     """Chunks cut at random points (as many per demonstration as ``segmentation`` finds), each encoded once.
 
@@ -110,7 +111,10 @@ def _encoded(chunks: list[np.ndarray], size: int | None, model: Bootstrapper,
 def same_size_one_pass(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike],
                        libraries: Sequence[BootstrapLibrary], model: Bootstrapper | None = None,
                        seeds: Sequence[int | None] | None = None) -> list[BootstrapLibrary]:
-    """One :func:`one_pass_library` per learned library, of its size (seeded by ``seeds``, default 0, 1, ...)."""
+    """One :func:`one_pass_library` per learned library, of its size (seeded by ``seeds``, default 0, 1, ...).
+
+    A baseline holds every chunk when there are fewer chunks than the learned library has primitives.
+    """
     seeds = list(range(len(libraries))) if seeds is None else list(seeds)
     return [one_pass_library(X, len(library), model=model, random_state=seed)
             for library, seed in zip(libraries, seeds)]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -27,7 +27,7 @@ _LEARNED = "learned"
 
 def compare_with_static(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str],
                         demos: Sequence[Trajectory | ArrayLike], equal_via_points: bool = True,
-                        baselines: dict[str, Sequence[BootstrapLibrary | PrimitiveLibrary | str]] | None = None) -> dict:
+                        baselines: Mapping[str, Sequence[BootstrapLibrary | PrimitiveLibrary | str]] | None = None) -> dict:
     """Decompose ``demos`` with each learned library, the baselines and the static sets, identically.
 
     Two comparisons, each under settings shared by all libraries:
@@ -89,7 +89,7 @@ def compare_with_static(model: Bootstrapper, libraries: Sequence[BootstrapLibrar
 
 def compare_words(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | PrimitiveLibrary | str], words: dict,
                   n_jobs: int | None = None, equal_via_points: bool = True,
-                  baselines: dict[str, Sequence[BootstrapLibrary | PrimitiveLibrary | str]] | None = None) -> dict:
+                  baselines: Mapping[str, Sequence[BootstrapLibrary | PrimitiveLibrary | str]] | None = None) -> dict:
     """:func:`compare_with_static` for each entry of ``words``, in parallel processes.
 
     Parameters
@@ -171,7 +171,7 @@ def group_totals(rows: dict[str, dict], groups: dict[str, Sequence[str]]) -> dic
         via points both at most mjm51's); under ``equal_via_points`` the geometric means
         of every ``pmse_ratio_*`` and ``n_wins`` (PMSE at most mjm51's).
     """
-    totals = {}
+    totals: dict[str, dict[str, Any]] = {}
     for group, labels in groups.items():
         members = [rows[label] for label in labels]
         if not members:

@@ -1,6 +1,7 @@
 """The bootstrapping cycle of Fig. 8.1: decompose, self-generate chunks, learn, consolidate.
 
-One iteration (``g = 1 .. G``):
+The grow cycle (``strategy="grow"``, the presets ``CYCLES["thesis"]`` and
+``CYCLES["payoff"]``), one iteration (``g = 1 .. G``):
 
 1. *Decompose* every demonstration with the current library (Ch. 7; Tab. 8.1: error
    margin ``epsilon`` = 0.025 read as the primitives' thickness relative to the drawing
@@ -21,24 +22,36 @@ One iteration (``g = 1 .. G``):
    straight primitive. Primitives created in this iteration start with
    ``life = gamma`` and are first judged by the next decomposition.
 
-After the ``G`` iterations the used primitives are refined against the demonstration
-(:func:`~mplearn.bootstrap.polish`, departure, below).
+With ``polish_rounds`` the used primitives are then refined against the demonstration
+(:func:`~mplearn.bootstrap.polish`).
+
+The default is the compact cycle (``strategy="select"``, ``CYCLES["compact"]``,
+:mod:`mplearn.bootstrap._select`): steps 1-3 as above, but each chunk group is a
+candidate that competes with the library, and step 5 keeps the ``n_primitives``
+primitives and candidates that a least-PMSE decomposition at a via-point budget uses
+most; the cycle stops once that training objective stalls (``patience``).
 
 The RMSE of an iteration is the point-wise RMSE of the reproduction,
 ``sqrt(PMSE)`` of Eq. (7.2) (units of the demonstration), averaged over the
 demonstrations.
 
-Departures from the text (the defaults; ``CYCLES["thesis"]`` restores the text's
-reading, ``mplearn bootstrap --cycle thesis``), measured on ``words:Hello`` against
-the static mjm51 set under identical settings (10 seeds,
+Departures from the text (``CYCLES["thesis"]`` restores the text's reading, ``mplearn
+bootstrap --cycle thesis``), measured against the static mjm51 set and against libraries
+without a cycle under identical settings (``docs/results/fig8_ablation.md``,
 ``docs/results/tab8_2_static_vs_bootstrapped.md``):
 
+* ``strategy="select"``: the grow cycle bought nothing over a library cut once from the
+  training words (a random subset of the one-pass chunks of its size reproduced unseen
+  words and LASA recordings better, and its library grew to some 240 primitives); the
+  compact cycle keeps at most 100 and beats that baseline (``fig8_ablation.md``).
+* ``input_scaling = bias_scaling = 10``: each new DMP's hidden layer is sharper than
+  Tab. 8.1's ``a = 1``, whose sigmoids are nearly linear on the phase.
 * ``chunks="demonstration"``: the training chunks are the handwriting between the
   segmentation points, not the library's reproduction of it. With the text's chunks
-  the learned library's PMSE was 1.48x mjm51's; with these, 0.62x.
-* ``polish_rounds=3``: the final consolidation refits every used primitive to the
-  pieces of the demonstration it explains, with a sharper hidden layer
-  (``polish_scaling``); the text consolidates by deletion only.
+  the grow cycle's library's PMSE on ``Hello`` was 1.48x mjm51's; with these, 0.62x.
+* ``CYCLES["payoff"]``, the previous default: the grow cycle with ``polish_rounds=3``,
+  a final refit of every used primitive to the pieces of the demonstration it
+  explains, with a sharper hidden layer (``polish_scaling``).
 """
 
 from __future__ import annotations
@@ -55,6 +68,7 @@ from mplearn._estimator import BaseEstimator, check_fitted, is_real
 from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
+from mplearn.bootstrap._parallel import connect, decompose_all
 from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._select import select_iteration, straight_budgets
 from mplearn.bootstrap._similarity import assign_chunks
@@ -351,14 +365,17 @@ class Bootstrapper(BaseEstimator):
                                  "precision": self.precision})
 
     def decompose(self, X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory],
-                  library: PrimitiveLibrary | BootstrapLibrary | str | None = None) -> list[Decomposition]:
-        """Decompose demonstrations with ``library`` (default: the learned ``library_``)."""
+                  library: PrimitiveLibrary | BootstrapLibrary | str | None = None,
+                  client: Any = None) -> list[Decomposition]:
+        """Decompose demonstrations with ``library`` (default: the learned ``library_``),
+        here or on a Dask ``client``'s workers (:func:`~mplearn.bootstrap._parallel.decompose_all`)."""
         decomposer = self.decomposer_for(library)
-        return [decomposer.fit(x).result_ for x in as_paths(X)]
+        return decompose_all([(decomposer, x) for x in as_paths(X)], client)
 
     def fit(self, X: ArrayLike | Trajectory | Sequence[ArrayLike | Trajectory],
             library: BootstrapLibrary | None = None,
-            callback: Callable[[dict[str, Any]], object] | None = None) -> Bootstrapper:
+            callback: Callable[[dict[str, Any]], object] | None = None,
+            scheduler: str | None = None) -> Bootstrapper:
         """Run ``iterations`` cycles of Fig. 8.1 on the demonstrations ``X``.
 
         Parameters
@@ -369,6 +386,9 @@ class Bootstrapper(BaseEstimator):
             Continue from this library (it is copied); default: only the straight primitive.
         callback : callable, optional
             Called as ``callback(entry)`` with each iteration's history entry.
+        scheduler : str, optional
+            Address of a Dask scheduler (``tcp://host:8786``): each iteration's
+            decompositions then run on its workers (the same run as here, to rounding).
 
         Returns
         -------
@@ -376,17 +396,23 @@ class Bootstrapper(BaseEstimator):
         """
         self._check_params()
         paths = as_paths(X)
+        if scheduler is None:
+            return self._fit(paths, library, callback, None)
+        with connect(scheduler) as client:
+            return self._fit(paths, library, callback, client)
+
+    def _fit(self, paths, library, callback, client) -> Bootstrapper:
         rng = np.random.default_rng(self.random_state)
         library = BootstrapLibrary(precision=self.precision) if library is None else library.copy()
         library.primitives.precision = self.precision
         params = self._record()
         started = time.perf_counter()
         history: list[dict] = []
-        budgets = straight_budgets(self, paths) if self.strategy == "select" else None
+        budgets = straight_budgets(self, paths, client) if self.strategy == "select" else None
         objective = "budget_pmse" if self.strategy == "select" else "pmse"
         for g in range(1, int(self.iterations) + 1):
-            entry = (self._iteration(g, paths, library, params, rng) if budgets is None
-                     else select_iteration(self, g, paths, library, params, rng, budgets))
+            entry = (self._iteration(g, paths, library, params, rng, client) if budgets is None
+                     else select_iteration(self, g, paths, library, params, rng, budgets, client))
             history.append(entry)
             if callback is not None:
                 callback(entry)
@@ -407,8 +433,8 @@ class Bootstrapper(BaseEstimator):
                       if key != "library"}
         return {**self.get_params(deep=False), "decomposer": decomposer}
 
-    def _iteration(self, g, paths, library, params, rng) -> dict:
-        decompositions = self.decompose(paths, library)                      # (1)
+    def _iteration(self, g, paths, library, params, rng, client) -> dict:
+        decompositions = self.decompose(paths, library, client)              # (1)
         existing = library.ids
         used: dict[str, int] = {}
         chunks = []

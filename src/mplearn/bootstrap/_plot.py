@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mplearn.bootstrap._trials import held_histories
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -22,7 +24,8 @@ def plot_learning_curves(histories: Sequence[Sequence[dict[str, Any]]], axes: Se
     Parameters
     ----------
     histories : list of list of dict
-        One history per trial (``BootstrapResult.history``).
+        One history per trial (``BootstrapResult.history``); one that stopped early holds
+        its last values.
     axes : two or three matplotlib Axes, optional
         Counts on the first, RMSE on the second, and with a third the via points of the
         decompositions (summed over the demonstrations).
@@ -42,6 +45,7 @@ def plot_learning_curves(histories: Sequence[Sequence[dict[str, Any]]], axes: Se
         curves.append(("n_via_points", "via points", "tab:purple", axes[2]))
         axes[2].set_xlabel("iteration")
         axes[2].set_ylabel("via points")
+    histories = held_histories(histories)
     g = np.array([e["iteration"] for e in histories[0]])
     for key, label, color, ax in curves:
         values = np.array([[e[key] for e in history] for history in histories], dtype=float)

@@ -22,7 +22,8 @@ and keeps Fig. 8.1's steps:
 4. *Consolidate at the budget*: every demonstration is decomposed with the library and
    its candidates at each budget ``K = round(b * K_line)``, a fraction ``b`` of the via
    points the straight primitive alone needs under the cycle's rule, by the least-PMSE
-   decomposition within it (:func:`mplearn.decompose.optimal_segmentation`). A primitive
+   decomposition within it (:func:`mplearn.decompose.optimal_segmentation`; the cycle's
+   other decomposition settings, whatever its stop rule and criterion). A primitive
    or candidate the budget decompositions use gains a life, one they do not use loses one
    and goes below ``life`` = 1 (Sec. 8.2.3); of the rest the ``n_primitives`` most used
    stay (the straight primitive always).
@@ -36,13 +37,15 @@ budget (a Lloyd step) changed the held-out PMSE by under 1 % in the measurements
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mplearn.bootstrap._chunks import generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
+from mplearn.bootstrap._parallel import decompose_all
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
 from mplearn.metrics import decomposition_error
@@ -53,7 +56,7 @@ if TYPE_CHECKING:
 __all__ = ["straight_budgets", "select_iteration", "encode_chunks"]
 
 
-def straight_budgets(model: Bootstrapper, paths: Sequence[np.ndarray]) -> list[list[int]]:
+def straight_budgets(model: Bootstrapper, paths: Sequence[np.ndarray], client: Any = None) -> list[list[int]]:
     """The via-point budgets of step (4): ``round(b * K_line)`` per demonstration and budget ``b``.
 
     Parameters
@@ -61,6 +64,8 @@ def straight_budgets(model: Bootstrapper, paths: Sequence[np.ndarray]) -> list[l
     model : Bootstrapper
         Its decomposition settings and ``budget`` fractions.
     paths : list of ndarray, shape (n_steps, 2)
+    client : dask.distributed.Client, optional
+        Decompose on its workers.
 
     Returns
     -------
@@ -68,7 +73,7 @@ def straight_budgets(model: Bootstrapper, paths: Sequence[np.ndarray]) -> list[l
         For each demonstration, one budget (at least 1) per fraction of ``model.budget``.
     """
     line = BootstrapLibrary(precision=model.precision)
-    counts = [d.n_via_points for d in model.decompose(paths, line)]
+    counts = [d.n_via_points for d in model.decompose(paths, line, client)]
     return [[max(1, int(round(float(b) * count))) for b in model.budget] for count in counts]
 
 
@@ -106,16 +111,20 @@ def encode_chunks(library: BootstrapLibrary, groups: Sequence[Sequence[np.ndarra
 
 
 def select_iteration(model: Bootstrapper, g: int, paths: Sequence[np.ndarray], library: BootstrapLibrary,
-                     params: dict, rng: np.random.Generator, budgets: Sequence[Sequence[int]]) -> dict:
+                     params: dict, rng: np.random.Generator, budgets: Sequence[Sequence[int]],
+                     client: Any = None) -> dict:
     """One iteration of the compact cycle (see the module notes); changes ``library`` in place.
+
+    Its decompositions run here or, with a Dask ``client``, on the cluster's workers.
 
     Returns
     -------
     dict
-        The history entry: the keys of :attr:`Bootstrapper.history_`, with ``budget_pmse``
-        (the training objective) and ``n_candidates`` (library and candidates at step 4).
+        The history entry: the keys of :attr:`Bootstrapper.history_` (``n_deleted`` counts
+        the candidates that were not kept too), with ``budget_pmse`` (the training
+        objective) and ``n_candidates`` (library and candidates at step 4).
     """
-    decompositions = model.decompose(paths, library)                                      # (1)
+    decompositions = model.decompose(paths, library, client)                              # (1)
     chunks = [c for d in decompositions for c in generate_chunks(d, source=model.chunks)[0]]   # (2)
     existing = library.ids
     labels, _ = assign_chunks(chunks, np.empty((0, model.n_points, 2)), model.theta, model.n_points)
@@ -125,14 +134,13 @@ def select_iteration(model: Bootstrapper, g: int, paths: Sequence[np.ndarray], l
     encode_chunks(library, list(groups.values()), params, rng, g, model.life)              # (3)
     candidates = library.ids
     decomposer = model.decomposer_for(library)                                           # (4)
-    at_budget, used = [], {}
-    for path, path_budgets in zip(paths, budgets):
-        for k in path_budgets:
-            decomposer.via_points = int(k)
-            result = decomposer.fit(path).result_
-            at_budget.append(result)
-            for segment in result.segments:
-                used[segment.primitive] = used.get(segment.primitive, 0) + 1
+    decomposer.set_params(criterion="pmse", max_error=None)    # the least PMSE within K, whatever the stop rule
+    at_budget = decompose_all([(copy.copy(decomposer).set_params(via_points=int(k)), path)
+                               for path, path_budgets in zip(paths, budgets) for k in path_budgets], client)
+    used: dict[str, int] = {}
+    for result in at_budget:
+        for segment in result.segments:
+            used[segment.primitive] = used.get(segment.primitive, 0) + 1
     deleted = library.consolidate(candidates, used)
     ranked = sorted((id for id in library.ids if id != STRAIGHT), key=lambda id: -used.get(id, 0))
     for id in ranked[max(0, int(model.n_primitives) - 1):]:
@@ -145,6 +153,6 @@ def select_iteration(model: Bootstrapper, g: int, paths: Sequence[np.ndarray], l
             "n_via_points": int(sum(d.n_via_points for d in decompositions)),
             "decomposition_iterations": int(sum(d.iterations for d in decompositions)),
             "n_chunks": len(chunks), "n_new": len(candidates) - len(existing), "n_refined": 0,
-            "n_deleted": len([id for id in deleted if id not in candidates[len(existing):]]),
+            "n_deleted": len(deleted),
             "n_candidates": len(candidates), "budget_pmse": decomposition_error(at_budget, squared=True),
             "n_library_after": len(library)}

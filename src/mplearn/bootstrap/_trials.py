@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from mplearn.bootstrap._cycle import BootstrapResult
     from mplearn.trajectory import Trajectory
 
-__all__ = ["HISTORY_KEYS", "run_trials", "trial_history", "trial_summary"]
+__all__ = ["HISTORY_KEYS", "held_histories", "run_trials", "trial_history", "trial_summary"]
 
 #: the per-iteration values of :attr:`Bootstrapper.history_` that :func:`trial_history` summarises
 HISTORY_KEYS = ("n_library", "n_used", "rmse", "pmse", "n_via_points", "n_distinct")
@@ -60,15 +60,9 @@ def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], see
     as_paths(X)
     done = on_done or (lambda result: None)
     if scheduler is not None:
-        try:
-            from dask.distributed import Client, as_completed
-        except ImportError as error:  # pragma: no cover
-            raise MplearnValueError("--scheduler needs dask[distributed] installed") from error
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as error:
-            raise MplearnValueError(f"cannot reach the Dask scheduler at {scheduler!r}: {error}") from None
-        with client:
+        from mplearn.bootstrap._parallel import connect
+        with connect(scheduler) as client:
+            from dask.distributed import as_completed
             futures = [client.submit(_one, X, seed, iterations, params, pure=False) for seed in seeds]
             for future in as_completed(futures):
                 done(future.result())
@@ -94,13 +88,21 @@ def _mean_std(values: Sequence[float]) -> tuple[float, float]:
     return float(np.mean(values)), float(np.std(values))
 
 
+def held_histories(histories: Sequence[Sequence[dict[str, Any]]]) -> list[list[dict[str, Any]]]:
+    """Histories of one length: a trial that stopped early holds its last entry (renumbered) to the longest."""
+    longest = max(len(history) for history in histories)
+    return [list(history) + [{**history[-1], "iteration": g} for g in range(len(history) + 1, longest + 1)]
+            for history in histories]
+
+
 def trial_history(results: Sequence[BootstrapResult], keys: Sequence[str] = HISTORY_KEYS) -> list[dict[str, Any]]:
     """The learning history over trials: per iteration, one trial's values, or their mean and ``<key>_std``.
 
     Parameters
     ----------
     results : sequence of BootstrapResult
-        Trials of equal ``iterations`` (e.g. from :func:`run_trials`).
+        Trials (e.g. from :func:`run_trials`); one that stopped early (``patience``) holds
+        its last values (:func:`held_histories`).
     keys : sequence of str, default HISTORY_KEYS
         Which values of each history entry.
 
@@ -112,11 +114,12 @@ def trial_history(results: Sequence[BootstrapResult], keys: Sequence[str] = HIST
     """
     if not results:
         raise MplearnValueError("results must hold at least one trial")
+    histories = held_histories([r.history for r in results])
     history = []
-    for g in range(len(results[0].history)):
+    for g in range(len(histories[0])):
         entry: dict[str, Any] = {"iteration": g + 1}
         for key in keys:
-            values = [r.history[g][key] for r in results]
+            values = [h[g][key] for h in histories]
             if len(results) == 1:
                 entry[key] = values[0]
             else:

@@ -44,7 +44,10 @@ def bootstrap(
                                                                    "learned library (repeat the option)."),
         out: Path | None = output_option(None, "--out", "-o", help="Folder for library.npz and bootstrap.json.",
                                          folder=True),
-        scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address for the trials."),
+        scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address "
+                                                                       "(tcp://host:8786): one trial's "
+                                                                       "decompositions, or several trials, "
+                                                                       "run on its workers."),
         jobs: int | None = typer.Option(None, "--jobs", "-j", help="Worker processes (default: CPUs)."),
         demo: int | None = typer.Option(None, "--demo", help="Which demonstration of each URI (default: the first)."),
         cycle: str | None = typer.Option(None, "--cycle", help="A preset of the cycle: the default "
@@ -96,10 +99,11 @@ def bootstrap(
     started = time.perf_counter()
     seeds = [seed + i for i in range(trials)]
     with progress(quiet) as bar:
-        if trials == 1 and scheduler is None:
+        if trials == 1:
             task = bar.add_task("bootstrapping", total=iterations)
             results = [Bootstrapper(iterations, random_state=seeds[0], **params)
-                       .fit(X, callback=lambda entry: bar.advance(task)).result_]
+                       .fit(X, callback=lambda entry: bar.advance(task), scheduler=scheduler).result_]
+            bar.advance(task, iterations - len(results[0].history))    # the cycle stopped early (patience)
         else:
             task = bar.add_task(f"{trials} trials", total=trials)
             results = run_trials(X, seeds, iterations, n_jobs=jobs, scheduler=scheduler,

@@ -180,10 +180,10 @@ def _bootstrap(demos, params, report):
     class Live(Bootstrapper):
         # the cycle decomposes with the current library at the start of every iteration
         # (Fig. 8.1, block 1): that is where the live library is seen
-        def decompose(self, X, library=None):
+        def decompose(self, X, library=None, client=None):
             if library is not None:
                 self.live_ = library
-            return super().decompose(X, library)
+            return super().decompose(X, library, client)
 
     started = time.perf_counter()
     model = Live(params["iterations"], random_state=params["seed"])
