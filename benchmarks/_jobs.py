@@ -359,18 +359,23 @@ def job_etraj(spec):
 
 
 def timed_decompositions(model) -> dict:
-    """Wrap ``model.decompose`` (a Bootstrapper's step 1) so that ``spent["decompose"]`` sums its seconds."""
-    spent = {"decompose": 0.0}
-    original = model.decompose
+    """Time every decomposition of a Bootstrapper's run in this process: ``spent["decompose"]`` sums their seconds.
 
-    def decompose(X, library=None):
+    Wraps the one function through which the cycle decomposes (``mplearn.bootstrap._parallel``),
+    under the cycle's rule and at the budgets alike; ``model`` is the Bootstrapper to be timed.
+    """
+    from mplearn.bootstrap import _parallel
+    spent = {"decompose": 0.0}
+    original = _parallel._decompose
+
+    def decompose(task):
         began = time.perf_counter()
         try:
-            return original(X, library)
+            return original(task)
         finally:
             spent["decompose"] += time.perf_counter() - began
 
-    model.decompose = decompose
+    _parallel._decompose = decompose
     return spent
 
 

@@ -6,7 +6,8 @@ equal via points (each test's budget K is the number mjm51 needs under the cycle
 p = 40, and every library gets the least-PMSE decomposition within K) and under the
 cycle's stop rule. Libraries, all learned from the same eight training words:
 
-* the compact cycle (the default, :class:`mplearn.bootstrap.Bootstrapper`), 10 seeds;
+* the compact cycle (the default, :class:`mplearn.bootstrap.Bootstrapper`), 10 seeds, and
+  the same with the final polish of the payoff preset (``polish_rounds=3``);
 * the text's grow cycle (``--cycle thesis``) and the previous default (``--cycle payoff``);
 * without a cycle, of the same size and encoding as each learned library (seeded like it):
   the one-pass library (every single and pair chunk cut once at mjm51's segmentation
@@ -17,7 +18,7 @@ The library size N of the default is chosen on validation data that is neither t
 nor tested (four other words, four other LASA shapes): the curve of held-out PMSE
 against N for the compact cycle and the one-pass library.
 
-Run in a plain shell: ``python experiments/fig8_ablation.py`` (about 40 minutes on 2 cores).
+Run in a plain shell: ``python experiments/fig8_ablation.py`` (about 45 minutes on 2 cores).
 """
 
 import os
@@ -170,6 +171,7 @@ def main():
     validation = tests(VALIDATION_WORDS, VALIDATION_LASA)
     sections, presets = {}, {}
     for label, params, iterations in (("compact cycle (the default)", {}, 100),
+                                      ("compact cycle + final polish (polish_rounds=3)", {"polish_rounds": 3}, 100),
                                       (f"payoff preset (G = {GROW_ITERATIONS})", CYCLES["payoff"], GROW_ITERATIONS),
                                       (f"thesis preset (G = {GROW_ITERATIONS})", CYCLES["thesis"], GROW_ITERATIONS)):
         t0 = time.perf_counter()

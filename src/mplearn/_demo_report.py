@@ -47,9 +47,11 @@ def _headline(s: dict) -> str:
                      f"{e['n_wins']} of {g['n']}). Under the thesis's stop rule: {g['pmse_ratio_mjm51']:.2f}&times; "
                      f"mjm51's PMSE with {g['n_via_points']:.1f} via points against {g['n_via_points_mjm51']:.1f} "
                      f"(better on both counts on {g['n_wins']} of {g['n']}).</li>")
-    bad = [label for key, label in _GROUPS if s.get(key) and s[key]["equal_via_points"]["pmse_ratio_one_pass"] > 1]
-    verdict = ("Good: below 1 against the one-pass library means the cycle bought accuracy that cutting the "
-               "training words once does not. " +
+    bad = [label for key, label in _GROUPS[1:]
+           if s.get(key) and s[key]["equal_via_points"]["pmse_ratio_one_pass"] > 1]
+    verdict = ("Good: below 1 against the one-pass library on what it never saw means the cycle bought accuracy "
+               "that cutting the training words once does not (on the training words themselves the one-pass "
+               "library holds their very pieces). " +
                (f"Bad: on the {' and the '.join(bad)} the library cut once is better: there the cycle does not "
                 "earn its keep." if bad else
                 "Bad: under the thesis's stop rule the learned library stops at longer, looser segments on "
