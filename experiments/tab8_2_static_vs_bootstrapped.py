@@ -1,10 +1,12 @@
 """Tab. 8.2: ``Hello`` with the static mjm51 set against the bootstrapped library.
 
-Bootstrapping: G = 100 iterations, 10 trials (seeds 0-9), from the straight primitive
-alone, with the default cycle (:class:`mplearn.bootstrap.Bootstrapper`: chunks cut from
-the demonstration, refinement of the used primitives against the demonstration at the
-end) and with the cycle as the text reads (``CYCLES["thesis"]``), plus the two
-ablations between them. Every library and mjm51 decompose ``Hello`` under identical
+Bootstrapping: G = 100 iterations at most, 10 trials (seeds 0-9), from the straight
+primitive alone, with the default cycle (:class:`mplearn.bootstrap.Bootstrapper`, the
+compact cycle: it stops once its training objective stalls), the same with the final
+refinement of the used primitives against the demonstration (``polish_rounds=3``), the
+previous default (``CYCLES["payoff"]``: the grow cycle with chunks cut from the
+demonstration and that refinement) and the cycle as the text reads (``CYCLES["thesis"]``).
+Every library and mjm51 decompose ``Hello`` under identical
 settings: the cycle's own (precision p = 1 / epsilon = 40, intersection stop rule,
 reach 2, PMSE criterion; :meth:`Bootstrapper.decomposer`). A second table holds the
 default cycle's libraries and mjm51 to other identical settings (p = 60, 100, the
@@ -29,10 +31,12 @@ ITERATIONS = 100
 #: (label, Bootstrapper parameters) of the cycles compared.
 #: (label, Bootstrapper parameters, seeds) of the cycles compared; the ablations on fewer seeds.
 SEEDS = list(range(10))
-VARIANTS = [("default: demonstration chunks + refinement against the demonstration", {}, SEEDS),
-            ("thesis text: reproduction chunks, no refinement (`--cycle thesis`)", CYCLES["thesis"], SEEDS),
-            ("ablation: demonstration chunks, no refinement", {"polish_rounds": 0}, SEEDS[:4]),
-            ("ablation: reproduction chunks + refinement", {"chunks": "reproduction"}, SEEDS[:4])]
+VARIANTS = [("default: the compact cycle", {}, SEEDS),
+            ("the compact cycle + refinement against the demonstration (`polish_rounds=3`)", {"polish_rounds": 3},
+             SEEDS),
+            ("previous default (`--cycle payoff`): grow cycle, demonstration chunks + refinement", CYCLES["payoff"],
+             SEEDS),
+            ("thesis text: reproduction chunks, no refinement (`--cycle thesis`)", CYCLES["thesis"], SEEDS)]
 #: Other identical settings for the default cycle's libraries and mjm51.
 SETTINGS = [("p = 60", {"precision": 60}), ("p = 100", {"precision": 100}),
             ("max error 0.025, p = 40", {"precision": 40, "max_error": 0.025})]
@@ -78,8 +82,8 @@ def main():
         f"Made by `experiments/tab8_2_static_vs_bootstrapped.py` ({machine_note()}). `words:Hello` is the "
         "Hershey rendering (25 mm letters), so PMSE is in mm²; the thesis does not state its unit, so "
         "compare ratios, not values.",
-        f"Every library (10 trials, seeds 0-9; the ablations 4 trials; G = {ITERATIONS}, from the straight "
-        "primitive alone) and "
+        f"Every library (10 trials, seeds 0-9; G = {ITERATIONS}, at most for the compact cycle; from the "
+        "straight primitive alone) and "
         f"mjm51 decompose `Hello` under identical settings: p = {static['settings']['precision']:g}, stop "
         f"rule '{static['settings']['stop_rule']}', reach 2, PMSE criterion. mjm51 there: PMSE "
         f"{static['pmse']:.4f} mm² with {static['n_via_points']:g} via points "
@@ -92,7 +96,8 @@ def main():
         "| thesis, static mjm51 (Tab. 8.2) | 6.9984 | | | 51 | 25 | 21 | |",
         "| thesis, learned (Tab. 8.2) | 3.65 ± 1.92 | 0.52 | | 52.10 ± 11.59 | 16.9 ± 1.66 | 14.2 ± 1.4 | |",
         "",
-        f"**Target** (issue 12): learned PMSE ≤ 0.5 × mjm51's with fewer via points. Default cycle: "
+        f"**Target** (issues 12, 30): learned PMSE ≤ 0.5 × mjm51's with fewer via points, at most 102 "
+        "primitives. Default cycle: "
         f"**{default.mean():.2f} ± {default.std():.2f}** over 10 seeds, {int(np.sum(default <= 0.5))} of 10 "
         "trials at or below 0.5.",
         "",
@@ -100,6 +105,10 @@ def main():
         "",
         "## What each departure buys",
         "",
+        "- *The compact cycle* (the default; `docs/results/fig8_ablation.md`): candidates from every segment "
+        "and pair of the library's own segmentation compete with its primitives, and a least-PMSE "
+        "decomposition at a via-point budget keeps the 100 most used. It optimises accuracy at a budget, so "
+        "on `Hello` it is judged at equal via points (second table) as well as under the stop rule here.",
         "- *Chunks from the demonstration* (Sec. 8.2.1 and Fig. 8.2 say the *reproduced* trajectory): a new "
         "primitive learns the handwriting between two segmentation points, not the library's current "
         "reproduction of it, so the library holds pieces of the word itself. That the thesis's numbers "
@@ -114,6 +123,8 @@ def main():
         "0.36. Used *inside* the cycle, the sharper layer made the library worse (probe, seeds 0-1: "
         "1.39× with 17 via points): exact copies of chunks let the decomposition stop at longer, looser "
         "segments. Used once at the end, it fits the segmentation the cycle settled on.",
+        "",
+        "The rows of the grow cycle are those of the previous default; the probes above were made on it.",
         "",
         "## The default cycle's libraries under other identical settings",
         "",
