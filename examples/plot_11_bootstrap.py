@@ -2,7 +2,9 @@
 Bootstrapping a library from one straight primitive
 ===================================================
 
-The cycle of Fig. 8.1: decompose the demonstration with the current library, cut it
+The text's cycle of Fig. 8.1 (``CYCLES["thesis"]``; the default compact cycle keeps instead
+the primitives that a decomposition at a budget of via points uses most): decompose the
+demonstration with the current library, cut it
 into chunks at the segmentation points, and let each chunk either refine the
 primitive it resembles (R^2 of Eq. 8.1 at least ``theta``, OS-ELM update of Eq.
 8.4-8.5) or become a new primitive (Eq. 8.2-8.3); primitives that are not used lose
@@ -12,11 +14,11 @@ iterations: the library grows, then the decomposition needs fewer, better primit
 
 import matplotlib.pyplot as plt
 
-from mplearn.bootstrap import Bootstrapper, plot_learning_curves, three_parabolas
+from mplearn.bootstrap import CYCLES, Bootstrapper, plot_learning_curves, three_parabolas
 from mplearn.decompose import plot_decomposition, plot_library
 
 toy = three_parabolas()
-model = Bootstrapper(iterations=20, random_state=0).fit(toy)
+model = Bootstrapper(iterations=20, random_state=0, **CYCLES["thesis"]).fit(toy)
 result = model.result_
 print(f"{len(result.library)} primitives learned, final RMSE {result.history[-1]['rmse']:.3g} (units of the chord)")
 

@@ -9,7 +9,7 @@ import sys
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import mean_std, trials, write
-from mplearn.bootstrap import plot_learning_curves, three_parabolas
+from mplearn.bootstrap import CYCLES, plot_learning_curves, three_parabolas
 from mplearn.bootstrap._toy import PARABOLAS
 from mplearn.decompose import plot_decomposition, plot_library
 from mplearn.plot import _pyplot
@@ -17,7 +17,7 @@ from mplearn.plot import _pyplot
 
 def main():
     toy = three_parabolas()
-    results = trials(toy, 20)
+    results = trials(toy, 20, **CYCLES["payoff"])
     figure = _pyplot().figure(figsize=(11, 6.5))
     grid = figure.add_gridspec(2, 2)
     ax = figure.add_subplot(grid[0, 0])
@@ -35,7 +35,7 @@ def main():
         "# Fig. 8.3: bootstrapping on three concatenated parabolas",
         "",
         "Made by `experiments/fig8_3_parabolas.py`: `mplearn.bootstrap.three_parabolas()` "
-        f"(chord, angle [deg], height/chord of each arch: {PARABOLAS}), the default cycle of `Bootstrapper` (Tab. 8.1 with the departures of Tab. 8.2), "
+        f"(chord, angle [deg], height/chord of each arch: {PARABOLAS}), the grow cycle of Fig. 8.1 (`--cycle payoff`, the default before issue 30: Tab. 8.1 with the departures of Tab. 8.2), "
         "20 iterations, 10 trials (seeds 0-9).",
         "",
         "![Fig. 8.3](fig8_3_parabolas.png)",

@@ -15,7 +15,7 @@ import numpy as np
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import mean_std, trials, write
-from mplearn.bootstrap import AMARSI_RECIPES, Bootstrapper, amarsi_demonstrations, compare_words, plot_learning_curves
+from mplearn.bootstrap import AMARSI_RECIPES, CYCLES, Bootstrapper, amarsi_demonstrations, compare_words, plot_learning_curves
 from mplearn.decompose import plot_decomposition, plot_library
 from mplearn.plot import _pyplot
 
@@ -24,8 +24,8 @@ ITERATIONS = 100
 
 def main():
     demos = amarsi_demonstrations()
-    results = trials(demos[0], ITERATIONS)
-    model = Bootstrapper(ITERATIONS)
+    results = trials(demos[0], ITERATIONS, **CYCLES["payoff"])
+    model = Bootstrapper(ITERATIONS, **CYCLES["payoff"])
     compared = list(compare_words(model, [r.library for r in results],
                                   {i: [d] for i, d in enumerate(demos)}).values())
     rmse = np.array([[np.sqrt(model.decompose(d, r.library)[0].pmse) for d in demos] for r in results])
@@ -61,7 +61,7 @@ def main():
     lines = [
         "# Fig. 8.4-8.5: bootstrapping on Amarsi and generalising to three more demonstrations",
         "",
-        "Made by `experiments/fig8_4_5_amarsi.py`: the default cycle of `Bootstrapper` (Tab. 8.1 with the departures of Tab. 8.2: chunks from the demonstration, refinement against it), 100 iterations, 10 trials "
+        "Made by `experiments/fig8_4_5_amarsi.py`: the grow cycle of Fig. 8.1 (`--cycle payoff`, the default before issue 30: Tab. 8.1 with the departures of Tab. 8.2: chunks from the demonstration, refinement against it), 100 iterations, 10 trials "
         "(seeds 0-9), trained on Amarsi 1 only.",
         "",
         "No handwritten recordings ship with mplearn. Amarsi 1 is `words:Amarsi` (Hershey "

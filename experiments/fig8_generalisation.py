@@ -1,6 +1,8 @@
 """Generalisation of a bootstrapped library to handwriting it never saw (issue 12, after Fig. 8.5).
 
-Two libraries are bootstrapped with the default cycle: one from ``words:Hello`` alone
+Two libraries are bootstrapped with the grow cycle of the ``payoff`` preset (the default
+before issue 30; the compact default is measured in ``fig8_ablation.py``, beside libraries
+without a cycle): one from ``words:Hello`` alone
 (G = 100, as in Tab. 8.2) and one from eight words at once (:data:`WORDS`, G = 40: each
 iteration sees eight words). Each then decomposes every test word, beside
 the static sets mjm7 and mjm51, under the same settings (the cycle's: p = 40,
@@ -19,7 +21,7 @@ import numpy as np
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import machine_note, trials, write
-from mplearn.bootstrap import Bootstrapper, amarsi_demonstrations, compare_words
+from mplearn.bootstrap import CYCLES, Bootstrapper, amarsi_demonstrations, compare_words
 from mplearn.data import load
 
 SEEDS = list(range(10))
@@ -129,7 +131,7 @@ def main():
               "learned / mjm51 at K | |")
     for label, trained, iterations in LIBRARIES:
         X = [load(f"words:{word}")[0] for word in trained]
-        runs = trials(X, iterations, seeds=SEEDS)
+        runs = trials(X, iterations, seeds=SEEDS, **CYCLES["payoff"])
         trained_libraries[f"learned {label} (seed {SEEDS[0]})"] = runs[0].library
         rows, wins = table(runs, {**{w: x for w, x in zip(trained, X)}, **words}, trained)
         counted = wins["counted"]

@@ -42,7 +42,7 @@ def test_bootstrap_trials_report_means_under_the_given_error_margin(cli, toy_csv
 
 
 @pytest.mark.parametrize("extra", [["--iterations", "0"], ["--theta", "1.5"], ["--trials", "0"],
-                                   ["--life", "0"], ["--error-margin", "-1"]])
+                                   ["--life", "0"], ["--error-margin", "-1"], ["--n-primitives", "1"]])
 def test_bad_options_give_one_line_and_status_2(cli, toy_csv, extra):
     status, out, err = cli("bootstrap", "--data", toy_csv, *extra, "--json")
     assert status == 2 and out == "" and len(err.strip().splitlines()) == 1
@@ -143,3 +143,16 @@ def test_heartbeat_says_a_long_step_is_still_working(capsys):
     with heartbeat("fit", quiet=True, interval=0.01):
         time.sleep(0.05)
     assert capsys.readouterr().err == ""
+
+
+def test_bootstrap_reports_the_one_pass_library_and_the_groups(cli, toy_csv):
+    status, out, err = cli("bootstrap", "--data", toy_csv, "--iterations", "2", "--test", "words:dog",
+                           "--test", "lasa:Sshape", "--json")
+    assert status == 0, err
+    document = json.loads(out)
+    assert set(document["groups"]) == {"training", "unseen", "lasa"}
+    assert document["groups"]["lasa"]["n"] == 1 and document["groups"]["unseen"]["n"] == 1
+    sshape = next(row for row in document["test"] if row["uri"] == "lasa:Sshape")["equal_via_points"]
+    assert document["groups"]["lasa"]["equal_via_points"]["pmse_ratio_one_pass"] == pytest.approx(
+        sshape["pmse"] / sshape["baselines"]["one_pass"]["pmse"])
+    assert set(document["baselines"]) == {"one_pass"} and document["params"]["strategy"] == "select"

@@ -42,10 +42,12 @@ __all__ = ["FISHING_BOOTSTRAP", "FISHING_DECOMPOSITION", "FishingSkill"]
 #: The bootstrapping parameters of Sec. 8.4: Tab. 8.1, "only the error margin epsilon is
 #: slightly increased to cope with the noise in the data" (0.075, the skill's ``error_margin``,
 #: decomposed by :func:`~mplearn.bootstrap.margin_decomposer` with ``FISHING_DECOMPOSITION``);
-#: given explicitly so that the skill does not change with the library's defaults.
+#: given explicitly so that the skill does not change with the library's defaults: the grow
+#: cycle of Fig. 8.1 with the final polish (``CYCLES["payoff"]``), as ``fig8_8_robot_fishing`` measured it.
 FISHING_BOOTSTRAP: dict[str, Any] = {"theta": 0.98, "life": 1, "n_hidden": 15, "regularization": 1e-10,
                      "input_scaling": 1.0, "bias_scaling": 1.0, "stiffness": 20.0, "n_steps": 200,
-                     "n_points": 100, "fit_target": "forcing", "chunks": "reproduction"}
+                     "n_points": 100, "fit_target": "forcing", "chunks": "reproduction",
+                     "strategy": "grow", "polish_rounds": 3, "patience": None}
 FISHING_DECOMPOSITION: dict[str, Any] = {"reach": 2, "criterion": "pmse", "n_points": 100}
 
 _MM = 1000.0
