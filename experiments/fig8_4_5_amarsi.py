@@ -15,7 +15,14 @@ import numpy as np
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import mean_std, trials, write
-from mplearn.bootstrap import AMARSI_RECIPES, CYCLES, Bootstrapper, amarsi_demonstrations, compare_words, plot_learning_curves
+from mplearn.bootstrap import (
+    AMARSI_RECIPES,
+    CYCLES,
+    Bootstrapper,
+    amarsi_demonstrations,
+    compare_words,
+    plot_learning_curves,
+)
 from mplearn.decompose import plot_decomposition, plot_library
 from mplearn.plot import _pyplot
 

@@ -5,6 +5,7 @@ bootstrapped (the compact default cycle) from the first recording of eight shape
 (:data:`TRAIN_SHAPES`) and decomposes, at equal via points (each test's K is the number
 mjm51 needs under the cycle's rule, p = 40):
 
+* *the training recordings* themselves;
 * *held-out recordings of the same shapes*: recordings 2-7 of each training shape;
 * *other shapes*: the first recording of eight shapes it never saw (:data:`TEST_SHAPES`);
 * *words*: four Hershey words.
@@ -37,8 +38,9 @@ def groups() -> dict:
                 for i, demo in enumerate(load(f"lasa:{shape}")) if i > 0}
     other = {f"{shape} #1": [load(f"lasa:{shape}")[0]] for shape in TEST_SHAPES}
     words = {word: [load(f"words:{word}")[0]] for word in TEST_WORDS}
-    return {"held-out recordings of the training shapes": held_out, "other LASA shapes": other,
-            "Hershey words": words}
+    training = {f"{shape} #1": [load(f"lasa:{shape}")[0]] for shape in TRAIN_SHAPES}
+    return {"the training recordings": training, "held-out recordings of the training shapes": held_out,
+            "other LASA shapes": other, "Hershey words": words}
 
 
 def main():
@@ -59,13 +61,15 @@ def main():
              f"{np.mean([len(r.history) for r in runs]):.1f} iterations, "
              f"{np.median([r.seconds for r in runs]):.0f} s per fit (median, two fits at once).", "",
              "| test group | tests | learned / mjm51 | one-pass (same size) / mjm51 | learned / one-pass | "
-             "learned wins over mjm51 |", "|---|---|---|---|---|---|"]
+             "learned wins over mjm51 | learned RMSE [mm] |", "|---|---|---|---|---|---|---|"]
+    rmse = {}
     for name, tests in data.items():
         per_seed = [compare_words(model, [lib], tests, baselines={"one_pass": [base]})
                     for lib, base in zip(libraries, baselines)]
-        learned, one_pass, wins = [], [], []
+        learned, one_pass, wins, errors = [], [], [], []
         for rows in per_seed:
             equal = [row["equal_via_points"] for row in rows.values()]
+            errors.append(np.mean([np.sqrt(e["pmse"]) for e in equal]))
             learned.append(np.exp(np.mean([np.log(e["pmse_ratio_mjm51"]) for e in equal])))
             one_pass.append(np.exp(np.mean([np.log(e["baselines"]["one_pass"]["pmse"] / e["static"]["mjm51"]["pmse"])
                                             for e in equal])))
@@ -73,10 +77,16 @@ def main():
         gain = np.array(learned) / np.array(one_pass)
         lines.append(f"| {name} | {len(tests)} | {np.mean(learned):.2f} ± {np.std(learned):.2f} | "
                      f"{np.mean(one_pass):.2f} ± {np.std(one_pass):.2f} | **{gain.mean():.2f}** ± {gain.std():.2f} | "
-                     f"{np.mean(wins):.1f} of {len(tests)} |")
+                     f"{np.mean(wins):.1f} of {len(tests)} | {np.mean(errors):.3f} ± {np.std(errors):.3f} |")
+        rmse[name] = np.array(errors)
         print(lines[-1], flush=True)
-    lines += ["", "Good: below 1 in the last but one column means the cycle bought accuracy that cutting the "
-              "training recordings once does not, on recordings and shapes it never saw."]
+    ratio = rmse["held-out recordings of the training shapes"] / rmse["the training recordings"]
+    lines += ["", "Good: below 1 in the column learned / one-pass means the cycle bought accuracy that cutting "
+              "the training recordings once does not, on recordings and shapes it never saw.", "",
+              f"**Generalisation as Fig. 8.5 claims it** (the thesis: similar RMSE on three further recordings of "
+              f"the training word): RMSE on the held-out recordings of the training shapes / RMSE on the training "
+              f"recordings, per seed: {ratio.mean():.2f} ± {ratio.std():.2f} (target ≤ 1.5; mean RMSE over the "
+              "tests of a group, at equal via points)."]
     write("fig8_lasa_training", lines)
 
 
