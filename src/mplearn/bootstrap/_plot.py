@@ -19,7 +19,8 @@ def plot_learning_curves(histories: Sequence[Sequence[dict[str, Any]]], axes: Se
                          title: str | None = None) -> Sequence[Axes]:
     """Fig. 8.3(c)/8.4(c): used primitives, library size and RMSE per iteration.
 
-    Mean over trials as lines, one standard deviation shaded.
+    Mean over trials as lines, one standard deviation shaded; for the compact cycle also
+    the RMSE of its training objective (``sqrt(budget_pmse)``).
 
     Parameters
     ----------
@@ -40,15 +41,18 @@ def plot_learning_curves(histories: Sequence[Sequence[dict[str, Any]]], axes: Se
     counts, errors = axes[:2]
     curves = [("n_library", "primitives in the library", "tab:blue", counts),
               ("n_used", "used primitives (segments)", "tab:orange", counts),
-              ("rmse", "RMSE", "tab:green", errors)]
+              ("rmse", "RMSE, cycle's stop rule", "tab:green", errors)]
+    histories = held_histories(histories)
+    if all("budget_pmse" in e for history in histories for e in history):      # the compact cycle's objective
+        curves.append(("budget_pmse", "RMSE at the via-point budget (what the cycle lowers)", "tab:red", errors))
     if len(axes) > 2:
         curves.append(("n_via_points", "via points", "tab:purple", axes[2]))
         axes[2].set_xlabel("iteration")
         axes[2].set_ylabel("via points")
-    histories = held_histories(histories)
     g = np.array([e["iteration"] for e in histories[0]])
     for key, label, color, ax in curves:
         values = np.array([[e[key] for e in history] for history in histories], dtype=float)
+        values = np.sqrt(values) if key == "budget_pmse" else values
         mean, std = values.mean(axis=0), values.std(axis=0)
         ax.plot(g, mean, color=color, label=label)
         ax.fill_between(g, mean - std, mean + std, color=color, alpha=0.25, linewidth=0)
