@@ -6,8 +6,8 @@ equal via points (each test's budget K is the number mjm51 needs under the cycle
 p = 40, and every library gets the least-PMSE decomposition within K) and under the
 cycle's stop rule. Libraries, all learned from the same eight training words:
 
-* the compact cycle (the default, :class:`mplearn.bootstrap.Bootstrapper`), 10 seeds, and
-  the same with the final polish of the payoff preset (``polish_rounds=3``);
+* the compact cycle (the default, :class:`mplearn.bootstrap.Bootstrapper`, with its final
+  polish, ``polish_rounds=3``), 10 seeds, and the same without that polish;
 * the text's grow cycle (``--cycle thesis``) and the previous default (``--cycle payoff``);
 * without a cycle, of the same size and encoding as each learned library (seeded like it):
   the one-pass library (every single and pair chunk cut once at mjm51's segmentation
@@ -170,8 +170,9 @@ def main():
     data = tests(TEST_WORDS, TEST_LASA)
     validation = tests(VALIDATION_WORDS, VALIDATION_LASA)
     sections, presets = {}, {}
-    for label, params, iterations in (("compact cycle (the default)", {}, 100),
-                                      ("compact cycle + final polish (polish_rounds=3)", {"polish_rounds": 3}, 100),
+    for label, params, iterations in (("compact cycle without the final polish (polish_rounds=0)",
+                                       {"polish_rounds": 0}, 100),
+                                      ("compact cycle, the default (with the final polish, polish_rounds=3)", {}, 100),
                                       (f"payoff preset (G = {GROW_ITERATIONS})", CYCLES["payoff"], GROW_ITERATIONS),
                                       (f"thesis preset (G = {GROW_ITERATIONS})", CYCLES["thesis"], GROW_ITERATIONS)):
         t0 = time.perf_counter()

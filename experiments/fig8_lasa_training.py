@@ -1,7 +1,8 @@
 """Bootstrapping from real human handwriting: train on LASA recordings, test on others (issue 30, item 3).
 
 The LASA set holds 7 tablet recordings of each of 30 shapes by a human. A library is
-bootstrapped (the compact default cycle) from the first recording of eight shapes
+bootstrapped (the compact cycle without its final polish, ``polish_rounds=0``: the default
+until the polish was measured to pay on words) from the first recording of eight shapes
 (:data:`TRAIN_SHAPES`) and decomposes, at equal via points (each test's K is the number
 mjm51 needs under the cycle's rule, p = 40):
 
@@ -45,13 +46,14 @@ def groups() -> dict:
 
 def main():
     X = [load(f"lasa:{shape}")[0] for shape in TRAIN_SHAPES]
-    runs = run_trials(X, SEEDS, 100, n_jobs=os.cpu_count())
-    model = Bootstrapper()
+    runs = run_trials(X, SEEDS, 100, n_jobs=os.cpu_count(), polish_rounds=0)
+    model = Bootstrapper(polish_rounds=0)
     libraries = [r.library for r in runs]
     baselines = same_size_one_pass(X, libraries, model, SEEDS)
     data = groups()
     lines = ["# Bootstrapping from human handwriting: LASA recordings for training and testing", "",
-             f"Made by `experiments/fig8_lasa_training.py` ({machine_note()}). Training: the first recording of "
+             f"Made by `experiments/fig8_lasa_training.py` ({machine_note()}). Library: the compact cycle without its "
+             "final polish (`polish_rounds=0`). Training: the first recording of "
              f"{', '.join(TRAIN_SHAPES)} (LASA, human handwriting on a tablet, mm). Every library decomposes each "
              "test at equal via points (K = mjm51's number under the cycle's rule, p = 40, the least-PMSE "
              "decomposition within K). A value is the geometric mean over a group's tests of the PMSE over "

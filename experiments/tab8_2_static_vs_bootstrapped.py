@@ -2,14 +2,15 @@
 
 Bootstrapping: G = 100 iterations at most, 10 trials (seeds 0-9), from the straight
 primitive alone, with the default cycle (:class:`mplearn.bootstrap.Bootstrapper`, the
-compact cycle: it stops once its training objective stalls), the same with the final
-refinement of the used primitives against the demonstration (``polish_rounds=3``), the
+compact cycle: it stops once its training objective stalls, then refines the used
+primitives against the demonstration, ``polish_rounds=3``), the same without that
+refinement (``polish_rounds=0``), the
 previous default (``CYCLES["payoff"]``: the grow cycle with chunks cut from the
 demonstration and that refinement) and the cycle as the text reads (``CYCLES["thesis"]``).
 Every library and mjm51 decompose ``Hello`` under identical
 settings: the cycle's own (precision p = 1 / epsilon = 40, intersection stop rule,
 reach 2, PMSE criterion; :meth:`Bootstrapper.decomposer`). A second table holds the
-default cycle's libraries and mjm51 to other identical settings (p = 60, 100, the
+compact cycle's libraries without the final polish and mjm51 to other identical settings (p = 60, 100, the
 max-error stop rule, and equal via points: the least-PMSE decomposition within mjm51's
 number of via points), so that the comparison does not hinge on one tolerance.
 
@@ -31,9 +32,8 @@ ITERATIONS = 100
 #: (label, Bootstrapper parameters) of the cycles compared.
 #: (label, Bootstrapper parameters, seeds) of the cycles compared; the ablations on fewer seeds.
 SEEDS = list(range(10))
-VARIANTS = [("default: the compact cycle", {}, SEEDS),
-            ("the compact cycle + refinement against the demonstration (`polish_rounds=3`)", {"polish_rounds": 3},
-             SEEDS),
+VARIANTS = [("default: the compact cycle + refinement against the demonstration (`polish_rounds=3`)", {}, SEEDS),
+            ("the compact cycle without that refinement (`polish_rounds=0`)", {"polish_rounds": 0}, SEEDS),
             ("previous default (`--cycle payoff`): grow cycle, demonstration chunks + refinement", CYCLES["payoff"],
              SEEDS),
             ("thesis text: reproduction chunks, no refinement (`--cycle thesis`)", CYCLES["thesis"], SEEDS)]
@@ -62,7 +62,8 @@ def main():
         row, ratios = variant_row(label, runs, static, time.perf_counter() - started)
         rows.append(row)
         per_seed.append(ratios)
-        default_runs = default_runs or runs
+        if params == {"polish_rounds": 0}:          # the sweep below holds the unpolished libraries
+            default_runs = runs
     sweep = []
     budget = int(static["n_via_points"])
     for label, kw in [*SETTINGS, (f"at most {budget} via points (mjm51's at p = 40), p = 40",
@@ -126,7 +127,7 @@ def main():
         "",
         "The rows of the grow cycle are those of the previous default; the probes above were made on it.",
         "",
-        "## The default cycle's libraries under other identical settings",
+        "## The compact cycle's libraries (without the final polish) under other identical settings",
         "",
         "| setting | mjm51 PMSE | learned PMSE | learned / mjm51 | mjm51 via points | learned via points |",
         "|---|---|---|---|---|---|",

@@ -22,8 +22,8 @@ The grow cycle (``strategy="grow"``, the presets ``CYCLES["thesis"]`` and
    straight primitive. Primitives created in this iteration start with
    ``life = gamma`` and are first judged by the next decomposition.
 
-With ``polish_rounds`` the used primitives are then refined against the demonstration
-(:func:`~mplearn.bootstrap.polish`).
+With ``polish_rounds`` (default 3; the text's cycle has 0) the used primitives are then
+refined against the demonstration (:func:`~mplearn.bootstrap.polish`).
 
 The default is the compact cycle (``strategy="select"``, ``CYCLES["compact"]``,
 :mod:`mplearn.bootstrap._select`): steps 1-3 as above, but each chunk group is a
@@ -49,9 +49,13 @@ without a cycle under identical settings (``docs/results/fig8_ablation.md``,
 * ``chunks="demonstration"``: the training chunks are the handwriting between the
   segmentation points, not the library's reproduction of it. With the text's chunks
   the grow cycle's library's PMSE on ``Hello`` was 1.48x mjm51's; with these, 0.62x.
-* ``CYCLES["payoff"]``, the previous default: the grow cycle with ``polish_rounds=3``,
-  a final refit of every used primitive to the pieces of the demonstration it
-  explains, with a sharper hidden layer (``polish_scaling``).
+* ``polish_rounds=3``: a final refit of every used primitive to the pieces of the
+  demonstration it explains under the stop rule (:func:`~mplearn.bootstrap.polish`). On
+  ``Hello`` it takes the compact cycle from 0.63 to 0.29 x mjm51's PMSE under the stop
+  rule (``tab8_2_static_vs_bootstrapped.md``) and the held-out words from 0.78 to 0.69 x
+  the one-pass library's, at a cost on the LASA recordings (0.54 to 0.73 x,
+  ``fig8_ablation.md``).
+* ``CYCLES["payoff"]``, the previous default: the grow cycle with that final polish.
 """
 
 from __future__ import annotations
@@ -251,9 +255,9 @@ class Bootstrapper(BaseEstimator):
         Cut the training chunks from the demonstration between the segmentation
         points (departure, see the module notes) or, as Sec. 8.2.1 and Fig. 8.2 read,
         from the reproduced trajectory (:func:`generate_chunks`).
-    polish_rounds : int, default 0
+    polish_rounds : int, default 3
         Rounds of the final refinement against the demonstration
-        (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle, 3 the ``payoff`` preset.
+        (:func:`~mplearn.bootstrap.polish`); 0 is the text's cycle.
     polish_scaling : float, default 10
         ELM input weights and biases of the refined primitives, uniform in
         ``[-polish_scaling, polish_scaling]``.
@@ -278,7 +282,7 @@ class Bootstrapper(BaseEstimator):
                  decomposer: Decomposer | None = None, theta: float = 0.98,
                  life: int = 1, n_hidden: int = 15, regularization: float = 1e-10, input_scaling: float = 10.0,
                  bias_scaling: float = 10.0, stiffness: float = 20.0, n_steps: int = 200, n_points: int = 100,
-                 fit_target: str = "forcing", chunks: str = "demonstration", polish_rounds: int = 0,
+                 fit_target: str = "forcing", chunks: str = "demonstration", polish_rounds: int = 3,
                  polish_scaling: float = 10.0, random_state: int | np.random.Generator | None = None):
         self.iterations = iterations
         self.strategy = strategy

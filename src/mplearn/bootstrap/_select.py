@@ -30,9 +30,11 @@ and keeps Fig. 8.1's steps:
 
 The training objective, the mean PMSE of the budget decompositions, is the history's
 ``budget_pmse``; the cycle stops after ``patience`` iterations that did not lower it. No
-primitive is refined: refitting each kept primitive to the pieces it explains at the
-budget (a Lloyd step) changed the held-out PMSE by under 1 % in the measurements of
-``fig8_ablation.md``, so the kept primitives are the chunks themselves, encoded once.
+primitive is refined during the cycle: refitting each kept primitive to the pieces it
+explains at the budget (a Lloyd step) changed the held-out PMSE by under 1 % in a probe
+(seed 0), so the kept primitives are the chunks themselves, encoded once. After the
+cycle, the Bootstrapper's final polish (``polish_rounds``) refits the used primitives to
+the pieces they explain under the stop rule (:func:`~mplearn.bootstrap.polish`).
 """
 
 from __future__ import annotations
