@@ -128,17 +128,18 @@ def versus_one_pass(evaluated: dict) -> dict:
 
 
 def curve(X, model_params: dict, data: dict):
-    """Held-out (validation) PMSE / mjm51's against N, compact cycle and one-pass library, CURVE_SEEDS."""
-    points = {"compact cycle": [], "one pass, no cycle": [], "random cuts": []}
+    """Held-out (validation) PMSE / mjm51's against N, compact cycle (``model_params``) and one-pass library."""
+    points = {"compact cycle (without the final polish)": [], "one pass, no cycle": [], "random cuts": []}
     for n in SIZES:
         runs = run_trials(X, CURVE_SEEDS, 100, n_jobs=os.cpu_count(), **{**model_params, "n_primitives": n})
         learned = [r.library for r in runs]
         evaluated = evaluate(Bootstrapper(), same_size(X, learned, CURVE_SEEDS, Bootstrapper()), data)
-        for key, name in (("compact cycle", "learned"), ("one pass, no cycle", "one_pass"),
+        for key, name in (("compact cycle (without the final polish)", "learned"), ("one pass, no cycle", "one_pass"),
                           ("random cuts", "random_cuts")):
             sizes = [len(lib) for lib in learned]
             points[key].append((float(np.mean(sizes)), [v["all"] for v in evaluated[name]]))
-        print(f"N = {n}: {points['compact cycle'][-1]}  {points['one pass, no cycle'][-1]}", flush=True)
+        print(f"N = {n}: {points['compact cycle (without the final polish)'][-1]}  "
+              f"{points['one pass, no cycle'][-1]}", flush=True)
     return points
 
 
@@ -152,8 +153,8 @@ def plot(points: dict, presets: dict):
         std = np.array([np.std(p[1]) for p in values])
         ax.errorbar(x, mean, yerr=std, marker=marker, color=colour, capsize=3, label=f"{label} (mean ± std, "
                     f"{len(CURVE_SEEDS)} seeds)")
-    for label, (size, value) in presets.items():
-        ax.scatter([size], [value], marker="x", s=60, label=label)
+    for (label, (size, value)), colour in zip(presets.items(), ("tab:purple", "tab:brown")):
+        ax.scatter([size], [value], marker="x", s=60, color=colour, label=f"{label} (on the 16 tests)")
     ax.scatter([51], [1.0], marker="*", s=120, color="0.3", label="hand-made mjm51 (the reference)")
     ax.axvline(102, color="0.6", ls=":", lw=1, label="2 x mjm51's size (the issue's cap)")
     ax.set_xlabel("library size N [primitives, the straight one included]")
@@ -186,7 +187,7 @@ def main():
         presets[f"{label.split(' (')[0]}, G = {iterations}"] = (float(np.mean(sizes["learned"])),
                                                              float(np.mean([v["all"] for v in evaluated["learned"]])))
         print(f"{label}: {time.perf_counter() - t0:.0f} s", versus_one_pass(evaluated), flush=True)
-    points = curve(X, {}, validation)
+    points = curve(X, {"polish_rounds": 0}, validation)
     write("fig8_ablation", report(sections, points, time.perf_counter() - started, len(data)),
           plot(points, {k: v for k, v in presets.items() if not k.startswith("compact")}))
 
@@ -225,7 +226,11 @@ def report(sections: dict, points: dict, seconds: float, n_tests: int) -> list[s
     for i, n in enumerate(SIZES):
         lines.append(f"| {n} | " + " | ".join(f"{np.mean(v[i][1]):.2f} ± {np.std(v[i][1]):.2f} ({v[i][0]:.0f})"
                                               for v in points.values()) + " |")
-    lines += ["", "![held-out PMSE against library size](fig8_ablation.png)", ""]
+    lines += ["", "![held-out PMSE against library size](fig8_ablation.png)", "",
+              "Good: the compact cycle lies below the libraries without a cycle at every size, and below mjm51 "
+              "from about 51 primitives on. Bad: the held-out PMSE still falls beyond 100 primitives, so the "
+              "default N = 100 is the cap of twice mjm51's size, not the curve's minimum. The crosses (the grow "
+              "presets) are their values on the 16 tests, not on the validation data.", ""]
     return lines
 
 
