@@ -2,7 +2,7 @@
 
 A library that starts with one straight primitive is bootstrapped (Ch. 8, Fig. 8.1,
 :class:`mplearn.bootstrap.Bootstrapper` defaults) on the training words
-(:data:`TRAIN_WORDS`, Hershey renderings shipped with the package), in several trials.
+(:data:`TRAIN_WORDS`, Hershey renderings shipped with the package), in one trial (seed 0).
 Every learned library and the static hand-made sets ``mjm51`` and ``mjm7`` (Ch. 7) then
 decompose the training words and words the library never saw (:data:`TEST_WORDS`)
 and the first LASA recording of a few shapes (human handwriting on a tablet,
@@ -39,7 +39,7 @@ TEST_WORDS = ("minimum", "lemma", "Amarsi", "dog", "Hello@scriptc")
 #: Human handwriting the library never saw: the first LASA recording of these shapes.
 TEST_LASA = ("Sshape", "Leaf_1", "Snake", "Khamesh")
 #: Iterations (at most: the cycle stops once it stalls) and trial seeds of the full demo and of ``quick``.
-FULL, QUICK = (100, (0, 1)), (3, (0,))
+FULL, QUICK = (100, (0,)), (3, (0,))
 #: The reference the demo reproduces.
 THESIS = ("A. Lemme, <i>Bootstrapping Movement Primitives from Complex Trajectories</i>, "
           "doctoral thesis, Bielefeld University")
@@ -54,7 +54,7 @@ def run_demo(out: PathLike, quick: bool = False, progress: Any | None = None, n_
         Output folder (created when missing).
     quick : bool
         One trial of 3 iterations on two training words, two test words and one LASA
-        recording (seconds) instead of two trials on all of them.
+        recording (seconds) instead of one full trial on all of them.
     progress : rich.progress.Progress or mplearn.cli._common.PlainProgress, optional
         Advanced once per finished trial and once for the report.
     n_jobs : int, optional
