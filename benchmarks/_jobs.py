@@ -27,6 +27,7 @@ Jobs (keys of the spec besides ``job``):
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import json
 import platform
@@ -358,11 +359,13 @@ def job_etraj(spec):
             "e_traj_reverse": backward}
 
 
-def timed_decompositions(model) -> dict:
-    """Time every decomposition of a Bootstrapper's run in this process: ``spent["decompose"]`` sums their seconds.
+@contextlib.contextmanager
+def timed_decompositions():
+    """Time every decomposition of a bootstrapping run in this process, within the ``with`` block.
 
-    Wraps the one function through which the cycle decomposes (``mplearn.bootstrap._parallel``),
-    under the cycle's rule and at the budgets alike; ``model`` is the Bootstrapper to be timed.
+    Yields ``spent``, whose ``"decompose"`` sums the seconds: it wraps the one function
+    through which the cycle decomposes (``mplearn.bootstrap._parallel``), under the
+    cycle's rule and at the budgets alike, and restores it on leaving.
     """
     from mplearn.bootstrap import _parallel
     spent = {"decompose": 0.0}
@@ -376,7 +379,10 @@ def timed_decompositions(model) -> dict:
             spent["decompose"] += time.perf_counter() - began
 
     _parallel._decompose = decompose
-    return spent
+    try:
+        yield spent
+    finally:
+        _parallel._decompose = original
 
 
 def job_bootstrap(spec):
@@ -384,9 +390,9 @@ def job_bootstrap(spec):
     from mplearn.data import load
     word = load("words:" + spec.get("word", "Hello"))[0]
     model = Bootstrapper(spec.get("iterations", 10), random_state=0)
-    spent = timed_decompositions(model)
-    began = start()
-    model.fit(word)
+    with timed_decompositions() as spent:
+        began = start()
+        model.fit(word)
     return {"seconds": time.perf_counter() - began, "decompose_seconds": spent["decompose"],
             "n_steps": int(word.n_steps), "pmse": float(model.result_.pmse)}
 

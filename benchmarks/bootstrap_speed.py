@@ -29,11 +29,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _jobs import timed_decompositions
 
 
-def timed(model, words, **fit) -> tuple[float, float]:
-    spent = timed_decompositions(model)
-    started = time.perf_counter()
-    model.fit(words, **fit)
-    return time.perf_counter() - started, spent["decompose"]
+def timed(model, words) -> tuple[float, float]:
+    with timed_decompositions() as spent:
+        started = time.perf_counter()
+        model.fit(words)
+        return time.perf_counter() - started, spent["decompose"]
 
 
 def main():

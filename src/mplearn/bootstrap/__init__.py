@@ -17,7 +17,7 @@ libraries without a cycle (:func:`one_pass_library`) of its size.
 >>> result.history[-1]["rmse"], len(result.library)                           # doctest: +SKIP
 """
 
-from mplearn.bootstrap._baselines import BASELINES, one_pass_library, random_cut_library, same_size_one_pass
+from mplearn.bootstrap._baselines import one_pass_library, random_cut_library, same_size_one_pass
 from mplearn.bootstrap._chunks import (
                                        CHUNK_SOURCES,
                                        chunk_trajectory,
@@ -44,7 +44,7 @@ from mplearn.bootstrap._toy import three_parabolas
 from mplearn.bootstrap._trials import HISTORY_KEYS, held_histories, run_trials, trial_history, trial_summary
 from mplearn.bootstrap._variants import AMARSI_RECIPES, amarsi_demonstrations, vary_handwriting
 
-__all__ = ["BASELINES", "one_pass_library", "random_cut_library", "same_size_one_pass", "group_totals", "STRATEGIES",
+__all__ = ["one_pass_library", "random_cut_library", "same_size_one_pass", "group_totals", "STRATEGIES",
            "CHUNK_SOURCES", "CYCLES", "STATIC_LIBRARIES", "compare_with_static", "compare_words", "STOP_RULES", "STRAIGHT", "TAB_8_1", "polish", "BootstrapLibrary", "BootstrapResult", "Bootstrapper",
            "PrimitiveState", "assign_chunks", "bootstrap", "chunk_trajectory", "demonstrated_pieces", "generate_chunks",
            "path_r2", "r2_scores", "reproduced_pieces", "run_trials", "three_parabolas", "AMARSI_RECIPES", "amarsi_demonstrations", "vary_handwriting", "plot_learning_curves",

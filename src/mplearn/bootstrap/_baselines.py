@@ -35,10 +35,7 @@ if TYPE_CHECKING:
     from mplearn.decompose import PrimitiveLibrary
     from mplearn.trajectory import Trajectory
 
-__all__ = ["one_pass_library", "random_cut_library", "BASELINES"]
-
-#: The no-cycle libraries by name, as the comparisons report them.
-BASELINES = ("one_pass", "random_cuts")
+__all__ = ["one_pass_library", "random_cut_library", "same_size_one_pass"]
 
 
 def one_pass_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], size: int | None = None, *,
@@ -65,9 +62,12 @@ def one_pass_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike
     BootstrapLibrary
     """
     model, paths, rng = _setup(X, size, model, random_state)
-    chunks = [c for d in model.decompose(paths, segmentation)
-              for c in generate_chunks(d, source="demonstration")[0]]
-    return _encoded(chunks, size, model, rng)
+    return _encoded(_one_pass_chunks(paths, segmentation, model), size, model, rng)
+
+
+def _one_pass_chunks(paths, segmentation, model) -> list[np.ndarray]:
+    """Every single and pair chunk of ``segmentation``'s decomposition of ``paths``, from the demonstrations."""
+    return [c for d in model.decompose(paths, segmentation) for c in generate_chunks(d, source="demonstration")[0]]
 
 
 def random_cut_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], size: int | None = None, *,
@@ -81,7 +81,7 @@ def random_cut_library(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLi
     """
     model, paths, rng = _setup(X, size, model, random_state)
     chunks = []
-    gap = int(model.decomposer_for(segmentation).min_steps)
+    gap = int(model._decomposer().min_steps)
     for decomposition in model.decompose(paths, segmentation):
         n = len(decomposition.path)
         inner = rng.choice(np.arange(gap, n - gap), size=min(decomposition.n_via_points, n - 2 * gap), replace=False)
@@ -116,5 +116,7 @@ def same_size_one_pass(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLi
     A baseline holds every chunk when there are fewer chunks than the learned library has primitives.
     """
     seeds = list(range(len(libraries))) if seeds is None else list(seeds)
-    return [one_pass_library(X, len(library), model=model, random_state=seed)
+    model, paths, _ = _setup(X, None, model, None)
+    chunks = _one_pass_chunks(paths, "mjm51", model)         # one decomposition for every seed
+    return [_encoded(chunks, len(library), model, np.random.default_rng(seed))
             for library, seed in zip(libraries, seeds)]

@@ -71,10 +71,10 @@ from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted, is_real
 from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
-from mplearn.bootstrap._dmp import dmp_path, primitive_dmp, train
+from mplearn.bootstrap._dmp import dmp_path, train
 from mplearn.bootstrap._parallel import connect, decompose_all
 from mplearn.bootstrap._polish import polish
-from mplearn.bootstrap._select import select_iteration, straight_budgets
+from mplearn.bootstrap._select import encode_chunks, select_iteration, straight_budgets
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
 from mplearn.decompose import Decomposer, Decomposition, PrimitiveLibrary, load_library, validate_path
@@ -462,11 +462,7 @@ class Bootstrapper(BaseEstimator):
                 library.set(id, dmp_path(dmp), dmp, g, len(members))
                 n_refined += 1
             else:                                                            # (3) create
-                dmp = primitive_dmp(params, int(rng.integers(2**31 - 1)))
-                dmp = train(dmp, members, int(self.n_steps), refine=False)
-                id = library.new_id()
-                library.set(id, dmp_path(dmp), dmp, g, len(members))
-                library.state[id].life = int(self.life)
+                encode_chunks(library, [members], params, rng, g, int(self.life))
                 n_new += 1
         n_deleted = len(library.consolidate(existing, used))                 # (5) consolidate
         return {"iteration": g, "n_library": len(existing), "n_used": int(sum(used.values())),
