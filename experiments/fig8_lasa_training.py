@@ -25,7 +25,7 @@ import numpy as np
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from _fig8 import machine_note, write
-from mplearn.bootstrap import Bootstrapper, compare_words, run_trials, same_size_one_pass
+from mplearn.bootstrap import Bootstrapper, compare_words, group_totals, run_trials, same_size_one_pass
 from mplearn.data import load
 
 SEEDS = list(range(5))
@@ -68,15 +68,12 @@ def main():
     for name, tests in data.items():
         per_seed = [compare_words(model, [lib], tests, baselines={"one_pass": [base]})
                     for lib, base in zip(libraries, baselines)]
-        learned, one_pass, wins, errors = [], [], [], []
-        for rows in per_seed:
-            equal = [row["equal_via_points"] for row in rows.values()]
-            errors.append(np.mean([np.sqrt(e["pmse"]) for e in equal]))
-            learned.append(np.exp(np.mean([np.log(e["pmse_ratio_mjm51"]) for e in equal])))
-            one_pass.append(np.exp(np.mean([np.log(e["baselines"]["one_pass"]["pmse"] / e["static"]["mjm51"]["pmse"])
-                                            for e in equal])))
-            wins.append(sum(e["wins"] for e in equal))
-        gain = np.array(learned) / np.array(one_pass)
+        totals = [group_totals(rows, {name: list(tests)})[name]["equal_via_points"] for rows in per_seed]
+        learned = np.array([t["pmse_ratio_mjm51"] for t in totals])
+        gain = np.array([t["pmse_ratio_one_pass"] for t in totals])
+        one_pass = learned / gain                  # geometric means: (learned / mjm51) / (learned / one-pass)
+        wins = [t["n_wins"] for t in totals]
+        errors = [np.mean([np.sqrt(row["equal_via_points"]["pmse"]) for row in rows.values()]) for rows in per_seed]
         lines.append(f"| {name} | {len(tests)} | {np.mean(learned):.2f} ± {np.std(learned):.2f} | "
                      f"{np.mean(one_pass):.2f} ± {np.std(one_pass):.2f} | **{gain.mean():.2f}** ± {gain.std():.2f} | "
                      f"{np.mean(wins):.1f} of {len(tests)} | {np.mean(errors):.3f} ± {np.std(errors):.3f} |")
