@@ -25,9 +25,11 @@ test: $(STAMP)
 	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest -n auto --dist loadfile
 
-# property and fuzz tests with thousands of examples each (a few in `make test`)
+# property and fuzz tests with thousands of examples each (a few in `make test`), and the two
+# generated corpora of hostile inputs with the orphan tests (also in `make test`)
 fuzz: $(STAMP)
-	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/test_fuzz_loaders.py tests/test_properties.py
+	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/test_fuzz_loaders.py tests/test_properties.py \
+		tests/test_reliability.py tests/test_orphans.py
 
 # every main job in the default environment (no thread variable), ratios measured in one run:
 # docs/results/performance.md (+ .png), about 9 minutes; BENCH_ARGS=--quick for a shorter run

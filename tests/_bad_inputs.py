@@ -350,13 +350,19 @@ def run_case(case: Case) -> dict:
     out, err = io.StringIO(), io.StringIO()
     previous = {key: os.environ.get(key) for key in SMALL_LIMITS}
     os.environ.update(SMALL_LIMITS)
+    argv = [str(arg) for arg in case.argv]
+    while argv[0] == "env":          # ["env", "NAME=VALUE", ...]: the case runs with that variable
+        name, _, value = argv[1].partition("=")
+        previous.setdefault(name, os.environ.get(name))
+        os.environ[name] = value
+        argv = argv[2:]
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            if case.argv[0] == "load":
-                status = _load(*case.argv[1:])
+            if argv[0] == "load":
+                status = _load(*argv[1:])
             else:
                 try:
-                    main([str(arg) for arg in case.argv])
+                    main(argv)
                     status = 0
                 except SystemExit as stop:
                     status = stop.code
@@ -371,14 +377,22 @@ def run_case(case: Case) -> dict:
 
 
 def _load(kind: str, path: str) -> int:
+    """``<kind>.load(path)`` through the API: a refusal must be an ``MplearnError`` (anything else
+    escapes as a traceback, which the caller counts)."""
+    import traceback
+
+    from mplearn import MplearnError
     from mplearn.baselines import SEDS
     from mplearn.dmp import DMP
     from mplearn.stable import NiVF
     try:
         {"SEDS": SEDS, "DMP": DMP, "NiVF": NiVF}[kind].load(path)
-    except ValueError as error:
+    except MplearnError as error:
         print(f"mplearn: error: {error}", file=__import__("sys").stderr)
         return 2
+    except Exception:
+        traceback.print_exc()
+        return 70
     return 0
 
 

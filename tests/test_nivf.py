@@ -627,7 +627,7 @@ def test_the_elm_candidate_regularises_flat_demos_more_unless_told():
         fitted[epsilon] = candidate.candidate_.weights
     assert np.array_equal(fitted[None], fitted[1e-5])
     assert not np.allclose(fitted[None], fitted[1e-8])
-    with pytest.raises(ValueError, match="lyapunov__epsilon must be > 0"):
+    with pytest.raises(ValueError, match="lyapunov__epsilon must be a number of at least 1e-15"):
         NiVF(lyapunov=ELMCandidate(epsilon=0.0)).fit(load("synthetic:stroke"))
 
 

@@ -16,7 +16,8 @@ from mplearn.metrics import rmse
 from mplearn.stable._measures import trajectory_error
 from mplearn.trajectory import cumulative_arc_length
 
-finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False)
+# no subnormal numbers: a trajectory of nothing but them is refused (mplearn.trajectory.MIN_MAGNITUDE)
+finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 @st.composite

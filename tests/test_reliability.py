@@ -193,3 +193,23 @@ def test_a_limit_names_its_variable_and_the_variable_lifts_it(cli, monkeypatch):
     monkeypatch.setenv("MPLEARN_LIMIT_STEPS", "3000000")
     status, out, err = cli("data", "show", "synthetic:stroke?n=2000000", "--json")
     assert status == 0 and json.loads(out)["demos"][0]["n_steps"] == 2_000_000
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory):
+    from _hostile import build_hostile
+    return build_hostile(tmp_path_factory.mktemp("hostile"))
+
+
+def test_the_hostile_corpus_gives_no_bug_exit_no_traceback_and_no_unbounded_work(hostile):
+    problems, slow = {}, {}
+    for case in hostile:
+        started = time.monotonic()
+        problem = run_case(case)["problem"]
+        if problem:
+            problems[case.name] = problem
+        if time.monotonic() - started > 20:
+            slow[case.name] = round(time.monotonic() - started)
+    assert len(hostile) > 150
+    assert problems == {}
+    assert slow == {}

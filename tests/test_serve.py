@@ -78,6 +78,17 @@ def test_bounds_missing_ids_and_foreign_hosts(served):
     assert response.status_code == 422 and "iterations" in response.json()["error"]
 
 
+@pytest.mark.parametrize("path", ["/api/recordings/{id}", "/api/runs/{id}", "/api/runs/{id}/events",
+                                  "/api/libraries/{id}/download", "/api/collections/{id}/recordings",
+                                  "/api/collections/{id}/download", "/api/runs?collection={id}",
+                                  "/api/runs/1/events?after={id}"])
+@pytest.mark.parametrize("id", ["99999999999999999999", str(-(2 ** 63) - 1)])
+def test_ids_beyond_sqlite_integers_are_refused_with_422_not_500(served, path, id):
+    client, _, _ = served
+    response = client.get(path.format(id=id))
+    assert response.status_code == 422, (response.status_code, response.text[:200])
+
+
 def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_path):
     from mplearn.data import load
     client, _, _ = served

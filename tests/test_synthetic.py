@@ -250,7 +250,7 @@ def test_uri_parameters():
     ("corners?times=1.5", r"increasing within \(0, duration=1.0\)"),
     ("corners?points=0,0;1", "parameter 'points' must be points like"),
     ("corners?smooth=2", "parameter 'smooth' must be 0 or 1"),
-    ("corners?noise=-0.1", "noise must be a non-negative number"),
+    ("corners?noise=-0.1", "noise must be a number from 0 to 1"),
 ])
 def test_bad_specs_raise_clear_errors(spec, match):
     with pytest.raises(ValueError, match=match):

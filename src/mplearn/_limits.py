@@ -28,10 +28,11 @@ LIMITS = {
     "JSON_DEPTH": (64, "nesting depth of a JSON document"),
     "STEPS": (1_000_000, "time steps of one trajectory or rollout"),
     "DIMS": (64, "dimensions of a trajectory"),
-    "N_BASIS": (5_000, "basis functions / hidden neurons of a DMP forcing term"),
+    "N_BASIS": (1_000, "basis functions / hidden neurons of a DMP forcing term"),
     "N_HIDDEN": (2_000, "hidden neurons of a vector field or Lyapunov network"),
     "N_CANDIDATES": (1_000_000, "candidate constraint samples"),
     "ITERATIONS": (10_000, "iterations of an iterative command"),
+    "TRIALS": (1_000, "independent trials of one command"),
     "ROLLOUTS": (100_000, "rollouts of one command"),
     "DRAWS": (100_000, "draws per shape and scenario of a benchmark"),
     "COMPONENTS": (200, "mixture components"),
@@ -51,8 +52,8 @@ def limit(name: str) -> int:
         return default
     try:
         value = int(float(raw))
-    except ValueError:
-        raise MplearnValueError(f"{_variable(name)} must be a number, got {raw!r}") from None
+    except (ValueError, OverflowError):   # a word, nan, inf
+        raise MplearnValueError(f"{_variable(name)} must be a whole number such as {default}, got {raw!r}") from None
     if value < 1:
         raise MplearnValueError(f"{_variable(name)} must be positive, got {raw!r}")
     return value

@@ -170,8 +170,9 @@ def loads_json(text: str):
 def _check_document(document, source: str, kind: str) -> dict:
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise MplearnValueError(f"{source} is not an mplearn model file")
-    if document.get("version") != FORMAT_VERSION:
-        raise MplearnValueError(f"{source} has model format version {document.get('version')}; "
+    version = document.get("version")
+    if type(version) is not int or version != FORMAT_VERSION:   # not True, not 1.0
+        raise MplearnValueError(f"{source} has model format version {_short(version)}; "
                                 f"this mplearn reads version {FORMAT_VERSION}")
     if document.get("kind") != kind:
         raise MplearnValueError(f"{source} holds a {document.get('kind')!r} model, expected {kind!r}")
@@ -260,9 +261,13 @@ class Persistent:
     @classmethod
     def _restore(cls, meta: dict, arrays: dict, source: str):
         cls._check_kind(meta, source)
+        for name, array in arrays.items():     # every number of a model, whichever class reads it
+            if np.asarray(array).dtype.kind == "f" and np.size(array) and not np.max(np.abs(array)) <= MAX_MAGNITUDE:
+                raise MplearnValueError(f"{source} is a damaged {cls._KIND} model file (array {name!r} holds "
+                                        f"values beyond ±{MAX_MAGNITUDE:g})")
         try:
             return cls._from_document(meta, arrays)
-        except (KeyError, TypeError, ValueError, IndexError, AttributeError,
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError,
                 np.linalg.LinAlgError) as error:
             raise MplearnValueError(f"{source} is a damaged {cls._KIND} model file ({error})") from None
 
@@ -310,7 +315,23 @@ def array_entry(arrays: dict, name: str, shape: tuple, integer: bool = False) ->
         raise MplearnValueError(f"array {name!r} has shape {array.shape}, expected {expected}")
     if integer and array.dtype.kind not in "biu":
         raise MplearnValueError(f"array {name!r} must hold integers, got {array.dtype}")
-    return array.astype(int if integer else float)
+    if array.dtype.kind == "c":
+        raise MplearnValueError(f"array {name!r} must hold real numbers, got {array.dtype}")
+    array = array.astype(int if integer else float)
+    if not integer and array.size and not np.max(np.abs(array)) <= MAX_MAGNITUDE:   # NaN fails too
+        raise MplearnValueError(f"array {name!r} holds {array.flat[np.argmax(~(np.abs(array) <= MAX_MAGNITUDE))]!r}:"
+                                f" every value of a model lies within ±{MAX_MAGNITUDE:g}")
+    return array
+
+
+#: The largest magnitude of a model's number: its square and products stay finite.
+MAX_MAGNITUDE = 1e150
+
+
+def _short(value) -> str:
+    """``repr(value)``, cut to 40 characters (a hostile ``10**400`` stays one short line)."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def meta_number(mapping: dict, key: str, low=None, high=None, integer: bool = False,
@@ -323,27 +344,40 @@ def meta_number(mapping: dict, key: str, low=None, high=None, integer: bool = Fa
         raise MplearnValueError(f"metadata {key!r} is missing")
     value = mapping[key]
     kind = numbers.Integral if integer else numbers.Real
-    if isinstance(value, bool) or not isinstance(value, kind) or not math.isfinite(value):
-        raise MplearnValueError(f"metadata {key!r} must be a finite {'integer' if integer else 'number'}, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, kind) or not _finite(value):
+        raise MplearnValueError(f"metadata {key!r} must be a finite {'integer' if integer else 'number'}, "
+                                f"got {_short(value)}")
+    if not abs(value) <= MAX_MAGNITUDE:
+        raise MplearnValueError(f"metadata {key!r} must lie within ±{MAX_MAGNITUDE:g}, got {_short(value)}")
     if positive and not value > 0:
-        raise MplearnValueError(f"metadata {key!r} must be positive, got {value!r}")
+        raise MplearnValueError(f"metadata {key!r} must be positive, got {_short(value)}")
     if (low is not None and value < low) or (high is not None and value > high):
-        raise MplearnValueError(f"metadata {key!r} must lie in [{low}, {high}], got {value!r}")
+        raise MplearnValueError(f"metadata {key!r} must lie in [{low}, {high}], got {_short(value)}")
     return int(value) if integer else float(value)
+
+
+def _finite(value) -> bool:
+    """``value`` is a finite float (a JSON integer such as ``10**400`` that no float holds is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _like(default, value) -> bool:
     if default is None or default is inspect.Parameter.empty:
-        return value is None or isinstance(value, (bool, int, float, str, list))
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return _finite(value) and abs(value) <= (2 ** 63 - 1 if isinstance(value, int) else MAX_MAGNITUDE)
+        return value is None or isinstance(value, (bool, str, list))
     if isinstance(default, bool):
         return isinstance(value, bool)
     if isinstance(default, numbers.Integral):
-        return isinstance(value, int) and not isinstance(value, bool)
+        return isinstance(value, int) and not isinstance(value, bool) and abs(value) < 2 ** 63
     if isinstance(default, numbers.Real):
         if isinstance(value, list):  # a per-dimension or per-neuron value (``slope``)
             return len(value) <= limit("N_HIDDEN") and all(_like(default, v) for v in value)
         return (isinstance(value, (int, float)) and not isinstance(value, bool)
-                and math.isfinite(value))
+                and _finite(value) and abs(value) <= MAX_MAGNITUDE)
     if isinstance(default, str):
         return isinstance(value, str) and len(value) < 200
     if isinstance(default, (tuple, list)):
@@ -366,9 +400,9 @@ def check_params(cls, params) -> dict:
     for key, value in params.items():
         if key not in defaults:
             raise MplearnValueError(f"unknown parameter {key!r}")
-        if key == "random_state" and not (value is None or (type(value) is int and 0 <= value < 2**32)):
-            raise MplearnValueError(f"parameter 'random_state' must be a seed (an integer in [0, 2**32)) or null, "
+        if key == "random_state" and not (value is None or (type(value) is int and 0 <= value < 2**64)):
+            raise MplearnValueError(f"parameter 'random_state' must be a seed (an integer in [0, 2**64)) or null, "
                                     f"got {value!r}")
         if not _like(defaults[key], value):
-            raise MplearnValueError(f"parameter {key!r} has the wrong type or value: {value!r}")
+            raise MplearnValueError(f"parameter {key!r} has the wrong type or value: {_short(value)}")
     return dict(params)

@@ -28,6 +28,13 @@ from mplearn._typing import ArrayLike
 __all__ = ["Trajectory", "arc_length_path", "as_trajectories", "cumulative_arc_length", "path_length"]
 
 
+#: Positions, times and derivatives lie within ±MAX_MAGNITUDE, where squares stay finite
+#: (1e150**2 = 1e300); an array of nothing but subnormal numbers (below the smallest
+#: normal float) is refused too: every division by its extent overflows.
+MAX_MAGNITUDE = 1e150
+MIN_MAGNITUDE = float(np.finfo(float).tiny)
+
+
 def _as_finite(name: str, value, ndim: int) -> np.ndarray:
     try:
         array = np.array(value, dtype=float)
@@ -37,6 +44,13 @@ def _as_finite(name: str, value, ndim: int) -> np.ndarray:
         raise MplearnValueError(f"{name} must have {ndim} dimension(s), got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         raise MplearnValueError(f"{name} contains NaN or infinite values")
+    magnitude = float(np.max(np.abs(array))) if array.size else 0.0
+    if magnitude > MAX_MAGNITUDE:
+        raise MplearnValueError(f"{name} reaches {magnitude:.3g}, beyond ±{MAX_MAGNITUDE:g} where squares overflow: "
+                                "rescale the data (e.g. to millimetres or metres)")
+    if 0.0 < magnitude < MIN_MAGNITUDE:
+        raise MplearnValueError(f"{name} spans at most {magnitude:.3g}, below the smallest normal float "
+                                f"{MIN_MAGNITUDE:.3g}: rescale the data (e.g. to millimetres or metres)")
     array.setflags(write=False)
     return array
 

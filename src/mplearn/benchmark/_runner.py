@@ -37,7 +37,6 @@ import json
 import os
 import re
 import signal
-import sys
 import threading
 import time
 import zlib
@@ -286,25 +285,6 @@ def folder_lock(out: Path):
             fcntl.flock(stream, fcntl.LOCK_UN)
 
 
-def _die_with(parent: int) -> None:
-    """In a pool worker: leave SIGINT to the parent and exit as soon as the parent is gone."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the CLI's handler, inherited by fork
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _DEFERRED)  # blocked by the parent while forking
-    if sys.platform.startswith("linux"):
-        import ctypes
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    if os.getppid() != parent:  # the parent died before the line above
-        os._exit(1)
-
-    def watch():
-        while os.getppid() == parent:
-            time.sleep(0.5)
-        os._exit(1)
-    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
-
-
 _DEFERRED = {signal.SIGINT, signal.SIGTERM}
 
 
@@ -351,15 +331,16 @@ def _executor(scheduler, jobs, n_units):
             def result(self):
                 return self.fn(*self.args)
         return _Lazy, iter, None
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_die_with, initargs=(os.getpid(),))
+    from concurrent.futures import as_completed
+
+    from mplearn._processes import kill_workers, new_pool
+    pool = new_pool(jobs)
 
     def close(interrupted: bool) -> None:
         if interrupted:  # do not wait for the running units: kill the workers now
-            for process in list((pool._processes or {}).values()):
-                with contextlib.suppress(OSError):
-                    process.kill()
-        pool.shutdown(wait=not interrupted, cancel_futures=True)
+            kill_workers(pool)
+        else:
+            pool.shutdown(wait=True, cancel_futures=True)
     return pool.submit, as_completed, close
 
 

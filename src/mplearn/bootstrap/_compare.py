@@ -115,9 +115,8 @@ def compare_words(model: Bootstrapper, libraries: Sequence[BootstrapLibrary | Pr
     if n_jobs <= 1:
         rows = [compare_with_static(*task) for task in tasks]
     else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(n_jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        from mplearn._processes import worker_pool
+        with worker_pool(n_jobs, spawn=True) as pool:
             rows = list(pool.map(_compare_task, tasks))
     return dict(zip(words, rows))
 

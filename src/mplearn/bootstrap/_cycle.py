@@ -77,7 +77,7 @@ from mplearn.bootstrap._polish import polish
 from mplearn.bootstrap._select import encode_chunks, select_iteration, straight_budgets
 from mplearn.bootstrap._similarity import assign_chunks
 from mplearn.bootstrap._state import STRAIGHT, BootstrapLibrary
-from mplearn.decompose import Decomposer, Decomposition, PrimitiveLibrary, load_library, validate_path
+from mplearn.decompose import MAX_PRECISION, Decomposer, Decomposition, PrimitiveLibrary, load_library, validate_path
 from mplearn.dmp._dmp import FIT_TARGETS
 from mplearn.metrics import decomposition_error
 from mplearn.trajectory import Trajectory
@@ -131,8 +131,9 @@ def margin_decomposer(error_margin: float = TAB_8_1["error_margin"], stop_rule: 
     Decomposer
         ``Decomposer(precision=1 / epsilon, max_error=epsilon or None, **params)``.
     """
-    if not is_real(error_margin) or not np.isfinite(error_margin) or error_margin <= 0:
-        raise MplearnValueError(f"error_margin must be a positive number, got {error_margin!r}")
+    if not is_real(error_margin) or not 1.0 / MAX_PRECISION <= error_margin <= 1.0:
+        raise MplearnValueError(f"error_margin must be a number from {1.0 / MAX_PRECISION:g} (precision "
+                                f"{MAX_PRECISION:g}) to 1, got {error_margin!r}")
     if stop_rule not in STOP_RULES:
         raise MplearnValueError(f"stop_rule must be one of {STOP_RULES}, got {stop_rule!r}")
     max_error = float(error_margin) if stop_rule == "max_error" else None

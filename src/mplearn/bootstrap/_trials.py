@@ -74,10 +74,10 @@ def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], see
             results.append(_one(X, seed, iterations, params))
             done(results[-1])
         return results
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures import as_completed as completed
-    with ProcessPoolExecutor(n_jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+
+    from mplearn._processes import worker_pool
+    with worker_pool(n_jobs, spawn=True) as pool:
         jobs = [pool.submit(_one, X, seed, iterations, params) for seed in seeds]
         for job in completed(jobs):
             done(job.result())

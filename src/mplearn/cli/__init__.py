@@ -18,6 +18,7 @@ import signal
 import sys
 import threading
 import traceback
+import warnings
 
 import typer
 from typer.exceptions import TyperException
@@ -167,7 +168,10 @@ def main(argv: list[str] | None = None) -> None:
     _choose_agg()
     _keep_freed_memory()
     try:
-        with _interruptible():
+        with _interruptible(), warnings.catch_warnings():
+            # numpy's arithmetic warnings (an empty mean, a division by zero) would precede
+            # the one line of a refusal; results are checked for finiteness instead
+            warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy(\.|$)")
             status = app(args=argv, prog_name="mplearn", standalone_mode=False)
     except typer.Exit as stop:
         sys.exit(stop.exit_code)

@@ -39,7 +39,7 @@ def bootstrap(
         iterations: int = bounded_int_option(default_of(Bootstrapper, "iterations"), "--iterations", "-n",
                                              help="G: bootstrapping cycles.", limit="ITERATIONS"),
         seed: int = seed_option("Seed of the first trial (trial i uses seed + i)."),
-        trials: int = typer.Option(1, "--trials", help="Independent trials (different seeds)."),
+        trials: int = bounded_int_option(1, "--trials", help="Independent trials (different seeds).", limit="TRIALS"),
         test: list[str] | None = typer.Option(None, "--test", help="Data URI(s) decomposed with the "
                                                                    "learned library (repeat the option)."),
         out: Path | None = output_option(None, "--out", "-o", help="Folder for library.npz and bootstrap.json.",
@@ -85,8 +85,6 @@ def bootstrap(
         require_extra("bench", "mplearn bootstrap --scheduler", "dask")
     if cycle is not None and cycle not in CYCLES:
         raise MplearnValueError(f"--cycle must be one of {', '.join(CYCLES)}, got {cycle!r}")
-    if trials < 1:
-        raise MplearnValueError(f"--trials must be >= 1, got {trials}")
     if jobs is not None and jobs < 1:
         raise MplearnValueError(f"--jobs must be >= 1, got {jobs}")
     X = [d for uri in data for d in _demos(uri, demo)]

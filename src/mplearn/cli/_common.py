@@ -69,8 +69,8 @@ def show_flags_as_flags() -> None:
 
 
 def seed_option(help: str):
-    """``--seed``: a non-negative integer (numpy's and scikit-learn's seeds must be)."""
-    return typer.Option(0, "--seed", min=0, help=help)
+    """``--seed``: an integer in ``[0, 2**32)`` (scikit-learn's and numpy's legacy seeds must be)."""
+    return typer.Option(0, "--seed", min=0, max=2**32 - 1, help=help)
 
 
 def bounded_int_option(default, *flags: str, help: str, minimum: int | None = 1, limit: str):

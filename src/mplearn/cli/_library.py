@@ -8,12 +8,9 @@ import typer
 
 from mplearn._errors import MplearnValueError
 from mplearn.cli._common import PICTURE_SUFFIXES, JsonOption, default_of, emit, output_option
-from mplearn.decompose import plot_library_cells
+from mplearn.decompose import COUNTERS, plot_library_cells
 
 library_app = typer.Typer(no_args_is_help=True, help="Inspect primitive libraries.")
-
-#: Per-primitive counters of a learned library (Sec. 8.2.3), shown when present.
-COUNTERS = ("usage", "age", "life", "n_chunks", "created")
 
 
 @library_app.command("show")

@@ -9,7 +9,7 @@ import typer
 
 from mplearn._errors import MplearnValueError
 from mplearn._extras import require_extra
-from mplearn.cli._common import JsonOption, default_of, emit, seed_option
+from mplearn.cli._common import JsonOption, bounded_int_option, default_of, emit, seed_option
 from mplearn.robot import FishingSkill, ReachingSkill, obstacle_demonstrations
 from mplearn.stable import LYAPUNOV_CANDIDATES
 
@@ -54,8 +54,8 @@ def _parse_tool(tool: str | None):
 
 @robot_app.command("fish")
 def fish(
-        iterations: int = typer.Option(default_of(FishingSkill, "iterations"), "--iterations", "-n",
-                                     help="Bootstrapping cycles (Sec. 8.4.2: 4)."),
+        iterations: int = bounded_int_option(default_of(FishingSkill, "iterations"), "--iterations", "-n",
+                                             help="Bootstrapping cycles (Sec. 8.4.2: 4).", limit="ITERATIONS"),
         error_margin: float = typer.Option(default_of(FishingSkill, "error_margin"), "--error-margin",
                                            help="epsilon of Tab. 8.1 for Sec. 8.4."),
         urdf: str | None = UrdfOption,
@@ -75,8 +75,6 @@ def fish(
     from mplearn.robot import ICUB_ROD, Robot, fishing_demonstration, load_recording
     from mplearn.robot._icub import is_icub_arm
     require_extra("robot", "mplearn robot fish")
-    if iterations < 1:
-        raise MplearnValueError(f"--iterations must be >= 1, got {iterations}")
     if not error_margin > 0:
         raise MplearnValueError(f"--error-margin must be a positive number, got {error_margin}")
     started = time.perf_counter()

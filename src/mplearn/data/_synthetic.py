@@ -191,8 +191,8 @@ def compose_strokes(points, times, t, *, smooth: bool = False, noise: float = 0.
     x, v, a : ndarray, shape (n_steps, n_dims)
     """
     points, times = _knots(points, times)
-    if not np.isfinite(noise) or noise < 0:
-        raise MplearnValueError(f"noise must be a non-negative number, got {noise}")
+    if not np.isfinite(noise) or not 0 <= noise <= 1:
+        raise MplearnValueError(f"noise must be a number from 0 to 1 (a fraction of the path's length), got {noise}")
     if smooth:
         x, v, a = minimum_jerk_via_points(points, times, t)
     else:

@@ -41,6 +41,8 @@ def load(uri: str) -> list[Trajectory]:
     """
     if not isinstance(uri, str):
         raise MplearnTypeError(f"a data URI must be a string, got {type(uri).__name__}")
+    if "\x00" in uri:
+        raise MplearnValueError(f"data URI {uri!r} contains a NUL byte, which no file name or source holds")
     scheme, separator, spec = uri.partition(":")
     if scheme.lower() in ("http", "https", "ftp") and spec.startswith("//"):
         raise MplearnValueError(f"data URI {uri!r}: mplearn reads no network addresses; download the "

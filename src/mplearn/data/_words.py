@@ -21,6 +21,7 @@ from scipy.interpolate import CubicSpline
 from scipy.signal import savgol_filter
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._limits import check_limit
 from mplearn._typing import ArrayLike
 from mplearn.trajectory import Trajectory, arc_length_path, path_length
 
@@ -233,10 +234,11 @@ def word_trajectory(text: str, font: str = "scripts", *, height_mm: float = 25.0
     for name, value in [("height_mm", height_mm), ("dt", dt), ("letter_duration", letter_duration)]:
         if not np.isfinite(value) or value <= 0:
             raise MplearnValueError(f"{name} must be a positive number, got {value}")
+    n_steps = max(int(round(letter_duration * len("".join(text.split())) / dt)), 2)
+    check_limit("STEPS", n_steps, f"the writing of {len(text)} characters at dt = {dt} s")
     strokes = _strokes(text, font, height_mm)
     if not strokes:
         raise MplearnValueError(f"text {text!r} has no strokes to write in the font {font!r}")
-    n_steps = max(int(round(letter_duration * len("".join(text.split())) / dt)), 2)
     duration = (n_steps - 1) * dt
     if not np.isfinite(ramp_duration) or not 0 <= ramp_duration <= duration / 2:
         raise MplearnValueError(f"ramp_duration must be in [0, {duration / 2:.4g}] s (half the "

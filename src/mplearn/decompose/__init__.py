@@ -39,10 +39,13 @@ from mplearn.decompose._criteria import (
 )
 from mplearn.decompose._library import (
                                           BUILTIN_LIBRARIES,
+                                          COUNTERS,
                                           ELM_SHAPES,
+                                          MAX_PRECISION,
                                           Primitive,
                                           PrimitiveLibrary,
                                           builtin_library,
+                                          check_precision,
                                           elm_library,
                                           load_library,
                                           minimum_jerk_curve,
@@ -53,7 +56,7 @@ from mplearn.decompose._library import (
 from mplearn.decompose._optimal import optimal_segmentation, segment_costs
 from mplearn.decompose._plot import plot_decomposition, plot_library, plot_library_cells
 
-__all__ = ["BUILTIN_LIBRARIES", "CRITERIA", "Decomposer", "Decomposition", "ELM_SHAPES", "Primitive",
+__all__ = ["BUILTIN_LIBRARIES", "COUNTERS", "CRITERIA", "MAX_PRECISION", "check_precision", "Decomposer", "Decomposition", "ELM_SHAPES", "Primitive",
            "PrimitiveLibrary", "Segment", "area", "builtin_library", "compare_libraries", "library_name", "compose_primitives",
            "criterion_cost", "criterion_values", "decompose", "drawing_size", "elm_library",
            "exits_reach", "intersects", "load_library", "minimum_jerk_curve", "mjm7", "mjm51",

@@ -103,7 +103,7 @@ from mplearn.decompose._criteria import (
     place,
     pmse,
 )
-from mplearn.decompose._library import PrimitiveLibrary, _as_path, load_library
+from mplearn.decompose._library import PrimitiveLibrary, _as_path, check_precision, load_library
 from mplearn.decompose._optimal import optimal_segmentation
 from mplearn.trajectory import Trajectory, arc_length_path, cumulative_arc_length
 
@@ -520,7 +520,9 @@ class Decomposer(BaseEstimator):
             if self.criterion != "pmse" or self.max_error is not None:
                 raise MplearnValueError("via_points minimises the PMSE: it needs criterion='pmse' "
                                         "and no max_error")
-        for name in ("precision", "max_error", "drawing_area"):
+        if self.precision is not None:
+            check_precision(self.precision)
+        for name in ("max_error", "drawing_area"):
             value = getattr(self, name)
             if value is not None and (not np.isscalar(value) or not np.isfinite(value) or value <= 0):
                 raise MplearnValueError(f"{name} must be a positive number, got {value!r}")

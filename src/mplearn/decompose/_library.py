@@ -46,11 +46,38 @@ from mplearn.trajectory import arc_length_path, path_length
 
 __all__ = ["Primitive", "PrimitiveLibrary", "normalize_path", "minimum_jerk_curve",
            "mjm7", "mjm51", "elm_library", "builtin_library", "load_library",
-           "BUILTIN_LIBRARIES"]
+           "BUILTIN_LIBRARIES", "COUNTERS", "MAX_PRECISION", "check_precision"]
 
 BUILTIN_LIBRARIES = ("mjm7", "mjm51", "elm")
 _TOLERANCE = 1e-6
 _KIND = "PrimitiveLibrary"
+#: The finest precision ``p`` (thickness 1e-6 of the drawing): beyond it the thickness is
+#: below what a resampled path resolves, and ``1 / p`` below what arithmetic keeps.
+MAX_PRECISION = 1e6
+#: Counters a learned library keeps per primitive (Sec. 8.2.4): non-negative integers.
+COUNTERS = ("usage", "age", "life", "n_chunks", "created")
+#: A normalised primitive runs from (0, 0) to (1, 0); a point farther out than this is damage.
+_MAX_EXCURSION = 1e3
+
+
+def check_precision(value: object, name: str = "precision") -> float:
+    """``value`` as the precision ``p`` of Sec. 7.2.3: a real number in ``(0, MAX_PRECISION]``.
+
+    The one check of a precision, for a library, a decomposer and the cycle's error margin
+    (``p = 1 / epsilon``). Raises ``MplearnValueError`` naming ``name``.
+    """
+    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating))
+            or not 0 < value <= MAX_PRECISION):
+        raise MplearnValueError(f"{name} must be a positive number of at most {MAX_PRECISION:g}, got {value!r:.40}")
+    return float(value)
+
+
+def _check_counters(id: str, metadata: dict) -> None:
+    """The counters of :data:`COUNTERS` in ``metadata`` are non-negative integers (exact in a float)."""
+    for key in COUNTERS:
+        value = metadata.get(key, 0)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 2 ** 53:
+            raise MplearnValueError(f"primitive {id!r}: {key} must be a non-negative integer, got {value!r:.40}")
 
 
 def _as_path(name: str, path, unit: str = "points") -> np.ndarray:
@@ -127,6 +154,9 @@ class Primitive:
             raise MplearnValueError(f"path of primitive {id!r} must run from (0, 0) to (1, 0), got "
                                     f"{tuple(path[0])} to {tuple(path[-1])}; use Primitive.from_path "
                                     "to normalise it")
+        if np.max(np.abs(path)) > _MAX_EXCURSION:
+            raise MplearnValueError(f"path of primitive {id!r} strays {np.max(np.abs(path)):.3g} chord lengths "
+                                    f"from its chord (at most {_MAX_EXCURSION:g})")
         path.setflags(write=False)
         metadata = dict(metadata or {})
         try:
@@ -218,9 +248,7 @@ class PrimitiveLibrary(Persistent):
 
     @precision.setter
     def precision(self, value) -> None:
-        if not np.isscalar(value) or not np.isfinite(value) or value <= 0:
-            raise MplearnValueError(f"precision must be a positive number, got {value!r}")
-        self._precision = float(value)
+        self._precision = check_precision(value)
 
     def add(self, primitive: Primitive | ArrayLike, id: str | None = None, metadata: dict | None = None, *,
             replace: bool = False) -> Primitive:
@@ -365,6 +393,8 @@ class PrimitiveLibrary(Persistent):
         """A library written by :meth:`save`; fails clearly on a corrupt or foreign file."""
         primitives = [Primitive(entry["id"], arrays[f"path_{i}"], entry.get("metadata"))
                       for i, entry in enumerate(meta["primitives"])]
+        for primitive in primitives:
+            _check_counters(primitive.id, primitive.metadata)
         return cls(primitives, precision=meta["precision"], name=meta.get("name", "custom"))
 
 

@@ -185,7 +185,8 @@ def optimal_segmentation(path: np.ndarray, primitives: np.ndarray, max_via_point
     """
     path = np.asarray(path, dtype=float)
     s = cumulative_arc_length(path)
-    coarse = _coarse(path, s, primitives, int(max_via_points) + 1, min_chord, seeds)
+    # a budget beyond the path's samples buys nothing more: at most one segment per sample step
+    coarse = _coarse(path, s, primitives, min(int(max_via_points), len(path) - 2) + 1, min_chord, seeds)
     if coarse is None:
         raise MplearnValueError("no segmentation of the path has chords of at least min_chord "
                                 f"({min_chord:.3g}); the demonstration is too small for the precision")

@@ -176,6 +176,10 @@ def fishing_demonstration(random_state: Seed = None, *, robot: Robot | None = No
     return _record(robot, rng, t, intended, envelope * shake, rotation0, rest, tracker_noise)
 
 
+#: The fastest simulated teach-in: 1 kHz, a motion tracker's rate (each sample is one IK step).
+MAX_RATE = 1000.0
+
+
 def obstacle_demonstrations(random_state: Seed = 0, *, robot: Robot | None = None, rate: float = 100.0,
                             tremor: float = 0.0005,
                             tracker_noise: float = 0.001) -> list[KinestheticDemo]:
@@ -199,8 +203,9 @@ def obstacle_demonstrations(random_state: Seed = 0, *, robot: Robot | None = Non
         Hand positions in the base frame; the target (the last via point) is
         :data:`~mplearn.robot.OBSTACLE_TARGET` in the task frame.
     """
-    if not np.isfinite(rate) or rate <= 0:
-        raise MplearnValueError(f"rate must be a positive number, got {rate}")
+    if not np.isfinite(rate) or not 0 < rate <= MAX_RATE:
+        raise MplearnValueError(f"rate must be a positive number of at most {MAX_RATE:g} samples per second "
+                                f"(a motion tracker's rate), got {rate}")
     _check_sizes(tremor=tremor, tracker_noise=tracker_noise)
     rng = np.random.default_rng(random_state)
     robot = _default_robot(robot, rod=False)

@@ -33,8 +33,10 @@ from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Annotated
 
-from fastapi import FastAPI, Request
+from fastapi import FastAPI, Query, Request
+from fastapi import Path as PathParameter
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
 from fastapi.staticfiles import StaticFiles
@@ -48,6 +50,10 @@ from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingI
 from mplearn.serve._store import SCHEMA_VERSION, Store
 
 __all__ = ["create_app"]
+
+#: SQLite's INTEGER, a signed 64-bit number: an id outside it is refused (422), never a 500.
+_SQLITE_INTEGERS = {"ge": -(2 ** 63), "le": 2 ** 63 - 1}
+RowId = Annotated[int, PathParameter(**_SQLITE_INTEGERS)]
 
 _STATIC = Path(__file__).parent / "static"
 _LOOPBACK = ("127.0.0.1", "localhost", "::1", "[::1]")
@@ -235,12 +241,12 @@ def _collection_routes(app: FastAPI, store: Store) -> None:
         return await _call(store.collection_info, await _write(app, store.collection, body.name.strip()))
 
     @app.get("/api/collections/{collection_id}/recordings")
-    async def recordings(collection_id: int, strokes: bool = False):
+    async def recordings(collection_id: RowId, strokes: bool = False):
         await _call(store.collection_info, collection_id)
         return {"recordings": await _call(store.recordings, collection_id, strokes)}
 
     @app.post("/api/collections/{collection_id}/recordings", status_code=201)
-    async def add_recording(collection_id: int, body: RecordingIn):
+    async def add_recording(collection_id: RowId, body: RecordingIn):
         strokes = [stroke.model_dump() for stroke in body.strokes]
         # joined (a ValueError is a 400) and written in one thread: no CPU work on the loop
         trajectory, recording_id = await _write(app, _join_and_add, store, collection_id, body.label, strokes)
@@ -249,7 +255,7 @@ def _collection_routes(app: FastAPI, store: Store) -> None:
                 "duration": trajectory.duration}
 
     @app.get("/api/collections/{collection_id}/download")
-    async def download(collection_id: int, format: str = "csv"):
+    async def download(collection_id: RowId, format: str = "csv"):
         if format not in FILE_TYPES:
             return _error(400, f"format must be one of {', '.join(FILE_TYPES)}, got {format!r}")
         info = await _call(store.collection_info, collection_id)
@@ -266,11 +272,11 @@ def _recording_routes(app: FastAPI, store: Store) -> None:
     learned = functools.lru_cache(maxsize=8)(store.library)    # a stored library never changes
 
     @app.get("/api/recordings/{recording_id}")
-    async def recording(recording_id: int):
+    async def recording(recording_id: RowId):
         return await _call(store.recording, recording_id)
 
     @app.post("/api/recordings/{recording_id}/decompose")
-    async def decompose(recording_id: int, body: DecomposeIn):
+    async def decompose(recording_id: RowId, body: DecomposeIn):
         data, key = None, f"{body.library}:{body.criterion}"
         if body.library.startswith("lib:"):
             library = await _call(learned, int(body.library[4:]))
@@ -285,7 +291,7 @@ def _recording_routes(app: FastAPI, store: Store) -> None:
 def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
     """Runs (bootstraps, fits): start one, list them, read one, stream its progress."""
     @app.post("/api/collections/{collection_id}/runs", status_code=202)
-    async def add_run(collection_id: int, body: RunIn):
+    async def add_run(collection_id: RowId, body: RunIn):
         rows = await _call(store.recordings, collection_id)
         if not rows:
             return _error(400, "the collection holds no recording yet")
@@ -299,15 +305,15 @@ def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
         return await _call(store.run, run_id, False)
 
     @app.get("/api/runs")
-    async def runs(collection: int | None = None):
+    async def runs(collection: Annotated[int | None, Query(**_SQLITE_INTEGERS)] = None):
         return {"runs": await _call(store.runs, collection)}
 
     @app.get("/api/runs/{run_id}")
-    async def run(run_id: int):
+    async def run(run_id: RowId):
         return await _call(store.run, run_id)
 
     @app.get("/api/runs/{run_id}/events")
-    async def events(run_id: int, request: Request, after: int = 0):
+    async def events(run_id: RowId, request: Request, after: Annotated[int, Query(**_SQLITE_INTEGERS)] = 0):
         await _call(store.run, run_id, False)
         last = request.headers.get("last-event-id", "")
         sent = max(after, int(last) if last.isdigit() else 0)
@@ -343,7 +349,7 @@ def _library_routes(app: FastAPI, store: Store) -> None:
         return {"libraries": await _call(store.libraries)}
 
     @app.get("/api/libraries/{library_id}/download")
-    async def download_library(library_id: int):
+    async def download_library(library_id: RowId):
         library = await _call(store.library, library_id)
         return Response(library["data"], media_type="application/octet-stream", headers={
             "Content-Disposition": f'attachment; filename="library-{library_id}.npz"'})

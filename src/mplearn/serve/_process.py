@@ -53,6 +53,11 @@ class ServerProcess:
         os.killpg(self.process.pid, signal.SIGKILL)
         self.process.wait()
 
+    def kill_server_only(self) -> None:
+        """``kill -9`` of the server's process id alone: its workers must then die by themselves."""
+        self.process.kill()
+        self.process.wait()
+
     def stop(self) -> None:
         """Stop the server as Ctrl-C would (SIGTERM), or kill it after 10 s."""
         if self.process.poll() is None:

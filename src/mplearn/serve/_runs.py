@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import math
 import multiprocessing
+import os
 import queue
 import threading
 import time
@@ -23,6 +24,7 @@ from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
+from mplearn._processes import new_pool
 from mplearn.serve._work import DECOMPOSE_NICE, decompose_recording, init_worker, niceness, run_job
 
 __all__ = ["Busy", "Decompositions", "Runner"]
@@ -60,7 +62,7 @@ class Runner:
                 run_id = self.queue.get(timeout=0.5)
             except queue.Empty:
                 continue
-            process = _CONTEXT.Process(target=run_job, args=(str(self.store.path), run_id, self.store.owner),
+            process = _CONTEXT.Process(target=run_job, args=(str(self.store.path), run_id, self.store.owner, os.getpid()),
                                        name=f"mplearn-run-{run_id}", daemon=True)
             process.start()
             self.processes[run_id] = process
@@ -120,8 +122,7 @@ class Decompositions:
         self.seconds: float | None = None     # running mean of one decomposition's time, as answered
 
     def _pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(self.workers, mp_context=_CONTEXT, initializer=init_worker,
-                                   initargs=(DECOMPOSE_NICE,))
+        return new_pool(self.workers, spawn=True, initializer=init_worker, initargs=(DECOMPOSE_NICE,))
 
     def warm(self) -> None:
         """Start the worker processes now, so that the first request does not wait for them."""

@@ -141,11 +141,13 @@ def niceness() -> int:
 
 
 # ------------------------------------------------------------------- runs
-def run_job(db_path: str, run_id: int, owner: str) -> None:
-    """Entry point of a run's worker process: do the run and record everything in the store."""
-    init_worker(nice=RUN_NICE)
+def run_job(db_path: str, run_id: int, owner: str, parent: int) -> None:
+    """Entry point of a run's worker process: do the run and record everything in the store.
+
+    ``parent`` is the server's process id: the run dies with it, even on its ``kill -9``."""
+    from mplearn._processes import die_with
+    die_with(parent, init_worker, (RUN_NICE,))
     store = Store(db_path, owner)
-    parent = os.getppid()
     if not store.start_run(run_id):
         return
     run = store.run(run_id)

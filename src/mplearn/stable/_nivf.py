@@ -80,6 +80,45 @@ class UnstableModelError(MplearnValueError):
 FLAT_EPSILON = 1e-4
 
 
+#: The smallest ridge ``epsilon``: below it the ridge vanishes beside the Gram matrix's
+#: rounding, and subnormal values slow every product down by orders of magnitude.
+MIN_RIDGE = 1e-15
+
+
+#: The fewest samples of one demonstration: fewer give a field no shape to imitate
+#: (and its constraint sampling nothing to converge on).
+MIN_SAMPLES = 10
+#: The most dimensions of a field: the iCub's torso and arm have 10 joints (Sec. 3.6 uses 3-D).
+MAX_DIMS = 10
+#: The smallest extent of a demonstration (its speeds and Omega are scaled by it).
+MIN_EXTENT = 1e-100
+
+
+def _check_point_to_point(demos) -> None:
+    """Refuse demonstrations a stable field toward their end cannot reproduce (Sec. 3.1).
+
+    At most :data:`MAX_DIMS` dimensions; each needs :data:`MIN_SAMPLES` samples and must end away from its start: a path back
+    to its start (a loop, a gesture out and back) leaves the attractor and comes back, which
+    no field with a single stable point at the target does.
+    """
+    if demos[0].n_dims > MAX_DIMS:
+        raise MplearnValueError(f"the demonstrations have {demos[0].n_dims} dimensions; NiVF learns fields of at most "
+                                f"{MAX_DIMS} (its constraint sampling and check cover Omega by samples whose need grows "
+                                "with the dimension): reduce them, e.g. to the task space or by PCA")
+    for i, demo in enumerate(demos):
+        if demo.n_steps < MIN_SAMPLES:
+            raise MplearnValueError(f"demonstration {i} has {demo.n_steps} samples; a vector field needs at least "
+                                    f"{MIN_SAMPLES} per demonstration")
+        extent = float(np.max(np.ptp(demo.x, axis=0)))
+        if 0 < extent < MIN_EXTENT:
+            raise MplearnValueError(f"demonstration {i} spans {extent:.3g}: below {MIN_EXTENT:g} the field's "
+                                    "normalisation overflows; rescale the data (e.g. to millimetres)")
+        if np.linalg.norm(demo.x[0] - demo.goal) <= 0.01 * extent:
+            raise MplearnValueError(f"demonstration {i} ends where it starts (within 1 % of its extent): a stable "
+                                    "vector field toward its end point cannot leave that point and come back; "
+                                    "decompose it or fit a DMP instead")
+
+
 def _default_epsilon(n_dims: int, flat: bool = False) -> float:
     """NiVF's ridge regularisation ``epsilon`` for data of ``n_dims`` dimensions.
 
@@ -275,8 +314,9 @@ class NiVF(Persistent, BaseEstimator):
         if self.on_unstable not in ("warn", "raise", "ignore"):
             raise MplearnValueError(f"on_unstable must be 'warn', 'raise' or 'ignore', got {self.on_unstable!r}")
         for name, value in (("epsilon", self.epsilon), ("lyapunov__epsilon", getattr(learner, "epsilon", None))):
-            if value is not None and (not np.isfinite(value) or value <= 0):
-                raise MplearnValueError(f"{name} must be > 0, got {value}")
+            if value is not None and (not np.isfinite(value) or value < MIN_RIDGE):
+                raise MplearnValueError(f"{name} must be a number of at least {MIN_RIDGE:g} (a smaller ridge is "
+                                        f"lost to rounding and only slows the solver), got {value}")
         if not np.isfinite(self.lyapunov_margin) or self.lyapunov_margin < 0:
             raise MplearnValueError(f"lyapunov_margin must be >= 0, got {self.lyapunov_margin}")
         if not np.isfinite(self.radius) or self.radius <= 0:
@@ -319,6 +359,7 @@ class NiVF(Persistent, BaseEstimator):
         """
         self._validate()
         demos = as_trajectories(demos)
+        _check_point_to_point(demos)
         started = time.perf_counter()
         n_draws = 1 if self.n_draws is None else int(self.n_draws)
         rng = np.random.default_rng(self.random_state)
