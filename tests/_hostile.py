@@ -89,6 +89,12 @@ def _data_cases(folder: Path) -> list[Case]:
              None, "data"),
         Case("data show of a noise of 1e308",
              ["data", "show", "synthetic:corners?points=0,0;1,1;0,0&noise=1e308", "--json"], None, "data"),
+        Case("synthetic duration of 1e308", ["data", "show", "synthetic:stroke?duration=1e308", "--json"], False,
+             "data"),
+        Case("synthetic dt of 1e-320", ["data", "show", "synthetic:stroke?dt=1e-320", "--json"], False, "data"),
+        Case("corners at 1e140", ["data", "show", "synthetic:corners?points=0,0;1e140,1e140", "--json"], False, "data"),
+        Case("nivf fit on a demo spanning 1e-11", ["nivf", "fit", "--data", "synthetic:corners?points=0,0;1e-11,1e-11",
+                                                   *fit, "--out", out, "--json"], False, "data"),
         Case("a file: path with a NUL byte", ["data", "show", "file:a\x00b.csv", "--json"], False, "data"),
     ]
     return cases

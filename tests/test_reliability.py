@@ -213,3 +213,18 @@ def test_the_hostile_corpus_gives_no_bug_exit_no_traceback_and_no_unbounded_work
     assert len(hostile) > 150
     assert problems == {}
     assert slow == {}
+
+
+@pytest.mark.parametrize("delay", [0.2, 0.4, 0.8])   # after the interpreter's own start (its site module)
+def test_ctrl_c_during_start_up_gives_one_line_and_130_never_a_traceback(delay):
+    process = subprocess.Popen([sys.executable, "-c", "from mplearn._entry import main; main()", "data", "show",
+                                "lasa:Angle", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    if process.returncode == 0:       # the command was faster than the signal: a complete result
+        json.loads(out)
+        assert err == ""
+    else:
+        assert process.returncode == 130, err
+        assert err.strip().splitlines() == ["mplearn: interrupted"]

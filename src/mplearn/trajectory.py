@@ -28,14 +28,15 @@ from mplearn._typing import ArrayLike
 __all__ = ["Trajectory", "arc_length_path", "as_trajectories", "cumulative_arc_length", "path_length"]
 
 
-#: Positions, times and derivatives lie within ±MAX_MAGNITUDE, where squares stay finite
-#: (1e150**2 = 1e300); an array of nothing but subnormal numbers (below the smallest
-#: normal float) is refused too: every division by its extent overflows.
-MAX_MAGNITUDE = 1e150
-MIN_MAGNITUDE = float(np.finfo(float).tiny)
+#: Positions, times and derivatives lie within ±MAX_MAGNITUDE, and positions and times are
+#: not all below MIN_MAGNITUDE (or are all zero): far beyond any recording in millimetres,
+#: metres, pixels or seconds, and far within what the fits' sums of squares, covariances
+#: and divisions by an extent keep finite (1e140 reached overflows in SEDS and NiVF).
+MAX_MAGNITUDE = 1e12
+MIN_MAGNITUDE = 1e-12
 
 
-def _as_finite(name: str, value, ndim: int) -> np.ndarray:
+def _as_finite(name: str, value, ndim: int, derivative: bool = False) -> np.ndarray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
@@ -46,11 +47,11 @@ def _as_finite(name: str, value, ndim: int) -> np.ndarray:
         raise MplearnValueError(f"{name} contains NaN or infinite values")
     magnitude = float(np.max(np.abs(array))) if array.size else 0.0
     if magnitude > MAX_MAGNITUDE:
-        raise MplearnValueError(f"{name} reaches {magnitude:.3g}, beyond ±{MAX_MAGNITUDE:g} where squares overflow: "
-                                "rescale the data (e.g. to millimetres or metres)")
-    if 0.0 < magnitude < MIN_MAGNITUDE:
-        raise MplearnValueError(f"{name} spans at most {magnitude:.3g}, below the smallest normal float "
-                                f"{MIN_MAGNITUDE:.3g}: rescale the data (e.g. to millimetres or metres)")
+        raise MplearnValueError(f"{name} reaches {magnitude:.3g}, beyond ±{MAX_MAGNITUDE:g}: rescale the data "
+                                "(e.g. to millimetres or metres, times to seconds)")
+    if 0.0 < magnitude < MIN_MAGNITUDE and not derivative:    # a derivative may be all but zero
+        raise MplearnValueError(f"{name} spans at most {magnitude:.3g}, below {MIN_MAGNITUDE:g}: rescale the data "
+                                "(e.g. to millimetres or metres)")
     array.setflags(write=False)
     return array
 
@@ -199,7 +200,7 @@ class Trajectory:
         self._a = None if a is None else self._check_derivative("a", a)
 
     def _check_derivative(self, name, value) -> np.ndarray:
-        value = _as_finite(name, value, 2)
+        value = _as_finite(name, value, 2, derivative=True)
         if value.shape != self._x.shape:
             raise MplearnValueError(f"{name} must have the shape of x {self._x.shape}, got {value.shape}")
         return value

@@ -19,7 +19,7 @@ from scipy.interpolate import BSpline, make_interp_spline
 
 from mplearn._errors import MplearnValueError
 from mplearn._limits import check_limit
-from mplearn.trajectory import Trajectory, path_length
+from mplearn.trajectory import MAX_MAGNITUDE, Trajectory, path_length
 
 __all__ = [
     "SYNTHETIC_NAMES", "compose_strokes", "load_synthetic", "minimum_jerk",
@@ -263,11 +263,16 @@ def _sampling(params: dict) -> np.ndarray:
         dt = _DEFAULT_DT if dt is None else dt
         if not 0 < dt <= duration:
             raise MplearnValueError(f"parameter 'dt' must be in (0, duration={duration}], got {dt}")
-        n = int(round(duration / dt)) + 1
+        ratio = duration / dt
+        if not np.isfinite(ratio):
+            raise MplearnValueError(f"duration/dt = {duration:g}/{dt:g} samples is beyond any number")
+        n = int(round(ratio)) + 1
     if n < 2:
         raise MplearnValueError(f"parameter 'n' must be an integer >= 2, got {n}")
     check_limit("STEPS", n, "the number of samples (from 'n' or 'duration/dt')")
-    return np.linspace(0.0, duration, n)
+    if not duration <= MAX_MAGNITUDE:
+        raise MplearnValueError(f"parameter 'duration' is {duration:g} s, beyond {MAX_MAGNITUDE:g}")
+    return np.linspace(0.0, duration, int(n))
 
 
 def _passage_times(params: dict, n_points: int) -> np.ndarray:

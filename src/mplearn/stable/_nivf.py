@@ -91,7 +91,7 @@ MIN_SAMPLES = 10
 #: The most dimensions of a field: the iCub's torso and arm have 10 joints (Sec. 3.6 uses 3-D).
 MAX_DIMS = 10
 #: The smallest extent of a demonstration (its speeds and Omega are scaled by it).
-MIN_EXTENT = 1e-100
+MIN_EXTENT = 1e-9
 
 
 def _check_point_to_point(demos) -> None:
