@@ -16,8 +16,7 @@ from mplearn.metrics import rmse
 from mplearn.stable._measures import trajectory_error
 from mplearn.trajectory import cumulative_arc_length
 
-# values below 1e-6 become 0: a trajectory of nothing but tiny values is refused (mplearn.trajectory.MIN_MAGNITUDE)
-finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False).map(lambda v: 0.0 if abs(v) < 1e-6 else v)
+finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False)
 
 
 @st.composite

@@ -28,15 +28,15 @@ from mplearn._typing import ArrayLike
 __all__ = ["Trajectory", "arc_length_path", "as_trajectories", "cumulative_arc_length", "path_length"]
 
 
-#: Positions, times and derivatives lie within ±MAX_MAGNITUDE, and positions and times are
-#: not all below MIN_MAGNITUDE (or are all zero): far beyond any recording in millimetres,
-#: metres, pixels or seconds, and far within what the fits' sums of squares, covariances
-#: and divisions by an extent keep finite (1e140 reached overflows in SEDS and NiVF).
+#: Positions, times and derivatives lie within ±MAX_MAGNITUDE: far beyond any recording in
+#: millimetres, metres, pixels or seconds, and far within what the fits' sums of squares
+#: and covariances keep finite (corners at 1e140 overflowed SEDS and ran NiVF unbounded).
+#: Tiny values are not refused here (a resampled path through the origin holds 1e-16s);
+#: the fits that divide by an extent check it (NiVF: ``MIN_EXTENT``).
 MAX_MAGNITUDE = 1e12
-MIN_MAGNITUDE = 1e-12
 
 
-def _as_finite(name: str, value, ndim: int, derivative: bool = False) -> np.ndarray:
+def _as_finite(name: str, value, ndim: int) -> np.ndarray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
@@ -49,9 +49,6 @@ def _as_finite(name: str, value, ndim: int, derivative: bool = False) -> np.ndar
     if magnitude > MAX_MAGNITUDE:
         raise MplearnValueError(f"{name} reaches {magnitude:.3g}, beyond ±{MAX_MAGNITUDE:g}: rescale the data "
                                 "(e.g. to millimetres or metres, times to seconds)")
-    if 0.0 < magnitude < MIN_MAGNITUDE and not derivative:    # a derivative may be all but zero
-        raise MplearnValueError(f"{name} spans at most {magnitude:.3g}, below {MIN_MAGNITUDE:g}: rescale the data "
-                                "(e.g. to millimetres or metres)")
     array.setflags(write=False)
     return array
 
@@ -140,10 +137,11 @@ def arc_length_path(x: ArrayLike, n_points: int, oversampling: int = 20) -> np.n
     if int(n_points) != n_points or n_points < 2:
         raise MplearnValueError(f"n_points must be an integer >= 2, got {n_points}")
     n_points = int(n_points)
-    # keep the points where the cumulative chord length grows: this drops repeated
-    # points, and steps too small to change the running sum in floating point
+    # keep the points where the cumulative chord length grows by more than 1e-12 of the
+    # whole: this drops repeated points, and steps so small beside the path that a spline
+    # knot there is singular (a step of 1e-158 in a path of length 3 gave NaN)
     cumulative = cumulative_arc_length(x)
-    keep = np.concatenate([[True], np.diff(cumulative) > 0.0])
+    keep = np.concatenate([[True], np.diff(cumulative) > 1e-12 * cumulative[-1]])
     points, chord = x[keep], cumulative[keep]
     if len(points) < 2:
         raise MplearnValueError("the path has length zero: all its points coincide")
@@ -200,7 +198,7 @@ class Trajectory:
         self._a = None if a is None else self._check_derivative("a", a)
 
     def _check_derivative(self, name, value) -> np.ndarray:
-        value = _as_finite(name, value, 2, derivative=True)
+        value = _as_finite(name, value, 2)
         if value.shape != self._x.shape:
             raise MplearnValueError(f"{name} must have the shape of x {self._x.shape}, got {value.shape}")
         return value
