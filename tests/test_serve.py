@@ -89,6 +89,35 @@ def test_ids_beyond_sqlite_integers_are_refused_with_422_not_500(served, path, i
     assert response.status_code == 422, (response.status_code, response.text[:200])
 
 
+def _hostile_bodies():
+    """Bodies a hostile client sends: numbers beyond any float or integer, wrong types, deep nesting."""
+    huge, deep = 10 ** 400, {"a": 1}
+    for _ in range(200):
+        deep = {"a": deep}
+    good = {"t": [0, 10, 20], "x": [0, 5, 10], "y": [0, 5, 0]}
+    for value in (huge, -huge, 1e308, -1e308, 2 ** 63, "1e400", None, [], {}, True):
+        yield {"label": "x", "strokes": [{**good, "x": [0, value, 10]}]}
+        yield {"label": "x", "strokes": [{**good, "t": [0, value, 20]}]}
+        yield {"kind": "bootstrap", "iterations": value}
+        yield {"library": value}
+        yield {"name": value}
+        yield {"label": value, "strokes": [good]}
+        yield {"kind": "dmp", "inputs": [value]}
+    yield deep
+    yield [deep]
+    yield "x" * 1000
+
+
+@pytest.mark.parametrize("endpoint", ["/api/collections", "/api/collections/{c}/recordings", "/api/collections/{c}/runs",
+                                      "/api/recordings/1/decompose"])
+def test_hostile_bodies_get_4xx_or_success_never_5xx(served, endpoint):
+    client, collection, _ = served
+    statuses = {client.post(endpoint.format(c=collection), content=json.dumps(body),
+                            headers={"content-type": "application/json"}).status_code
+                for body in _hostile_bodies()}
+    assert statuses and max(statuses) < 500, statuses
+
+
 def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_path):
     from mplearn.data import load
     client, _, _ = served
