@@ -122,6 +122,10 @@ def _option_cases(folder: Path) -> list[Case]:
              False, "options"),
         Case("nivf fit --seed 2**32", [*nivf, "--seed", str(2 ** 32), "--out", folder / "n.npz", "--json"],
              False, "options"),
+        *[Case(f"coarticulate {flag} {value}", ["coarticulate", "--via", "1,1", flag, value, "--json"], False,
+               "options")
+          for flag, value in (("--samples", "99999999999999999999"), ("--settle", "1e308"), ("--noise", "1e308"),
+                              ("--start", "1e308,0"), ("--goal", "0,-1e300"))],
         Case("robot fish --iterations 1e20", ["robot", "fish", "--iterations", "99999999999999999999", "--json"],
              False, "options"),
         Case("robot kinesthetic --rate 1e9", ["robot", "kinesthetic", "--rate", "1e9", "--json"], False, "options"),

@@ -50,12 +50,16 @@ def test_two_via_points_text_output(cli):
     (("--via", "nan,0.2"), "--via must be two finite numbers"),
     (("--via", "1"), "--via must be two finite numbers"),
     (("--via", "1,1", "--epochs", "0"), "must be at least 1, got 0"),
-    (("--via", "1,1", "--noise", "-0.1"), "--noise must be a non-negative number"),
+    (("--via", "1,1", "--noise", "-0.1"), "noise (sigma) must be a number from 0 to 1000"),
     (("--via", "1,1", "--encoding", "rbf"), "encoding must be one of"),
     (("--via", "1,1", "--rollouts", "0"), "--rollouts"),
     (("--via", "1,1", "--loop", "pi2"), "--loop must be one of"),
-    (("--via", "1,1", "--loop", "expected", "--samples", "0"), "--samples must be an integer >= 1"),
-    (("--via", "1,1", "--settle", "-1"), "--settle must be a non-negative number"),
+    (("--via", "1,1", "--loop", "expected", "--samples", "0"), "--samples"),
+    (("--via", "1,1", "--settle", "-1"), "settle must be a number from 0 to 1000"),
+    (("--via", "1,1", "--settle", "1e308"), "settle must be a number from 0 to 1000"),
+    (("--via", "1,1", "--noise", "1e308"), "noise (sigma) must be a number from 0 to 1000"),
+    (("--via", "1,1", "--samples", "99999999999999999999"), "above the limit"),
+    (("--via", "1,1", "--start", "1e308,0"), "--start must be two finite numbers X,Y within"),
 ])
 def test_bad_input_is_one_line_and_exit_2(cli, argv, needle):
     status, out, err = cli("coarticulate", *argv, "--json")

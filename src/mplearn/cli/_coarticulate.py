@@ -10,6 +10,7 @@ import typer
 from mplearn._errors import MplearnValueError
 from mplearn.cli._common import JsonOption, QuietOption, bounded_int_option, default_of, emit, progress, seed_option
 from mplearn.coarticulation import Coarticulation, ExpectedCostRefinement
+from mplearn.trajectory import MAX_MAGNITUDE
 
 
 def _point(option: str, text: str) -> list[float]:
@@ -17,8 +18,8 @@ def _point(option: str, text: str) -> list[float]:
         values = [float(part) for part in text.split(",")]
     except ValueError:
         values = []
-    if len(values) != 2 or not all(math.isfinite(v) for v in values):
-        raise MplearnValueError(f"{option} must be two finite numbers X,Y, got {text!r}")
+    if len(values) != 2 or not all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values):
+        raise MplearnValueError(f"{option} must be two finite numbers X,Y within ±{MAX_MAGNITUDE:g}, got {text!r}")
     return values
 
 
@@ -44,8 +45,8 @@ def coarticulate(
                                                             "task error of their noisy roll-outs (extension, "
                                                             "signal-dependent command noise); text: the loop "
                                                             "of Fig. 6.2 as specified."),
-        samples: int = typer.Option(default_of(ExpectedCostRefinement, "n_samples"), "--samples",
-                                    help="Noisy roll-outs per candidate (--loop expected)."),
+        samples: int = bounded_int_option(default_of(ExpectedCostRefinement, "n_samples"), "--samples",
+                                          help="Noisy roll-outs per candidate (--loop expected).", limit="ROLLOUTS"),
         settle: float = typer.Option(default_of(ExpectedCostRefinement, "settle"), "--settle",
                                      help="Seconds after the end at which the goal must still be held: "
                                           "the weight of arriving at rest (--loop expected; 0.1 is the "
@@ -68,17 +69,11 @@ def coarticulate(
     from mplearn.coarticulation import LOOPS
     if loop not in LOOPS:
         raise MplearnValueError(f"--loop must be one of {LOOPS}, got {loop!r}")
-    if samples < 1:
-        raise MplearnValueError(f"--samples must be an integer >= 1, got {samples}")
-    if not math.isfinite(settle) or settle < 0:
-        raise MplearnValueError(f"--settle must be a non-negative number of seconds, got {settle}")
     defaults = Coarticulation if loop == "text" else ExpectedCostRefinement
     if noise is None:
         noise = default_of(defaults, "noise")
     if rollouts is None:
         rollouts = default_of(defaults, "n_rollouts")
-    if not math.isfinite(noise) or noise < 0:
-        raise MplearnValueError(f"--noise must be a non-negative number, got {noise}")
     points = np.array([_point("--start", start)] + [_point("--via", v) for v in via] + [_point("--goal", goal)])
     if loop == "text":
         model = Coarticulation(encoding, n_epochs=epochs, n_rollouts=rollouts, noise=noise, random_state=seed)

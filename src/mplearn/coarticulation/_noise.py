@@ -18,9 +18,14 @@ from mplearn._typing import ArrayLike, Seed
 __all__ = ["noise_scale", "signal_dependent_noise"]
 
 
+#: The largest noise level: sigma times a neuron's spread; beyond it the noise drowns the
+#: command a thousand times over, and squared roll-out errors overflow.
+MAX_SIGMA = 1e3
+
+
 def _check_sigma(sigma) -> float:
-    if isinstance(sigma, bool) or not np.isscalar(sigma) or not np.isfinite(sigma) or sigma < 0:
-        raise MplearnValueError(f"noise (sigma) must be a non-negative number, got {sigma!r}")
+    if isinstance(sigma, bool) or not np.isscalar(sigma) or not np.isfinite(sigma) or not 0 <= sigma <= MAX_SIGMA:
+        raise MplearnValueError(f"noise (sigma) must be a number from 0 to {MAX_SIGMA:g}, got {sigma!r}")
     return float(sigma)
 
 

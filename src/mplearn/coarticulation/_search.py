@@ -215,8 +215,8 @@ class ExpectedCostRefinement(Coarticulation):
             raise MplearnValueError(f"n_samples must be an integer >= 1, got {self.n_samples!r}")
         for name in ("exploration", "min_exploration", "settle"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value < 0:
-                raise MplearnValueError(f"{name} must be a non-negative number, got {value!r}")
+            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or not 0 <= value <= 1e3:
+                raise MplearnValueError(f"{name} must be a number from 0 to 1000, got {value!r}")
         if isinstance(self.learning_rate, bool) or not np.isscalar(self.learning_rate) \
                 or not 0 < self.learning_rate <= 1:
             raise MplearnValueError(f"learning_rate must be in (0, 1], got {self.learning_rate!r}")
