@@ -1,5 +1,6 @@
 """``mplearn serve``: the pad's API through httpx (FastAPI's TestClient) on a real store."""
 
+import hashlib
 import json
 import math
 import os
@@ -140,6 +141,73 @@ def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_
         np.testing.assert_allclose(demos[0].x, expected.x, rtol=0, atol=1e-12)
         np.testing.assert_allclose(demos[0].t, expected.t, rtol=0, atol=1e-12)
     assert client.get(f"/api/collections/{collection}/download", params={"format": "pickle"}).status_code == 400
+
+
+def test_a_deleted_recording_leaves_every_list_export_and_run_until_restored(served, tmp_path):
+    from mplearn.data import load
+    client, _, _ = served
+    collection = client.post("/api/collections", json={"name": "curated"}).json()["id"]
+    kept, bad = (post_recording(client, collection, word_strokes(w), label=w).json()["id"] for w in ("ab", "xy"))
+
+    def live():
+        return [r["id"] for r in client.get(f"/api/collections/{collection}/recordings").json()["recordings"]]
+
+    def exported():
+        path = tmp_path / "curated.csv"
+        path.write_bytes(client.get(f"/api/collections/{collection}/download", params={"format": "csv"}).content)
+        return len(load(f"file:{path}"))
+
+    assert live() == [kept, bad] and exported() == 2
+    deleted = client.delete(f"/api/recordings/{bad}")
+    assert deleted.status_code == 200 and deleted.json()["deleted"] is not None
+    assert live() == [kept] and exported() == 1
+    count = {c["id"]: c["n_recordings"] for c in client.get("/api/collections").json()["collections"]}[collection]
+    assert count == 1
+    listed = client.get(f"/api/collections/{collection}/recordings", params={"deleted": True}).json()["recordings"]
+    assert [r["id"] for r in listed] == [bad]
+    run = client.post(f"/api/collections/{collection}/runs", json={"kind": "dmp"}).json()
+    assert run["inputs"] == [kept]
+    assert client.post(f"/api/recordings/{bad}/restore").json()["deleted"] is None
+    assert live() == [kept, bad] and exported() == 2
+    assert client.delete("/api/recordings/999999").status_code == 404
+
+
+def test_a_recording_is_relabelled_and_moved_with_its_strokes_untouched(served):
+    client, _, _ = served
+    first = client.post("/api/collections", json={"name": "first"}).json()["id"]
+    second = client.post("/api/collections", json={"name": "second"}).json()["id"]
+    rid = post_recording(client, first, word_strokes("ab"), label="ba").json()["id"]
+    before = client.get(f"/api/recordings/{rid}").json()
+    patched = client.patch(f"/api/recordings/{rid}", json={"label": "ab", "collection_id": second}).json()
+    assert patched["label"] == "ab" and patched["collection_id"] == second
+    assert patched["strokes"] == before["strokes"]
+    assert [r["id"] for r in client.get(f"/api/collections/{second}/recordings").json()["recordings"]] == [rid]
+    assert client.get(f"/api/collections/{first}/recordings").json()["recordings"] == []
+    assert client.patch(f"/api/recordings/{rid}", json={}).status_code == 422
+    assert client.patch(f"/api/recordings/{rid}", json={"collection_id": 999999}).status_code == 404
+    assert client.patch(f"/api/recordings/{rid}", json={"label": "x" * 81}).status_code == 422
+
+
+def test_a_version_1_store_is_migrated_and_keeps_its_recordings(tmp_path):
+    import sqlite3
+    path = tmp_path / "old.sqlite"
+    with sqlite3.connect(path) as db:      # the schema of version 1, with one recording
+        db.executescript("""
+            CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+            INSERT INTO meta VALUES ('schema_version', '1');
+            CREATE TABLE collections (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE, created REAL NOT NULL);
+            INSERT INTO collections VALUES (1, 'old', 0);
+            CREATE TABLE recordings (id INTEGER PRIMARY KEY, collection_id INTEGER NOT NULL REFERENCES collections(id),
+                label TEXT NOT NULL, created REAL NOT NULL, n_points INTEGER NOT NULL,
+                strokes TEXT NOT NULL, sha256 TEXT NOT NULL);""")
+        strokes = json.dumps(word_strokes("ab"), sort_keys=True, separators=(",", ":"))
+        db.execute("INSERT INTO recordings VALUES (1, 1, 'ab', 0, 3, ?, ?)",
+                   (strokes, hashlib.sha256(strokes.encode()).hexdigest()))
+    store = Store(path)
+    assert [r["id"] for r in store.recordings(1)] == [1]
+    assert store.check()["corrupted"] == [] and store.recording(1)["deleted"] is None
+    store.delete_recording(1)
+    assert store.recordings(1) == [] and Store(path).recordings(1, deleted=True)[0]["id"] == 1
 
 
 def test_decomposition_draws_points_and_is_stored(served):

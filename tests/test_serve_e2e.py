@@ -140,3 +140,60 @@ def test_load_then_kill_9_during_a_bootstrap_loses_no_recording(server):
     interrupted = store.run(run["id"])
     assert interrupted["state"] == "interrupted" and interrupted["inputs"] == sorted(posted)[:2]
     assert interrupted["progress"][0]["iteration"] == 1
+
+
+@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
+                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+def test_curating_in_the_page_undo_stroke_enter_saves_delete_undo_relabel_move(server):
+    playwright = pytest.importorskip("playwright.sync_api")
+    shots = os.environ.get("MPLEARN_SCREENSHOTS")
+    with playwright.sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1240, "height": 900})
+            missing = []
+            page.on("response", lambda r: missing.append(r.url) if r.status == 404 else None)
+            page.goto(server.url)
+            page.wait_for_selector("#status:has-text('ready')")
+            draw_strokes(page, word_strokes("ab"), every=3)
+            n = page.evaluate("padState.strokes.length")
+            page.keyboard.press("Control+z")            # the last stroke goes, the others stay
+            assert page.evaluate("padState.strokes.length") == n - 1
+            page.fill("#label", "ab")
+            page.press("#label", "Enter")               # Enter in the label saves
+            page.wait_for_selector("#recordings li >> nth=0")
+            page.click("#clear")
+            draw_strokes(page, word_strokes("xy"), every=3)
+            page.fill("#label", "yx")
+            page.click("#save")
+            page.wait_for_selector("#recordings li >> nth=1")
+            page.locator("#recordings li >> nth=1").locator("button:has-text('delete')").click()
+            page.wait_for_selector("#status:has-text('deleted recording')")
+            assert page.locator("#recordings li").count() == 1 and page.is_visible("#undo-delete")
+            page.click("#undo-delete")
+            page.wait_for_selector("#recordings li >> nth=1")
+            page.once("dialog", lambda dialog: dialog.accept("xy"))
+            page.locator("#recordings li >> nth=1").locator("button:has-text('relabel')").click()
+            page.wait_for_selector("#recordings li >> nth=1 >> text=xy")
+            page.locator("#recordings li >> nth=0").focus()  # keyboard: focus and Enter shows a recording
+            page.keyboard.press("Enter")
+            assert page.locator("#recordings li.selected").count() == 1
+            if shots:
+                page.screenshot(path=str(Path(shots) / "pad_curation.png"))
+            page.fill("#collection-name", "second")
+            page.click("#new-collection button")
+            page.wait_for_selector("#collection option:has-text('second')", state="attached")
+            page.select_option("#collection", label="my recordings (2)")
+            page.wait_for_selector("#recordings li >> nth=1")
+            page.locator("#recordings li >> nth=0").locator("select").select_option(label="second")
+            page.wait_for_selector("#status:has-text('moved recording')")
+            assert page.locator("#recordings li").count() == 1
+            assert missing == []                        # no 404, the favicon included
+        finally:
+            browser.close()
+    recordings = httpx.get(server.url + "/api/collections/1/recordings").json()["recordings"]
+    assert [r["label"] for r in recordings] == ["xy"]
+    second = httpx.get(server.url + "/api/collections/2/recordings").json()["recordings"]
+    assert [r["label"] for r in second] == ["ab"] and sum(len(s["t"]) for s in
+                                                          httpx.get(server.url + f"/api/recordings/{second[0]['id']}")
+                                                          .json()["strokes"]) == second[0]["n_points"]

@@ -5,11 +5,14 @@ Routes (all JSON unless said otherwise)::
     GET  /                                   the pad (static HTML/JS, no build step)
     GET  /api/collections                    collections with their number of recordings
     POST /api/collections                    {"name"} -> the collection (created when new)
-    GET  /api/collections/{id}/recordings    ?strokes=true adds the raw strokes
+    GET  /api/collections/{id}/recordings    ?strokes=true adds the raw strokes; ?deleted=true the deleted ones
     POST /api/collections/{id}/recordings    {"label", "strokes": [{"t", "x", "y", "p", "pointer"}]}
     GET  /api/collections/{id}/download      ?format=csv|npz: a file for `file:` URIs
     POST /api/collections/{id}/runs          {"kind": "bootstrap"|"nivf"|"dmp", ...}: queue a run
-    GET  /api/recordings/{id}                one recording with its strokes
+    GET  /api/recordings/{id}                one recording with its strokes (and when it was deleted)
+    DELETE /api/recordings/{id}              soft delete: out of every fit, run and export; undone by
+    POST /api/recordings/{id}/restore        ... this
+    PATCH /api/recordings/{id}               {"label"} and/or {"collection_id"}: relabel, move
     POST /api/recordings/{id}/decompose      {"library": "mjm7"|"mjm51"|"lib:<id>", "criterion"}
     GET  /api/runs, /api/runs/{id}           runs (?collection=id); one run with progress and result
     GET  /api/runs/{id}/events               server-sent events: "progress" per iteration, "end"
@@ -46,7 +49,7 @@ from mplearn._errors import MplearnValueError
 from mplearn._typing import PathLike
 from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
 from mplearn.serve._runs import Busy, Decompositions, Runner
-from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RunIn
+from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RecordingPatch, RunIn
 from mplearn.serve._store import SCHEMA_VERSION, Store
 
 __all__ = ["create_app"]
@@ -241,9 +244,9 @@ def _collection_routes(app: FastAPI, store: Store) -> None:
         return await _call(store.collection_info, await _write(app, store.collection, body.name.strip()))
 
     @app.get("/api/collections/{collection_id}/recordings")
-    async def recordings(collection_id: RowId, strokes: bool = False):
+    async def recordings(collection_id: RowId, strokes: bool = False, deleted: bool = False):
         await _call(store.collection_info, collection_id)
-        return {"recordings": await _call(store.recordings, collection_id, strokes)}
+        return {"recordings": await _call(store.recordings, collection_id, strokes, deleted)}
 
     @app.post("/api/collections/{collection_id}/recordings", status_code=201)
     async def add_recording(collection_id: RowId, body: RecordingIn):
@@ -270,6 +273,20 @@ def _collection_routes(app: FastAPI, store: Store) -> None:
 def _recording_routes(app: FastAPI, store: Store) -> None:
     """A recording, and its decomposition by a primitive library."""
     learned = functools.lru_cache(maxsize=8)(store.library)    # a stored library never changes
+
+    @app.delete("/api/recordings/{recording_id}")
+    async def delete_recording(recording_id: RowId):
+        """Soft delete: left out of every fit, run and export until restored."""
+        return await _write(app, store.delete_recording, recording_id)
+
+    @app.post("/api/recordings/{recording_id}/restore")
+    async def restore_recording(recording_id: RowId):
+        return await _write(app, store.delete_recording, recording_id, True)
+
+    @app.patch("/api/recordings/{recording_id}")
+    async def update_recording(recording_id: RowId, body: RecordingPatch):
+        """Relabel and/or move to another collection."""
+        return await _write(app, store.update_recording, recording_id, body.label, body.collection_id)
 
     @app.get("/api/recordings/{recording_id}")
     async def recording(recording_id: RowId):

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mplearn._errors import MplearnValueError
 
-__all__ = ["LIMITS", "CollectionIn", "DecomposeIn", "RecordingIn", "RunIn", "Stroke"]
+__all__ = ["LIMITS", "CollectionIn", "DecomposeIn", "RecordingIn", "RecordingPatch", "RunIn", "Stroke"]
 
 LIMITS = {
     "points": 20_000,          # samples of one recording (about 2.5 min at 120 Hz)
@@ -81,6 +81,19 @@ class RecordingIn(_Body):
         points = {(x, y) for stroke in self.strokes for x, y in zip(stroke.x, stroke.y)}
         if len(points) < 2:
             raise MplearnValueError("the recording does not move: all its points coincide")
+        return self
+
+
+class RecordingPatch(_Body):
+    """A new label and/or another collection for a recording; at least one of them."""
+
+    label: str | None = Field(None, max_length=80)
+    collection_id: int | None = Field(None, ge=1, le=2 ** 63 - 1)
+
+    @model_validator(mode="after")
+    def _something(self):
+        if self.label is None and self.collection_id is None:
+            raise MplearnValueError("give a label, a collection_id or both")
         return self
 
 

@@ -28,7 +28,7 @@ from mplearn._typing import PathLike
 
 __all__ = ["SCHEMA_VERSION", "RUN_STATES", "Store"]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2      # 2: recordings.deleted (soft delete); a version-1 file is migrated on open
 RUN_STATES = ("queued", "running", "done", "failed", "interrupted")
 
 _SCHEMA = """
@@ -39,7 +39,7 @@ CREATE TABLE IF NOT EXISTS recordings (
     id INTEGER PRIMARY KEY,
     collection_id INTEGER NOT NULL REFERENCES collections(id),
     label TEXT NOT NULL, created REAL NOT NULL, n_points INTEGER NOT NULL,
-    strokes TEXT NOT NULL, sha256 TEXT NOT NULL);
+    strokes TEXT NOT NULL, sha256 TEXT NOT NULL, deleted REAL);
 CREATE INDEX IF NOT EXISTS recordings_by_collection ON recordings(collection_id);
 CREATE TABLE IF NOT EXISTS libraries (
     id INTEGER PRIMARY KEY, name TEXT NOT NULL, created REAL NOT NULL,
@@ -98,6 +98,9 @@ class Store:
                 row = db.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
                 if row is None:
                     db.execute("INSERT INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                elif row[0] == "1":          # the recordings keep every column; they gain 'deleted'
+                    db.execute("ALTER TABLE recordings ADD COLUMN deleted REAL")
+                    db.execute("UPDATE meta SET value=? WHERE key='schema_version'", (str(SCHEMA_VERSION),))
                 elif row[0] != str(SCHEMA_VERSION):
                     raise MplearnValueError(f"{self.path} has schema version {row[0]}; this mplearn "
                                             f"reads version {SCHEMA_VERSION}")
@@ -139,7 +142,7 @@ class Store:
         with self.connect(write=False) as db:
             rows = db.execute("SELECT c.id, c.name, c.created, COUNT(r.id) AS n_recordings "
                               "FROM collections c LEFT JOIN recordings r ON r.collection_id=c.id "
-                              "GROUP BY c.id ORDER BY c.id").fetchall()
+                              "AND r.deleted IS NULL GROUP BY c.id ORDER BY c.id").fetchall()
         return [dict(row) for row in rows]
 
     def collection_info(self, collection_id: int) -> dict:
@@ -163,20 +166,47 @@ class Store:
                                 (collection_id, label, time.time(), n_points, text, _digest(text)))
             return cursor.lastrowid
 
-    def recordings(self, collection_id: int, with_strokes: bool = False) -> list[dict]:
-        columns = "id, collection_id, label, created, n_points" + (", strokes" if with_strokes else "")
+    def recordings(self, collection_id: int, with_strokes: bool = False, deleted: bool = False) -> list[dict]:
+        """The recordings of a collection in the order recorded: the live ones, or (``deleted``)
+        the deleted ones, which every fit, run and export leaves out until they are restored."""
+        columns = "id, collection_id, label, created, n_points, deleted" + (", strokes" if with_strokes else "")
+        alive = "IS NOT NULL" if deleted else "IS NULL"
         with self.connect(write=False) as db:
-            rows = db.execute(f"SELECT {columns} FROM recordings WHERE collection_id=? ORDER BY id",
-                              (collection_id,)).fetchall()
+            rows = db.execute(f"SELECT {columns} FROM recordings WHERE collection_id=? AND deleted {alive} "
+                              "ORDER BY id", (collection_id,)).fetchall()
         return [self._recording(row) for row in rows]
 
     def recording(self, recording_id: int) -> dict:
+        """One recording, deleted or not (``deleted``: when it was deleted, or None)."""
         with self.connect(write=False) as db:
-            row = db.execute("SELECT id, collection_id, label, created, n_points, strokes "
+            row = db.execute("SELECT id, collection_id, label, created, n_points, deleted, strokes "
                              "FROM recordings WHERE id=?", (recording_id,)).fetchone()
         if row is None:
             raise KeyError(f"no recording {recording_id}")
         return self._recording(row)
+
+    def delete_recording(self, recording_id: int, restore: bool = False) -> dict:
+        """Mark a recording deleted (or, with ``restore``, live again); nothing is erased."""
+        with self.connect() as db:
+            cursor = db.execute("UPDATE recordings SET deleted=? WHERE id=?",
+                                (None if restore else time.time(), recording_id))
+            if cursor.rowcount == 0:
+                raise KeyError(f"no recording {recording_id}")
+        return self.recording(recording_id)
+
+    def update_recording(self, recording_id: int, label: str | None = None,
+                         collection_id: int | None = None) -> dict:
+        """Relabel a recording and/or move it to another collection (its strokes stay as recorded)."""
+        with self.connect() as db:
+            if db.execute("SELECT 1 FROM recordings WHERE id=?", (recording_id,)).fetchone() is None:
+                raise KeyError(f"no recording {recording_id}")
+            if collection_id is not None:
+                if db.execute("SELECT 1 FROM collections WHERE id=?", (collection_id,)).fetchone() is None:
+                    raise KeyError(f"no collection {collection_id}")
+                db.execute("UPDATE recordings SET collection_id=? WHERE id=?", (collection_id, recording_id))
+            if label is not None:
+                db.execute("UPDATE recordings SET label=? WHERE id=?", (label, recording_id))
+        return self.recording(recording_id)
 
     @staticmethod
     def _recording(row) -> dict:

@@ -142,6 +142,20 @@ function newInk() {
 
 $("clear").onclick = newInk;
 
+// the last stroke of the ink being drawn goes (a saved recording is changed only by relabel, move, delete)
+function undoStroke() {
+  if (state.recording !== null) return status("a saved recording keeps its strokes: clear to draw anew", true);
+  if (!state.strokes.length) return status("no stroke to undo", true);
+  state.strokes.pop();
+  drawStrokes(state.strokes); clearOverlay(); inkInfo();
+  status(`removed the last stroke, ${state.strokes.length} left`);
+}
+$("undo-stroke").onclick = undoStroke;
+document.addEventListener("keydown", (e) => {
+  if ((e.ctrlKey || e.metaKey) && e.key === "z" && e.target.tagName !== "INPUT") { e.preventDefault(); undoStroke(); }
+});
+$("label").addEventListener("keydown", (e) => { if (e.key === "Enter") $("save").click(); });
+
 $("save").onclick = async () => {
   if (!state.strokes.length) return status("draw something first", true);
   try {
@@ -216,16 +230,79 @@ async function loadRecordings(selectId) {
   list.replaceChildren(...recordings.map((r) => {
     const li = document.createElement("li");
     li.dataset.id = r.id;
+    li.tabIndex = 0;
+    li.setAttribute("aria-label", `recording ${r.id} ${r.label || "(no label)"}, ${r.n_points} samples`);
     const caption = document.createElement("small");
     caption.textContent = `#${r.id} ${r.label || ""} · ${r.n_points} samples`;
-    li.append(thumbnail(r.strokes, 230, 70), document.createElement("br"), caption);
+    li.append(thumbnail(r.strokes, 230, 70), document.createElement("br"), caption, curationButtons(r));
     li.onclick = () => showRecording(r);
+    li.onkeydown = (e) => { if (e.key === "Enter" || e.key === " ") { e.preventDefault(); showRecording(r); } };
     return li;
   }));
   const selected = recordings.find((r) => r.id === selectId);
   if (selected) showRecording(selected);
   await loadLibraries();
 }
+
+// relabel, move to another collection, delete (soft, undone by the header's "undo delete")
+function curationButtons(r) {
+  const box = document.createElement("span");
+  box.className = "curation";
+  const button = (text, title, action) => {
+    const b = document.createElement("button");
+    b.textContent = text; b.title = title;
+    b.onclick = async (e) => {
+      e.stopPropagation();
+      try { await action(); } catch (error) { status(error.message, true); }
+    };
+    box.append(b);
+  };
+  button("relabel", "give this recording another label", async () => {
+    const label = prompt(`new label of recording ${r.id}`, r.label || "");
+    if (label === null) return;
+    await api("PATCH", `/api/recordings/${r.id}`, { label });
+    status(`recording ${r.id} is now labelled "${label}"`);
+    await loadRecordings(r.id);
+  });
+  const move = document.createElement("select");
+  move.title = "move this recording to another collection";
+  move.append(new Option("move to ...", ""),
+              ...[...$("collection").options].filter((o) => Number(o.value) !== state.collection)
+                .map((o) => new Option(o.textContent.replace(/ \(\d+\)$/, ""), o.value)));
+  move.onclick = (e) => e.stopPropagation();
+  move.onchange = async () => {
+    if (!move.value) return;
+    try {
+      await api("PATCH", `/api/recordings/${r.id}`, { collection_id: Number(move.value) });
+      status(`moved recording ${r.id} to ${move.selectedOptions[0].textContent}`);
+      await loadCollections(state.collection);
+    } catch (error) { status(error.message, true); }
+  };
+  box.append(move);
+  button("delete", "leave this recording out of every fit, run and export (undo in the header)", async () => {
+    await api("DELETE", `/api/recordings/${r.id}`);
+    if (state.recording === r.id) newInk();
+    state.deleted = r.id;
+    status(`deleted recording ${r.id}`);
+    $("undo-delete").hidden = false;
+    await loadCollections(state.collection);
+  });
+  return box;
+}
+
+$("undo-delete").onclick = async () => {
+  if (state.deleted === undefined) return;
+  try {
+    await api("POST", `/api/recordings/${state.deleted}/restore`);
+    status(`restored recording ${state.deleted}`);
+    $("undo-delete").hidden = true;
+    const restored = state.deleted;
+    state.deleted = undefined;
+    await loadCollections(state.collection);
+    const r = state.recordings.find((x) => x.id === restored);
+    if (r) showRecording(r);
+  } catch (error) { status(error.message, true); }
+};
 
 function showRecording(r) {
   state.strokes = r.strokes; state.recording = r.id;
