@@ -175,9 +175,14 @@ def test_curating_in_the_page_undo_stroke_enter_saves_delete_undo_relabel_move(s
             page.once("dialog", lambda dialog: dialog.accept("xy"))
             page.locator("#recordings li >> nth=1").locator("button:has-text('relabel')").click()
             page.wait_for_selector("#recordings li >> nth=1 >> text=xy")
+            page.locator("#recordings li >> nth=1").click()
+            page.click("#decompose")
+            page.wait_for_selector("#result-info:has-text('primitives of mjm51')")
+            assert "via points" in page.get_attribute("#result-info", "title")   # each number explained
             page.locator("#recordings li >> nth=0").focus()  # keyboard: focus and Enter shows a recording
             page.keyboard.press("Enter")
             assert page.locator("#recordings li.selected").count() == 1
+            assert page.inner_text("#result-info") == ""      # no number of the other recording stays
             if shots:
                 page.screenshot(path=str(Path(shots) / "pad_curation.png"))
             page.fill("#collection-name", "second")

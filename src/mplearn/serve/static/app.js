@@ -307,8 +307,17 @@ $("undo-delete").onclick = async () => {
 function showRecording(r) {
   state.strokes = r.strokes; state.recording = r.id;
   drawStrokes(r.strokes); clearOverlay(); inkInfo();
+  showResult("");     // the numbers of another recording would be stale
   $("decompose").disabled = $("replay").disabled = false;
   for (const li of document.querySelectorAll("#recordings li")) li.classList.toggle("selected", Number(li.dataset.id) === r.id);
+}
+
+// ------------------------------------------------------------------ results, each number explained on hover
+const MM_NOTE = "mm on the pad: CSS millimetres (96 px per inch at the browser's zoom), not the size on the glass";
+
+function showResult(text, explanation = "") {
+  $("result-info").textContent = text;
+  $("result-info").title = explanation ? `${explanation}. ${MM_NOTE}.` : "";
 }
 
 // ------------------------------------------------------------------ decomposition
@@ -326,8 +335,11 @@ $("decompose").onclick = async () => {
                                    { library: $("library").value, criterion: $("criterion").value },
                                    "decomposing");
     drawDecomposition(result);
-    $("result-info").textContent = `${result.n_segments} primitives of ${result.library}, ` +
-      `${result.n_via_points} via points, RMSE ${Math.sqrt(result.pmse).toFixed(3)} mm`;
+    showResult(`${result.n_segments} primitives of ${result.library}, ` +
+      `${result.n_via_points} via points, RMSE ${Math.sqrt(result.pmse).toFixed(3)} mm`,
+           "via points: the segmentation points between the primitives (red dots), ends included; RMSE: the " +
+           "root of the PMSE (Eq. 7.2), the mean squared distance of the ink from the primitives placed " +
+           "between the via points");
     status(`decomposed in ${(result.seconds * 1000).toFixed(0)} ms${result.cached ? " (stored)" : ""}`);
   } catch (error) { status(error.message, true); }
 };
@@ -354,7 +366,8 @@ function drawPrimitives(snapshot) {
     svg("polyline", { points: pointsAttr(p.path.map(([x, y]) => [4 + scale * (x - x0), 4 + scale * (y1 - y)])),
                       fill: "none", stroke: "#1565c0", "stroke-width": 1.5 }, root);
     const caption = document.createElement("figcaption");
-    caption.textContent = `${p.id} ·${p.usage}`;
+    caption.textContent = `${p.id} · ${p.usage}×`;
+    figure.title = `${p.id}: used ${p.usage} times by the decompositions so far (its usage counter, Sec. 8.2.3)`;
     figure.append(root, caption);
     return figure;
   }));
@@ -396,7 +409,9 @@ function follow(run) {
     if (entry.stage) return status(`run ${run.id}: ${entry.stage} ...`);
     progress.value = entry.iteration / total;
     $("progress-text").textContent = `iteration ${entry.iteration} / ${total}: ${entry.n_library_after} primitives, ` +
-      `RMSE ${entry.rmse.toFixed(3)} mm`;
+      `RMSE ${entry.rmse.toFixed(3)} mm at this iteration's decomposition`;
+    $("progress-text").title = "the RMSE of the decomposition that starts the iteration (Fig. 8.1, block 1), with " +
+      `the library before its changes; the final number below is after the last iteration and the polish. ${MM_NOTE}.`;
     if (entry.snapshot) drawPrimitives(entry.snapshot);
     status(`run ${run.id}: bootstrapping ...`);
   });
@@ -405,7 +420,8 @@ function follow(run) {
     const end = JSON.parse(e.data);
     if (end.state !== "done") return status(`run ${run.id} ${end.state}: ${end.error || ""}`, true);
     const result = end.result;
-    if (run.kind === "bootstrap") {
+    if (run.kind === "bootstrap") {      // the compact cycle may stop before its last iteration (no progress)
+      $("progress-text").textContent += " (the last; done)";
       drawPrimitives(result);
       $("library-file").href = `/api/libraries/${result.library_id}/download`;
       $("library-file").hidden = false;
@@ -413,11 +429,21 @@ function follow(run) {
       $("library").value = `lib:${result.library_id}`;
       const index = run.inputs.indexOf(state.recording);
       if (index >= 0) drawDecomposition(result.decompositions[index]);
-      $("result-info").textContent = `learned ${result.n_library} primitives, RMSE ${result.rmse.toFixed(3)} mm`;
+      showResult(`learned ${result.n_library} primitives, final RMSE ${result.rmse.toFixed(3)} mm`,
+             "the RMSE of the recordings' decompositions with the learned library, after the last iteration " +
+             "and the final polish (the heading's numbers are each iteration's, before its changes)");
     } else {
       drawModel(result);
-      $("result-info").textContent = run.kind === "dmp" ? `DMP: RMSE ${result.rmse.toFixed(3)} mm`
-        : `NiVF (${result.lyapunov}): violation ${result.violation.toFixed(4)}, ${result.stable ? "stable" : "not verified stable"}`;
+      if (run.kind === "dmp") {
+        showResult(`DMP: RMSE ${result.rmse.toFixed(3)} mm`, "RMSE of the DMP's reproductions (green) against the recordings");
+      } else {
+        showResult(`NiVF (${result.lyapunov}): field ${result.stable ? "verified stable" : "not verified stable"}, ` +
+               `candidate mismatch M = ${result.violation.toFixed(4)}`,
+               "stable: the fitted field passed its own check (no Lyapunov violation on the grid, every random " +
+               "start reaching the target, as 'mplearn nivf fit' reports); M (Eq. 3.17): the share of the " +
+               "recordings' samples that run against the Lyapunov candidate before the field is fitted, a " +
+               "property of the candidate, not a violation of the field");
+      }
     }
     status(`run ${run.id} done`);
   });
