@@ -202,3 +202,30 @@ def test_curating_in_the_page_undo_stroke_enter_saves_delete_undo_relabel_move(s
     assert [r["label"] for r in second] == ["ab"] and sum(len(s["t"]) for s in
                                                           httpx.get(server.url + f"/api/recordings/{second[0]['id']}")
                                                           .json()["strokes"]) == second[0]["n_points"]
+
+
+@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
+                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+def test_a_lost_server_is_shown_and_found_again(tmp_path):
+    playwright = pytest.importorskip("playwright.sync_api")
+    server = ServerProcess(tmp_path / "pad.sqlite")
+    try:
+        with playwright.sync_playwright() as driver:
+            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            try:
+                page = browser.new_page(viewport={"width": 1240, "height": 900})
+                page.goto(server.url)
+                page.wait_for_selector("#status:has-text('ready')")
+                server.stop()
+                draw_strokes(page, word_strokes("ab"), every=3)
+                page.click("#save")                  # the save cannot reach the server: said at once
+                page.wait_for_selector("#status:has-text('connection lost')", timeout=10_000)
+                assert page.evaluate("padState.strokes.length") > 0    # the ink is kept for a retry
+                server = ServerProcess(server.db, port=server.port)
+                page.wait_for_selector("#status:has-text('connection restored')", timeout=20_000)
+                page.click("#save")
+                page.wait_for_selector("#recordings li")
+            finally:
+                browser.close()
+    finally:
+        server.stop()

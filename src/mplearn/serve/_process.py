@@ -26,12 +26,13 @@ class ServerProcess:
     The server runs in its own session, so :meth:`kill` (``kill -9``) takes its worker
     processes down with it, as a crash of the machine's server would. ``pythonpath``
     (folders holding another version's ``mplearn`` package) serves that version instead
-    (a benchmark's baseline).
+    (a benchmark's baseline); ``port`` restarts a server where a page expects it.
     """
 
-    def __init__(self, db, *extra: str, timeout: float = 60.0, pythonpath: str | None = None):
+    def __init__(self, db, *extra: str, timeout: float = 60.0, pythonpath: str | None = None,
+                 port: int | None = None):
         import httpx
-        self.db, self.port = Path(db), _free_port()
+        self.db, self.port = Path(db), port or _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         env = {**os.environ, "PYTHONPATH": pythonpath} if pythonpath is not None else None
         self.process = subprocess.Popen(

@@ -14,9 +14,34 @@ function status(text, error) {
   $("status").className = error ? "error" : "";
 }
 
+// a server that does not answer: say so at once and look for it every 2 s until it is back
+let lostSince = null;
+function connectionLost() {
+  if (lostSince !== null) return;
+  lostSince = Date.now();
+  document.body.classList.add("offline");
+  const retry = async () => {
+    status(`connection lost ${Math.round((Date.now() - lostSince) / 1000)} s ago, retrying ...`, true);
+    try {
+      if ((await fetch("/api/health")).ok) {
+        lostSince = null; document.body.classList.remove("offline");
+        return status("connection restored");
+      }
+    } catch (error) { /* still gone */ }
+    setTimeout(retry, 2000);
+  };
+  retry();
+}
+
 async function api(method, path, body) {
-  const response = await fetch(path, { method, headers: body ? { "Content-Type": "application/json" } : {},
-                                       body: body ? JSON.stringify(body) : undefined });
+  let response;
+  try {
+    response = await fetch(path, { method, headers: body ? { "Content-Type": "application/json" } : {},
+                                   body: body ? JSON.stringify(body) : undefined });
+  } catch (error) {          // no answer at all: the server is down or the network gone
+    connectionLost();
+    throw new Error("connection lost: the server does not answer");
+  }
   const data = await response.json().catch(() => ({}));
   if (!response.ok) {
     const error = new Error(data.error || `${response.status} ${response.statusText}`);
@@ -404,6 +429,7 @@ function follow(run) {
   const progress = $("progress"), total = run.params.iterations;
   progress.hidden = run.kind !== "bootstrap"; progress.value = 0;
   const events = new EventSource(`/api/runs/${run.id}/events`);
+  events.onerror = () => { if (events.readyState !== EventSource.CLOSED) connectionLost(); };   // it reconnects
   events.addEventListener("progress", (e) => {
     const entry = JSON.parse(e.data);
     if (entry.stage) return status(`run ${run.id}: ${entry.stage} ...`);
