@@ -143,9 +143,16 @@ def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_
     assert client.get(f"/api/collections/{collection}/download", params={"format": "pickle"}).status_code == 400
 
 
-def test_a_deleted_recording_leaves_every_list_export_and_run_until_restored(served, tmp_path):
+@pytest.fixture
+def own(tmp_path):
+    """A server of this test alone (its runs do not fill the shared server's queue)."""
+    with TestClient(create_app(tmp_path / "own.sqlite", workers=1, max_runs=2), base_url=BASE) as client:
+        yield client
+
+
+def test_a_deleted_recording_leaves_every_list_export_and_run_until_restored(own, tmp_path):
     from mplearn.data import load
-    client, _, _ = served
+    client = own
     collection = client.post("/api/collections", json={"name": "curated"}).json()["id"]
     kept, bad = (post_recording(client, collection, word_strokes(w), label=w).json()["id"] for w in ("ab", "xy"))
 
