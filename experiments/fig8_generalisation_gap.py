@@ -59,13 +59,17 @@ def rmse_by_group(model, libraries: list, X, data: dict) -> dict:
     return out
 
 
-def rule_wins(X, data: dict) -> list[tuple[int, int]]:
-    """Per seed of :data:`WIN_SEEDS`: wins under the cycle's rule (PMSE and via points) on ``data``, and tests."""
+def rule_wins(X, *datasets: dict) -> list[list[tuple[int, int]]]:
+    """Per data set, per seed of :data:`WIN_SEEDS` (one fit each): wins under the cycle's rule (PMSE and
+    via points both at most mjm51's), and the number of tests."""
     runs = trials(X, 100, seeds=WIN_SEEDS)
     out = []
-    for run in runs:
-        rows = compare_words(Bootstrapper(), [run.library], data, equal_via_points=False)
-        out.append((sum(row["wins"] for row in rows.values()), len(rows)))
+    for data in datasets:
+        wins = []
+        for run in runs:
+            rows = compare_words(Bootstrapper(), [run.library], data, equal_via_points=False)
+            wins.append((sum(row["wins"] for row in rows.values()), len(rows)))
+        out.append(wins)
     return out
 
 
@@ -92,7 +96,7 @@ def main():
                          words + [load(f"words:{w}")[0] for w in EXTRA_WORDS],
                      "the 8 words and 8 LASA shapes (" + ", ".join(EXTRA_LASA) + ")":
                          words + [load(f"lasa:{s}")[0] for s in EXTRA_LASA]}
-    wins = {label: (rule_wins(X, tests(TEST_WORDS, TEST_LASA)), rule_wins(X, tests(VALIDATION_WORDS, VALIDATION_LASA)))
+    wins = {label: rule_wins(X, tests(TEST_WORDS, TEST_LASA), tests(VALIDATION_WORDS, VALIDATION_LASA))
             for label, X in training_sets.items()}
     print("part 3", time.perf_counter() - started, flush=True)
     write("fig8_generalisation_gap", report(train, held, hello_train, hello_test, wins, time.perf_counter() - started))
