@@ -134,14 +134,22 @@ def report(train, held, hello_train, hello_test, wins, seconds) -> list[str]:
     for label, (test, validation) in wins.items():
         lines.append(f"| {label} | {ms([w for w, _ in test], 1)} of {test[0][1]} | "
                      f"{ms([w for w, _ in validation], 1)} of {validation[0][1]} |")
-    lines += ["", "Good: trained on eight words, the learned library's error on unseen words is close to its "
-              "training error, and below the one-pass library's and mjm51's on both. Bad: a library trained on one "
-              "word memorises it (its training error is a fraction of its held-out error; so is the one-pass "
-              "library's), and under the cycle's stop rule the learned library wins on PMSE *and* via points on "
-              "about half of the held-out tests whatever it is trained on: that rule stops each decomposition once "
-              "its segments lie within the precision band, so a library whose primitives fit better spends its "
-              "gain on fewer via points (a looser fit within the same band), not on a lower PMSE. At equal via "
-              "points, where compactness is fixed, the same libraries win 14 of 16 (`fig8_ablation.md`).", ""]
+    def gap(trained, tested, name, group):
+        return float(np.mean(np.array(tested[name][group]) / np.array(trained[name]["words"])))
+    lines += ["", f"Good: trained on eight words, the learned library's error on unseen words is "
+              f"{gap(train, held, 'learned', 'words'):.2f} times its training error (target ≤ 1.5), and its held-out "
+              "error is below the one-pass library's and mjm51's on the words and on the LASA recordings. Bad: on "
+              f"the LASA recordings it is {gap(train, held, 'learned', 'lasa'):.2f} times its training error, where "
+              f"mjm51's is {gap(train, held, 'mjm51', 'lasa'):.2f} times: the recordings are no harder for a "
+              "hand-made set, the learned library fits strokes of the training kind (font renderings) better than "
+              "human tablet strokes. A library trained on the one word Hello memorises it "
+              f"({gap(hello_train, hello_test, 'learned', 'words'):.1f} times; the one-pass library "
+              f"{gap(hello_train, hello_test, 'one_pass', 'words'):.1f}). Under the cycle's stop rule the learned "
+              "library wins on PMSE *and* via points on about half of the held-out tests whatever it is trained on: "
+              "that rule stops each decomposition once its segments lie within the precision band, so a library "
+              "whose primitives fit better spends its gain on fewer via points (a looser fit within the same band), "
+              "not on a lower PMSE. At equal via points, where compactness is fixed, the same libraries win 14 of 16 "
+              "(`fig8_ablation.md`).", ""]
     return lines
 
 
