@@ -217,7 +217,7 @@ def _library_cases(folder: Path) -> list[Case]:
 
 
 def build_hostile(folder) -> list[Case]:
-    """Write the hostile corpus into ``folder`` and return its cases (about 200)."""
+    """Write the hostile corpus into ``folder`` and return its cases (about 170)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     return (_data_cases(folder) + _option_cases(folder) + _limit_cases() + _model_cases(folder)
