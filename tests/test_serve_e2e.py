@@ -7,6 +7,7 @@ there. Only loopback traffic.
 """
 
 import asyncio
+import contextlib
 import json
 import os
 import time
@@ -25,6 +26,23 @@ from mplearn.serve._process import ServerProcess, draw_strokes  # noqa: E402
 CHROMIUM = "/usr/bin/chromium"
 
 
+needs_chromium = pytest.mark.skipif(not Path(CHROMIUM).is_file(),
+                                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+
+
+@contextlib.contextmanager
+def pad_page():
+    """A Chromium page (Playwright, Debian's browser), closed on leaving."""
+    playwright = pytest.importorskip("playwright.sync_api")
+    with playwright.sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1240, "height": 900})
+            yield page
+        finally:
+            browser.close()
+
+
 @pytest.fixture
 def server(tmp_path):
     running = ServerProcess(tmp_path / "pad.sqlite")
@@ -40,53 +58,46 @@ def arc_stroke(k: int, n: int = 120) -> dict:
     return {"t": (1000 * 1.5 * u).tolist(), "x": x.tolist(), "y": (y + 60).tolist()}
 
 
-@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
-                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+@needs_chromium
 def test_a_word_drawn_in_chromium_is_decomposed_and_persists(server, tmp_path, capsys):
     from mplearn.cli import main
-    playwright = pytest.importorskip("playwright.sync_api")
     shots = os.environ.get("MPLEARN_SCREENSHOTS")
-    with playwright.sync_playwright() as driver:
-        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1240, "height": 900})
-            page.goto(server.url)
-            page.wait_for_selector("#status:has-text('ready')")
-            draw_strokes(page, word_strokes("Hello"), every=1 if shots else 3)   # smooth ink for pictures
-            page.fill("#label", "Hello")
-            page.click("#save")
-            page.wait_for_selector("#recordings li.selected")
-            state = page.evaluate("({n: padState.strokes.length, samples: padState.stats.samples})")
-            assert state["n"] == 3 and state["samples"] > 100
-            page.click("#decompose")
-            page.wait_for_selector("#overlay circle.segpoint")
-            n_points = page.locator("#overlay circle.segpoint").count()
-            assert n_points >= 4
-            assert "primitives of mjm51" in page.inner_text("#result-info")
-            if shots:
-                page.screenshot(path=str(Path(shots) / "pad_decomposed.png"))
-            page.reload()
-            page.wait_for_selector("#recordings li")
-            assert page.locator("#recordings li").count() == 1
-            assert "Hello" in page.inner_text("#recordings li")
-            if shots:   # the library growing: a short bootstrap on the recording
-                page.click("#recordings li")
-                page.fill("#iterations", "15")
-                page.click("#bootstrap")
-                page.wait_for_selector("#status:has-text('done')", timeout=120_000)
-                page.screenshot(path=str(Path(shots) / "pad_bootstrapped.png"))
-                page.fill("#collection-name", "my arc x 3")
-                page.click("#new-collection button")
-                page.wait_for_selector("#collection option:has-text('my arc x 3')", state="attached")
-                for k in range(3):
-                    draw_strokes(page, [arc_stroke(k)], every=2)
-                    page.click("#save")
-                    page.wait_for_selector(f"#recordings li >> nth={k}")
-                page.click("#fit-nivf")
-                page.wait_for_selector("#status:has-text('done')", timeout=120_000)
-                page.screenshot(path=str(Path(shots) / "pad_nivf.png"))
-        finally:
-            browser.close()
+    with pad_page() as page:
+        page.goto(server.url)
+        page.wait_for_selector("#status:has-text('ready')")
+        draw_strokes(page, word_strokes("Hello"), every=1 if shots else 3)   # smooth ink for pictures
+        page.fill("#label", "Hello")
+        page.click("#save")
+        page.wait_for_selector("#recordings li.selected")
+        state = page.evaluate("({n: padState.strokes.length, samples: padState.stats.samples})")
+        assert state["n"] == 3 and state["samples"] > 100
+        page.click("#decompose")
+        page.wait_for_selector("#overlay circle.segpoint")
+        n_points = page.locator("#overlay circle.segpoint").count()
+        assert n_points >= 4
+        assert "primitives of mjm51" in page.inner_text("#result-info")
+        if shots:
+            page.screenshot(path=str(Path(shots) / "pad_decomposed.png"))
+        page.reload()
+        page.wait_for_selector("#recordings li")
+        assert page.locator("#recordings li").count() == 1
+        assert "Hello" in page.inner_text("#recordings li")
+        if shots:   # the library growing: a short bootstrap on the recording
+            page.click("#recordings li")
+            page.fill("#iterations", "15")
+            page.click("#bootstrap")
+            page.wait_for_selector("#status:has-text('done')", timeout=120_000)
+            page.screenshot(path=str(Path(shots) / "pad_bootstrapped.png"))
+            page.fill("#collection-name", "my arc x 3")
+            page.click("#new-collection button")
+            page.wait_for_selector("#collection option:has-text('my arc x 3')", state="attached")
+            for k in range(3):
+                draw_strokes(page, [arc_stroke(k)], every=2)
+                page.click("#save")
+                page.wait_for_selector(f"#recordings li >> nth={k}")
+            page.click("#fit-nivf")
+            page.wait_for_selector("#status:has-text('done')", timeout=120_000)
+            page.screenshot(path=str(Path(shots) / "pad_nivf.png"))
     csv = tmp_path / "hello.csv"
     csv.write_bytes(httpx.get(server.url + "/api/collections/1/download?format=csv").content)
     capsys.readouterr()
@@ -142,60 +153,53 @@ def test_load_then_kill_9_during_a_bootstrap_loses_no_recording(server):
     assert interrupted["progress"][0]["iteration"] == 1
 
 
-@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
-                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+@needs_chromium
 def test_curating_in_the_page_undo_stroke_enter_saves_delete_undo_relabel_move(server):
-    playwright = pytest.importorskip("playwright.sync_api")
     shots = os.environ.get("MPLEARN_SCREENSHOTS")
-    with playwright.sync_playwright() as driver:
-        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1240, "height": 900})
-            missing = []
-            page.on("response", lambda r: missing.append(r.url) if r.status == 404 else None)
-            page.goto(server.url)
-            page.wait_for_selector("#status:has-text('ready')")
-            draw_strokes(page, word_strokes("ab"), every=3)
-            n = page.evaluate("padState.strokes.length")
-            page.keyboard.press("Control+z")            # the last stroke goes, the others stay
-            assert page.evaluate("padState.strokes.length") == n - 1
-            page.fill("#label", "ab")
-            page.press("#label", "Enter")               # Enter in the label saves
-            page.wait_for_selector("#recordings li >> nth=0")
-            page.click("#clear")
-            draw_strokes(page, word_strokes("xy"), every=3)
-            page.fill("#label", "yx")
-            page.click("#save")
-            page.wait_for_selector("#recordings li >> nth=1")
-            page.locator("#recordings li >> nth=1").locator("button:has-text('delete')").click()
-            page.wait_for_selector("#status:has-text('deleted recording')")
-            assert page.locator("#recordings li").count() == 1 and page.is_visible("#undo-delete")
-            page.click("#undo-delete")
-            page.wait_for_selector("#recordings li >> nth=1")
-            page.once("dialog", lambda dialog: dialog.accept("xy"))
-            page.locator("#recordings li >> nth=1").locator("button:has-text('relabel')").click()
-            page.wait_for_selector("#recordings li >> nth=1 >> text=xy")
-            page.locator("#recordings li >> nth=1").click()
-            page.click("#decompose")
-            page.wait_for_selector("#result-info:has-text('primitives of mjm51')")
-            assert "via points" in page.get_attribute("#result-info", "title")   # each number explained
-            page.locator("#recordings li >> nth=0").focus()  # keyboard: focus and Enter shows a recording
-            page.keyboard.press("Enter")
-            assert page.locator("#recordings li.selected").count() == 1
-            assert page.inner_text("#result-info") == ""      # no number of the other recording stays
-            if shots:
-                page.screenshot(path=str(Path(shots) / "pad_curation.png"))
-            page.fill("#collection-name", "second")
-            page.click("#new-collection button")
-            page.wait_for_selector("#collection option:has-text('second')", state="attached")
-            page.select_option("#collection", label="my recordings (2)")
-            page.wait_for_selector("#recordings li >> nth=1")
-            page.locator("#recordings li >> nth=0").locator("select").select_option(label="second")
-            page.wait_for_selector("#status:has-text('moved recording')")
-            assert page.locator("#recordings li").count() == 1
-            assert missing == []                        # no 404, the favicon included
-        finally:
-            browser.close()
+    with pad_page() as page:
+        missing = []
+        page.on("response", lambda r: missing.append(r.url) if r.status == 404 else None)
+        page.goto(server.url)
+        page.wait_for_selector("#status:has-text('ready')")
+        draw_strokes(page, word_strokes("ab"), every=3)
+        n = page.evaluate("padState.strokes.length")
+        page.keyboard.press("Control+z")            # the last stroke goes, the others stay
+        assert page.evaluate("padState.strokes.length") == n - 1
+        page.fill("#label", "ab")
+        page.press("#label", "Enter")               # Enter in the label saves
+        page.wait_for_selector("#recordings li >> nth=0")
+        page.click("#clear")
+        draw_strokes(page, word_strokes("xy"), every=3)
+        page.fill("#label", "yx")
+        page.click("#save")
+        page.wait_for_selector("#recordings li >> nth=1")
+        page.locator("#recordings li >> nth=1").locator("button:has-text('delete')").click()
+        page.wait_for_selector("#status:has-text('deleted recording')")
+        assert page.locator("#recordings li").count() == 1 and page.is_visible("#undo-delete")
+        page.click("#undo-delete")
+        page.wait_for_selector("#recordings li >> nth=1")
+        page.once("dialog", lambda dialog: dialog.accept("xy"))
+        page.locator("#recordings li >> nth=1").locator("button:has-text('relabel')").click()
+        page.wait_for_selector("#recordings li >> nth=1 >> text=xy")
+        page.locator("#recordings li >> nth=1").click()
+        page.click("#decompose")
+        page.wait_for_selector("#result-info:has-text('primitives of mjm51')")
+        assert "via points" in page.get_attribute("#result-info", "title")   # each number explained
+        page.locator("#recordings li >> nth=0").focus()  # keyboard: focus and Enter shows a recording
+        page.keyboard.press("Enter")
+        assert page.locator("#recordings li.selected").count() == 1
+        assert page.inner_text("#result-info") == ""      # no number of the other recording stays
+        if shots:
+            page.screenshot(path=str(Path(shots) / "pad_curation.png"))
+        page.fill("#collection-name", "second")
+        page.click("#new-collection button")
+        page.wait_for_selector("#collection option:has-text('second')", state="attached")
+        page.select_option("#collection", label="my recordings (2)")
+        page.wait_for_selector("#recordings li >> nth=1")
+        page.locator("#recordings li >> nth=0").locator("select").select_option(label="second")
+        page.wait_for_selector("#status:has-text('moved recording')")
+        assert page.locator("#recordings li").count() == 1
+        assert missing == []                        # no 404, the favicon included
     recordings = httpx.get(server.url + "/api/collections/1/recordings").json()["recordings"]
     assert [r["label"] for r in recordings] == ["xy"]
     second = httpx.get(server.url + "/api/collections/2/recordings").json()["recordings"]
@@ -204,28 +208,21 @@ def test_curating_in_the_page_undo_stroke_enter_saves_delete_undo_relabel_move(s
                                                           .json()["strokes"]) == second[0]["n_points"]
 
 
-@pytest.mark.skipif(not Path(CHROMIUM).is_file(),
-                    reason=f"Debian's chromium is not installed at {CHROMIUM} (apt-get install chromium)")
+@needs_chromium
 def test_a_lost_server_is_shown_and_found_again(tmp_path):
-    playwright = pytest.importorskip("playwright.sync_api")
     server = ServerProcess(tmp_path / "pad.sqlite")
     try:
-        with playwright.sync_playwright() as driver:
-            browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-            try:
-                page = browser.new_page(viewport={"width": 1240, "height": 900})
-                page.goto(server.url)
-                page.wait_for_selector("#status:has-text('ready')")
-                server.stop()
-                draw_strokes(page, word_strokes("ab"), every=3)
-                page.click("#save")                  # the save cannot reach the server: said at once
-                page.wait_for_selector("#status:has-text('connection lost')", timeout=10_000)
-                assert page.evaluate("padState.strokes.length") > 0    # the ink is kept for a retry
-                server = ServerProcess(server.db, port=server.port)
-                page.wait_for_selector("#status:has-text('connection restored')", timeout=20_000)
-                page.click("#save")
-                page.wait_for_selector("#recordings li")
-            finally:
-                browser.close()
+        with pad_page() as page:
+            page.goto(server.url)
+            page.wait_for_selector("#status:has-text('ready')")
+            server.stop()
+            draw_strokes(page, word_strokes("ab"), every=3)
+            page.click("#save")                  # the save cannot reach the server: said at once
+            page.wait_for_selector("#status:has-text('connection lost')", timeout=10_000)
+            assert page.evaluate("padState.strokes.length") > 0    # the ink is kept for a retry
+            server = ServerProcess(server.db, port=server.port)
+            page.wait_for_selector("#status:has-text('connection restored')", timeout=20_000)
+            page.click("#save")
+            page.wait_for_selector("#recordings li")
     finally:
         server.stop()
