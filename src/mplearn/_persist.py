@@ -92,10 +92,20 @@ def _read_entry(archive: zipfile.ZipFile, info: zipfile.ZipInfo, text: set) -> n
     return array.astype(dtype.newbyteorder("="), copy=True)
 
 
+#: The largest magnitude of a number in a model or array file: its squares and products
+#: stay finite (a goal of 1e308 made every rollout NaN).
+MAX_MAGNITUDE = 1e150
+
+
 def _check_finite(arrays: dict) -> None:
+    """Every float entry finite and within ±:data:`MAX_MAGNITUDE` (files and in-memory arrays alike)."""
     for name, array in arrays.items():
-        if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
-            raise MplearnValueError(f"entry {name!r} holds NaN or infinite values")
+        if array.dtype.kind == "f" and array.size:
+            if not np.all(np.isfinite(array)):
+                raise MplearnValueError(f"entry {name!r} holds NaN or infinite values")
+            if np.max(np.abs(array)) > MAX_MAGNITUDE:
+                raise MplearnValueError(f"entry {name!r} holds {np.max(np.abs(array)):.3g}, beyond "
+                                        f"±{MAX_MAGNITUDE:g}")
 
 
 def read_npz(path, text=("__meta__", "format"), limits=None) -> dict[str, np.ndarray]:
@@ -261,10 +271,6 @@ class Persistent:
     @classmethod
     def _restore(cls, meta: dict, arrays: dict, source: str):
         cls._check_kind(meta, source)
-        for name, array in arrays.items():     # every number of a model, whichever class reads it
-            if np.asarray(array).dtype.kind == "f" and np.size(array) and not np.max(np.abs(array)) <= MAX_MAGNITUDE:
-                raise MplearnValueError(f"{source} is a damaged {cls._KIND} model file (array {name!r} holds "
-                                        f"values beyond ±{MAX_MAGNITUDE:g})")
         try:
             return cls._from_document(meta, arrays)
         except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError,
@@ -315,17 +321,7 @@ def array_entry(arrays: dict, name: str, shape: tuple, integer: bool = False) ->
         raise MplearnValueError(f"array {name!r} has shape {array.shape}, expected {expected}")
     if integer and array.dtype.kind not in "biu":
         raise MplearnValueError(f"array {name!r} must hold integers, got {array.dtype}")
-    if array.dtype.kind == "c":
-        raise MplearnValueError(f"array {name!r} must hold real numbers, got {array.dtype}")
-    array = array.astype(int if integer else float)
-    if not integer and array.size and not np.max(np.abs(array)) <= MAX_MAGNITUDE:   # NaN fails too
-        raise MplearnValueError(f"array {name!r} holds {array.flat[np.argmax(~(np.abs(array) <= MAX_MAGNITUDE))]!r}:"
-                                f" every value of a model lies within ±{MAX_MAGNITUDE:g}")
-    return array
-
-
-#: The largest magnitude of a model's number: its square and products stay finite.
-MAX_MAGNITUDE = 1e150
+    return array.astype(int if integer else float)
 
 
 def _short(value) -> str:
@@ -344,11 +340,9 @@ def meta_number(mapping: dict, key: str, low=None, high=None, integer: bool = Fa
         raise MplearnValueError(f"metadata {key!r} is missing")
     value = mapping[key]
     kind = numbers.Integral if integer else numbers.Real
-    if isinstance(value, bool) or not isinstance(value, kind) or not _finite(value):
-        raise MplearnValueError(f"metadata {key!r} must be a finite {'integer' if integer else 'number'}, "
-                                f"got {_short(value)}")
-    if not abs(value) <= MAX_MAGNITUDE:
-        raise MplearnValueError(f"metadata {key!r} must lie within ±{MAX_MAGNITUDE:g}, got {_short(value)}")
+    if isinstance(value, bool) or not isinstance(value, kind) or not _number_fits(value):
+        what = "an integer of 64 bits" if integer else f"a finite number within ±{MAX_MAGNITUDE:g}"
+        raise MplearnValueError(f"metadata {key!r} must be {what}, got {_short(value)}")
     if positive and not value > 0:
         raise MplearnValueError(f"metadata {key!r} must be positive, got {_short(value)}")
     if (low is not None and value < low) or (high is not None and value > high):
@@ -364,20 +358,25 @@ def _finite(value) -> bool:
         return False
 
 
+def _number_fits(value: int | float) -> bool:
+    """A JSON number a model can hold: an integer of 64 bits, or a finite float within ±MAX_MAGNITUDE."""
+    if isinstance(value, int):
+        return abs(value) < 2 ** 63
+    return _finite(value) and abs(value) <= MAX_MAGNITUDE
+
+
 def _like(default, value) -> bool:
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if default is None or default is inspect.Parameter.empty:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return _finite(value) and abs(value) <= (2 ** 63 - 1 if isinstance(value, int) else MAX_MAGNITUDE)
-        return value is None or isinstance(value, (bool, str, list))
+        return _number_fits(value) if number else value is None or isinstance(value, (bool, str, list))
     if isinstance(default, bool):
         return isinstance(value, bool)
     if isinstance(default, numbers.Integral):
-        return isinstance(value, int) and not isinstance(value, bool) and abs(value) < 2 ** 63
+        return isinstance(value, int) and number and _number_fits(value)
     if isinstance(default, numbers.Real):
         if isinstance(value, list):  # a per-dimension or per-neuron value (``slope``)
             return len(value) <= limit("N_HIDDEN") and all(_like(default, v) for v in value)
-        return (isinstance(value, (int, float)) and not isinstance(value, bool)
-                and _finite(value) and abs(value) <= MAX_MAGNITUDE)
+        return number and _number_fits(value)
     if isinstance(default, str):
         return isinstance(value, str) and len(value) < 200
     if isinstance(default, (tuple, list)):

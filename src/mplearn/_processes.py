@@ -27,14 +27,17 @@ import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["die_with", "kill_workers", "new_pool", "worker_pool"]
+__all__ = ["DEFERRED_SIGNALS", "die_with", "kill_workers", "new_pool", "worker_pool"]
+
+#: Signals a parent may hold while it forks workers (they arrive right after); a worker unblocks them.
+DEFERRED_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def die_with(parent: int, initializer: Callable[..., object] | None = None, initargs: tuple = ()) -> None:
     """In a pool worker: leave SIGINT to ``parent``, exit as soon as it is gone, then run ``initializer``."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the CLI's handler, inherited by fork
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})  # blocked while forking
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, DEFERRED_SIGNALS)  # held by the parent while forking
     if sys.platform.startswith("linux"):
         import ctypes
         with contextlib.suppress(OSError, AttributeError):

@@ -48,6 +48,7 @@ import numpy as np
 
 from mplearn._atomic import atomic_write, remove_stale_temporaries
 from mplearn._errors import MplearnValueError
+from mplearn._processes import DEFERRED_SIGNALS, kill_workers, new_pool
 from mplearn._threads import single_thread
 from mplearn._typing import PathLike
 from mplearn.benchmark._measures import MEASURES, ShapeReference, measure_rollouts
@@ -285,9 +286,6 @@ def folder_lock(out: Path):
             fcntl.flock(stream, fcntl.LOCK_UN)
 
 
-_DEFERRED = {signal.SIGINT, signal.SIGTERM}
-
-
 @contextlib.contextmanager
 def _signals_deferred():
     """Hold SIGINT/SIGTERM while workers are forked; they arrive right after.
@@ -298,11 +296,11 @@ def _signals_deferred():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
+    signal.pthread_sigmask(signal.SIG_BLOCK, DEFERRED_SIGNALS)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _DEFERRED)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, DEFERRED_SIGNALS)
 
 
 def _dask_client(scheduler):
@@ -332,8 +330,6 @@ def _executor(scheduler, jobs, n_units):
                 return self.fn(*self.args)
         return _Lazy, iter, None
     from concurrent.futures import as_completed
-
-    from mplearn._processes import kill_workers, new_pool
     pool = new_pool(jobs)
 
     def close(interrupted: bool) -> None:

@@ -68,6 +68,10 @@ from mplearn.elm import OnlineReadout
 
 __all__ = ["LOOPS", "NOISE_MODELS", "ExpectedCostRefinement", "task_cost"]
 
+#: The largest exploration level and settle time (s): beyond it the costs of squared
+#: roll-out errors overflow (a settle of 1e308 finished with infinite costs).
+_MAX_SETTING = 1e3
+
 NOISE_MODELS = ("command", "states")
 
 #: The refinement loops: the text's (Fig. 6.2, :class:`Coarticulation`) and this one.
@@ -215,8 +219,9 @@ class ExpectedCostRefinement(Coarticulation):
             raise MplearnValueError(f"n_samples must be an integer >= 1, got {self.n_samples!r}")
         for name in ("exploration", "min_exploration", "settle"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or not 0 <= value <= 1e3:
-                raise MplearnValueError(f"{name} must be a number from 0 to 1000, got {value!r}")
+            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) \
+                    or not 0 <= value <= _MAX_SETTING:
+                raise MplearnValueError(f"{name} must be a number from 0 to {_MAX_SETTING:g}, got {value!r}")
         if isinstance(self.learning_rate, bool) or not np.isscalar(self.learning_rate) \
                 or not 0 < self.learning_rate <= 1:
             raise MplearnValueError(f"learning_rate must be in (0, 1], got {self.learning_rate!r}")

@@ -255,8 +255,9 @@ def _parse(spec: str) -> tuple[str, dict]:
 
 def _sampling(params: dict) -> np.ndarray:
     duration, dt, n = params["duration"], params["dt"], params["n"]
-    if not (np.isfinite(duration) and duration > 0):
-        raise MplearnValueError(f"parameter 'duration' must be positive and finite, got {duration}")
+    if not 0 < duration <= MAX_MAGNITUDE:
+        raise MplearnValueError(f"parameter 'duration' must be positive and at most {MAX_MAGNITUDE:g} s, "
+                                f"got {duration}")
     if dt is not None and n is not None:
         raise MplearnValueError("give at most one of the parameters 'dt' and 'n'")
     if n is None:
@@ -270,9 +271,7 @@ def _sampling(params: dict) -> np.ndarray:
     if n < 2:
         raise MplearnValueError(f"parameter 'n' must be an integer >= 2, got {n}")
     check_limit("STEPS", n, "the number of samples (from 'n' or 'duration/dt')")
-    if not duration <= MAX_MAGNITUDE:
-        raise MplearnValueError(f"parameter 'duration' is {duration:g} s, beyond {MAX_MAGNITUDE:g}")
-    return np.linspace(0.0, duration, int(n))
+    return np.linspace(0.0, duration, n)
 
 
 def _passage_times(params: dict, n_points: int) -> np.ndarray:

@@ -49,14 +49,20 @@ from mplearn._errors import MplearnValueError
 from mplearn._typing import PathLike
 from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
 from mplearn.serve._runs import Busy, Decompositions, Runner
-from mplearn.serve._schemas import LIMITS, CollectionIn, DecomposeIn, RecordingIn, RecordingPatch, RunIn
+from mplearn.serve._schemas import (
+    LIMITS,
+    SQLITE_INTEGERS,
+    CollectionIn,
+    DecomposeIn,
+    RecordingIn,
+    RecordingPatch,
+    RunIn,
+)
 from mplearn.serve._store import SCHEMA_VERSION, Store
 
 __all__ = ["create_app"]
 
-#: SQLite's INTEGER, a signed 64-bit number: an id outside it is refused (422), never a 500.
-_SQLITE_INTEGERS = {"ge": -(2 ** 63), "le": 2 ** 63 - 1}
-RowId = Annotated[int, PathParameter(**_SQLITE_INTEGERS)]
+RowId = Annotated[int, PathParameter(**SQLITE_INTEGERS)]
 
 _STATIC = Path(__file__).parent / "static"
 _LOOPBACK = ("127.0.0.1", "localhost", "::1", "[::1]")
@@ -322,7 +328,7 @@ def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
         return await _call(store.run, run_id, False)
 
     @app.get("/api/runs")
-    async def runs(collection: Annotated[int | None, Query(**_SQLITE_INTEGERS)] = None):
+    async def runs(collection: Annotated[int | None, Query(**SQLITE_INTEGERS)] = None):
         return {"runs": await _call(store.runs, collection)}
 
     @app.get("/api/runs/{run_id}")
@@ -330,7 +336,7 @@ def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
         return await _call(store.run, run_id)
 
     @app.get("/api/runs/{run_id}/events")
-    async def events(run_id: RowId, request: Request, after: Annotated[int, Query(**_SQLITE_INTEGERS)] = 0):
+    async def events(run_id: RowId, request: Request, after: Annotated[int, Query(**SQLITE_INTEGERS)] = 0):
         await _call(store.run, run_id, False)
         last = request.headers.get("last-event-id", "")
         sent = max(after, int(last) if last.isdigit() else 0)

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mplearn._errors import MplearnValueError
 
-__all__ = ["LIMITS", "CollectionIn", "DecomposeIn", "RecordingIn", "RecordingPatch", "RunIn", "Stroke"]
+__all__ = ["LIMITS", "SQLITE_INTEGERS", "CollectionIn", "DecomposeIn", "RecordingIn", "RecordingPatch", "RunIn", "Stroke"]
 
 LIMITS = {
     "points": 20_000,          # samples of one recording (about 2.5 min at 120 Hz)
@@ -23,6 +23,9 @@ LIMITS = {
     "iterations": 200,         # G of a bootstrap (Tab. 8.1 uses 100)
     "body_bytes": 8_000_000,   # request body
 }
+
+#: SQLite's INTEGER, a signed 64-bit number: an id outside it is refused (422), never a 500.
+SQLITE_INTEGERS = {"ge": -(2 ** 63), "le": 2 ** 63 - 1}
 
 Number = Annotated[float, Field(allow_inf_nan=False)]
 Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-LIMITS["coordinate_px"],
@@ -88,7 +91,7 @@ class RecordingPatch(_Body):
     """A new label and/or another collection for a recording; at least one of them."""
 
     label: str | None = Field(None, max_length=80)
-    collection_id: int | None = Field(None, ge=1, le=2 ** 63 - 1)
+    collection_id: int | None = Field(None, **SQLITE_INTEGERS)
 
     @model_validator(mode="after")
     def _something(self):
