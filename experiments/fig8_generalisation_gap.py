@@ -42,35 +42,33 @@ EXTRA_LASA = ("BendedLine", "DoubleBendedLine", "JShape", "Leaf_2", "PShape", "R
 NAMES = {"learned": "compact cycle (default)", "one_pass": "one pass, no cycle, same size", "mjm51": "mjm51 (hand-made)"}
 
 
-def rmse_by_group(model, libraries: list, X, data: dict) -> dict:
+def compared(model, libraries: list, X, data: dict) -> list[dict]:
+    """Per seed: the :func:`compare_words` rows of ``data`` for the learned library and the one-pass
+    library of its size (one decomposition of each test per library, for every measure below)."""
+    return [compare_words(model, [library], data,
+                          baselines={"one_pass": [one_pass_library(X, len(library), model=model, random_state=seed)]})
+            for seed, library in zip(SEEDS, libraries)]
+
+
+def rmse_by_group(per_seed: list[dict], groups: dict[str, list[str]]) -> dict:
     """Per library name and group: the geometric-mean RMSE at equal via points, one value per seed."""
-    out: dict = {name: {} for name in NAMES}
-    groups = {"words": [k for k in data if k.startswith("words:")], "lasa": [k for k in data if k.startswith("lasa:")]}
-    for seed, library in zip(SEEDS, libraries):
-        one_pass = one_pass_library(X, len(library), model=model, random_state=seed)
-        rows = compare_words(model, [library], data, baselines={"one_pass": [one_pass]})
-        values = {"learned": lambda e: e["rmse"], "one_pass": lambda e: e["baselines"]["one_pass"]["rmse"],
-                  "mjm51": lambda e: e["static"]["mjm51"]["rmse"]}
-        for name, value in values.items():
-            for group, keys in groups.items():
-                if keys:
-                    out[name].setdefault(group, []).append(
-                        float(np.exp(np.mean([np.log(value(rows[k]["equal_via_points"])) for k in keys]))))
-    return out
+    values = {"learned": lambda e: e["rmse"], "one_pass": lambda e: e["baselines"]["one_pass"]["rmse"],
+              "mjm51": lambda e: e["static"]["mjm51"]["rmse"]}
+    return {name: {group: [float(np.exp(np.mean([np.log(value(rows[k]["equal_via_points"])) for k in keys])))
+                           for rows in per_seed]
+                   for group, keys in groups.items()}
+            for name, value in values.items()}
 
 
-def rule_wins(X, *datasets: dict) -> list[list[tuple[int, int]]]:
-    """Per data set, per seed of :data:`WIN_SEEDS` (one fit each): wins under the cycle's rule (PMSE and
-    via points both at most mjm51's), and the number of tests."""
-    runs = trials(X, 100, seeds=WIN_SEEDS)
-    out = []
-    for data in datasets:
-        wins = []
-        for run in runs:
-            rows = compare_words(Bootstrapper(), [run.library], data, equal_via_points=False)
-            wins.append((sum(row["wins"] for row in rows.values()), len(rows)))
-        out.append(wins)
-    return out
+def rule_wins(per_seed: list[dict], data: dict) -> list[tuple[int, int]]:
+    """Per seed: wins under the cycle's rule (PMSE and via points both at most mjm51's) on ``data``'s tests."""
+    return [(sum(rows[k]["wins"] for k in data), len(data)) for rows in per_seed]
+
+
+def split(data: dict) -> dict[str, list[str]]:
+    """The words and the LASA recordings of ``data``, by label."""
+    groups = {group: [k for k in data if k.startswith(f"{group}:")] for group in ("words", "lasa")}
+    return {group: keys for group, keys in groups.items() if keys}
 
 
 def ms(values, digits: int = 3) -> str:
@@ -79,25 +77,30 @@ def ms(values, digits: int = 3) -> str:
 
 def main():
     started = time.perf_counter()
-    words = [load(f"words:{word}")[0] for word in TRAIN_WORDS]
     model = Bootstrapper()
-    runs = trials(words, 100)
-    train = rmse_by_group(model, [r.library for r in runs], words, tests(TRAIN_WORDS, ()))
-    held = rmse_by_group(model, [r.library for r in runs], words, tests(TEST_WORDS, TEST_LASA))
+    trained, held_out, validation = (tests(TRAIN_WORDS, ()), tests(TEST_WORDS, TEST_LASA),
+                                     tests(VALIDATION_WORDS, VALIDATION_LASA))
+    words = [demos[0] for demos in trained.values()]
+    # the training words, the tests and the validation data in one comparison per seed
+    rows = compared(model, [r.library for r in trials(words, 100)], words, {**trained, **held_out, **validation})
+    train, held = rmse_by_group(rows, split(trained)), rmse_by_group(rows, split(held_out))
     print("part 1", time.perf_counter() - started, flush=True)
-    hello = [load("words:Hello")[0]]
-    hello_runs = trials(hello, 100)
-    hello_train = rmse_by_group(model, [r.library for r in hello_runs], hello, {"words:Hello": hello})
-    hello_test = rmse_by_group(model, [r.library for r in hello_runs], hello,
-                               {"words:Hello@scriptc": [load("words:Hello@scriptc")[0]]})
+    hello = {"words:Hello": [load("words:Hello")[0]]}
+    hello_rows = compared(model, [r.library for r in trials(hello["words:Hello"], 100)], hello["words:Hello"],
+                          {**hello, "words:Hello@scriptc": [load("words:Hello@scriptc")[0]]})
+    hello_train = rmse_by_group(hello_rows, {"words": ["words:Hello"]})
+    hello_test = rmse_by_group(hello_rows, {"words": ["words:Hello@scriptc"]})
     print("part 2", time.perf_counter() - started, flush=True)
-    training_sets = {"the 8 training words": words,
-                     "16 words (the 8 and " + ", ".join(EXTRA_WORDS) + ")":
-                         words + [load(f"words:{w}")[0] for w in EXTRA_WORDS],
-                     "the 8 words and 8 LASA shapes (" + ", ".join(EXTRA_LASA) + ")":
-                         words + [load(f"lasa:{s}")[0] for s in EXTRA_LASA]}
-    wins = {label: rule_wins(X, tests(TEST_WORDS, TEST_LASA), tests(VALIDATION_WORDS, VALIDATION_LASA))
-            for label, X in training_sets.items()}
+    # the 8-word libraries of seeds 0-2 are part 1's (a trial depends on its seed only)
+    wins = {"the 8 training words": [rule_wins(rows[:len(WIN_SEEDS)], d) for d in (held_out, validation)]}
+    for label, extra in ((f"16 words (the 8 and {', '.join(EXTRA_WORDS)})",
+                          [load(f"words:{w}")[0] for w in EXTRA_WORDS]),
+                         (f"the 8 words and 8 LASA shapes ({', '.join(EXTRA_LASA)})",
+                          [load(f"lasa:{s}")[0] for s in EXTRA_LASA])):
+        libraries = [r.library for r in trials(words + extra, 100, seeds=WIN_SEEDS)]
+        per_seed = [compare_words(model, [library], {**held_out, **validation}, equal_via_points=False)
+                    for library in libraries]
+        wins[label] = [rule_wins(per_seed, d) for d in (held_out, validation)]
     print("part 3", time.perf_counter() - started, flush=True)
     write("fig8_generalisation_gap", report(train, held, hello_train, hello_test, wins, time.perf_counter() - started))
 
