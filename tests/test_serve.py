@@ -138,9 +138,64 @@ def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_
         demos = load(f"file:{path}")
         assert len(demos) == 2
         expected = recording_trajectory(strokes[0])
-        np.testing.assert_allclose(demos[0].x, expected.x, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(demos[0].t, expected.t, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(demos[0].x, expected.x)     # the page's numbers, to the last bit
+        np.testing.assert_array_equal(demos[0].t, expected.t)
     assert client.get(f"/api/collections/{collection}/download", params={"format": "pickle"}).status_code == 400
+
+
+def _recorded_channels(path) -> list[list[dict]]:
+    """The strokes of each recording, read back from the raw columns of a pad CSV export."""
+    import csv
+    recordings: dict[int, dict[int, dict]] = {}
+    with open(path, newline="") as stream:
+        for row in csv.DictReader(stream):
+            if row["pen"] == "1":
+                stroke = recordings.setdefault(int(row["demo"]), {}).setdefault(
+                    int(row["stroke"]), {"t": [], "x": [], "y": [], "p": [], "pointer": row["pointer"]})
+                for key, column in (("t", "t_ms"), ("x", "x_px"), ("y", "y_px"), ("p", "pressure")):
+                    stroke[key].append(float(row[column]))
+    return [list(strokes.values()) for _, strokes in sorted(recordings.items())]
+
+
+def test_exports_keep_every_channel_and_read_back_as_the_pads_paths(own, tmp_path):
+    import zipfile
+
+    from mplearn.data import load
+    client = own
+    collection = client.post("/api/collections", json={"name": "channels"}).json()["id"]
+    strokes = {"Hi": word_strokes("Hi", n_lifts=3), "ab": word_strokes("ab", n_lifts=1)}
+    strokes["ab"][1]["pointer"] = "touch"
+    ids = {w: post_recording(client, collection, s, label=w).json()["id"] for w, s in strokes.items()}
+    gone = post_recording(client, collection, word_strokes("xy"), label="xy").json()["id"]
+    client.delete(f"/api/recordings/{gone}")
+    files = {}
+    for kind in ("csv", "npz", "zip"):
+        files[kind] = tmp_path / f"channels.{kind}"
+        files[kind].write_bytes(client.get(f"/api/collections/{collection}/download", params={"format": kind}).content)
+    # lossless: every recorded sample, time stamp, position, pressure and pointer type comes back as sent
+    assert _recorded_channels(files["csv"]) == list(strokes.values())
+    for kind in ("csv", "npz"):
+        demos = load(f"file:{files[kind]}")
+        for demo, sent in zip(demos, strokes.values(), strict=True):
+            np.testing.assert_array_equal(demo.x, recording_trajectory(sent).x)
+        # each pen-down stroke alone, and one word by its label
+        separate = load(f"file:{files[kind]}?strokes=separate")
+        assert len(separate) == sum(len(s) for s in strokes.values())
+        (ab,) = load(f"file:{files[kind]}?label=ab")
+        np.testing.assert_array_equal(ab.t, recording_trajectory(strokes["ab"]).t)
+        with pytest.raises(ValueError, match="no demo is labelled 'xy'"):
+            load(f"file:{files[kind]}?label=xy")
+    with zipfile.ZipFile(files["zip"]) as archive:
+        manifest = json.loads(archive.read("manifest.json"))
+        assert sorted(archive.namelist()) == ["README.md", "manifest.json", "recordings.csv", "recordings.npz"]
+        for name, digest in manifest["files"].items():
+            assert hashlib.sha256(archive.read(name)).hexdigest() == digest
+        assert manifest["files"]["recordings.csv"] in archive.read("README.md").decode()    # cited by its digest
+    assert [r["id"] for r in manifest["recordings"]] == list(ids.values())
+    assert manifest["n_deleted_left_out"] == 1 and manifest["labels"] == {"Hi": 1, "ab": 1}
+    assert manifest["recordings"][1]["pointers"] == ["pen", "touch"]
+    stored = client.get(f"/api/collections/{collection}/recordings", params={"strokes": True}).json()["recordings"]
+    assert [r["sha256"] for r in manifest["recordings"]] == [r["sha256"] for r in stored]
 
 
 @pytest.fixture

@@ -11,7 +11,9 @@ Formats (chosen by the file's suffix):
     round-trips every double exactly.
 ``.npz``
     Arrays ``t_<i>``, ``x_<i>`` (and ``v_<i>``, ``a_<i>``) plus ``format`` and
-    ``version``; a plain file with arrays ``t`` and ``x`` is read as one demo.
+    ``version``; a plain file with arrays ``t`` and ``x`` is read as one demo. A pen
+    recording adds ``stroke_<i>`` (each sample's stroke, -1 where the pen is up) and
+    ``labels`` (a JSON list of one string per demo).
     Read without unpickling: entry sizes and dtypes are checked from the headers before
     anything is decompressed (:func:`mplearn._persist.read_npz`).
 ``.json``
@@ -82,8 +84,19 @@ def save_trajectories(trajectories: Sequence[Trajectory], path: PathLike) -> Non
     {".csv": _write_csv, ".npz": _write_npz, ".json": _write_json}[_suffix(path)](trajectories, path)
 
 
-def load_trajectories(path: PathLike) -> list[Trajectory]:
+def load_trajectories(path: PathLike, *, strokes: str = "joined", label: str | None = None) -> list[Trajectory]:
     """Read the trajectories stored in ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+    strokes : {"joined", "separate"}, default "joined"
+        For a file that says where the pen is down (a pen recording, such as the
+        pad's exports): each demo as one pen path with its pen lifts joined
+        (:func:`mplearn.data.join_strokes`), or each pen-down stroke of at least two
+        samples as a demo of its own.
+    label : str, optional
+        Only the demos of this label (a file with a ``label`` column or ``labels`` array).
 
     Raises
     ------
@@ -93,10 +106,13 @@ def load_trajectories(path: PathLike) -> list[Trajectory]:
     """
     path = Path(path)
     suffix = _suffix(path)
-    reader = {".csv": _read_csv, ".npz": _read_npz, ".json": _read_json}[suffix]
     _check_file(path, text=suffix != ".npz")
     try:
-        demos = reader(path)
+        if suffix == ".json":
+            _check_pen_options(strokes, label, pen=False, labels=False)
+            demos = _read_json(path)
+        else:
+            demos = {".csv": _read_csv, ".npz": _read_npz}[suffix](path, strokes, label)
         if not demos:
             raise MplearnValueError("it holds no trajectory")
         for index, demo in enumerate(demos):
@@ -154,7 +170,43 @@ def _write_csv(trajectories, path: Path) -> None:
                 writer.writerow([index, *map(repr, row.tolist())])
 
 
-def _read_csv(path: Path) -> list[Trajectory]:
+def _read_csv(path: Path, strokes: str = "joined", label: str | None = None) -> list[Trajectory]:
+    header, body = _csv_rows(path)
+    column = {name: i for i, name in enumerate(header)}
+    names = _coordinate_columns(header)
+    _check_pen_options(strokes, label, pen="pen" in column, labels="label" in column)
+    if "demo" in column:
+        ids = _numbers(body, column["demo"], "demo")
+        if np.any(ids != np.round(ids)):
+            raise MplearnValueError("the 'demo' column must hold integers")
+        order = list(dict.fromkeys(ids.tolist()))
+        groups = [np.flatnonzero(ids == number) for number in order]
+    else:
+        order, groups = [0], [np.arange(len(body))]
+    derivative_columns = {kind: [f"{kind}{name}" for name in names] for kind in "va"}
+    present = {kind: all(key in column for key in keys) for kind, keys in derivative_columns.items()}
+    demos = []
+    for number, rows in zip(order, groups):
+        if label is not None and body[rows[0]][column["label"]] != label:
+            continue
+        part = lambda keys: np.column_stack([_numbers(body, column[key], key, rows) for key in keys])
+        try:
+            if "pen" in column:
+                demos += _pen_demos(_numbers(body, column["t"], "t", rows), part(names),
+                                    _pen_strokes(body, column, rows), strokes)
+                continue
+            demos.append(Trajectory(
+                _numbers(body, column["t"], "t", rows), part(names),
+                part(derivative_columns["v"]) if present["v"] else None,
+                part(derivative_columns["a"]) if present["a"] else None,
+            ))
+        except ValueError as error:
+            raise MplearnValueError(f"demo {int(number)}: {error}") from None
+    return _selected(demos, label)
+
+
+def _csv_rows(path: Path) -> tuple[list[str], list[list[str]]]:
+    """The header and the data rows (each as long as the header) of a CSV file."""
     with open(path, newline="", encoding="utf-8-sig") as stream:
         try:
             rows = list(csv.reader(stream))
@@ -166,6 +218,16 @@ def _read_csv(path: Path) -> list[Trajectory]:
     header = [cell.strip() for cell in rows[0]]
     if "t" not in header:
         raise MplearnValueError(f"the header needs a 't' column, got {header}")
+    body = rows[1:]
+    if not body:
+        raise MplearnValueError("the file has a header but no data rows")
+    bad = next((i for i, row in enumerate(body, start=2) if len(row) != len(header)), None)
+    if bad is not None:
+        raise MplearnValueError(f"row {bad} has {len(body[bad - 2])} fields, the header {len(header)}")
+    return header, body
+
+
+def _coordinate_columns(header: list[str]) -> list[str]:
     dims = next((n for n in (3, 2, 1) if coordinate_names(n) == [c for c in header if c in "xyz"]), 0)
     if not dims:
         dims = sum(1 for c in header if c.startswith("x") and c[1:].isdigit())
@@ -175,44 +237,77 @@ def _read_csv(path: Path) -> list[Trajectory]:
     missing = [name for name in names if name not in header]
     if missing:
         raise MplearnValueError(f"the header lacks coordinate columns {missing}")
-    body = rows[1:]
-    if not body:
-        raise MplearnValueError("the file has a header but no data rows")
-    bad = next((i for i, row in enumerate(body, start=2) if len(row) != len(header)), None)
-    if bad is not None:
-        raise MplearnValueError(f"row {bad} has {len(body[bad - 2])} fields, the header {len(header)}")
-    column = {name: i for i, name in enumerate(header)}
+    return names
+
+
+def _numbers(body: list[list[str]], index: int, name: str, rows=None) -> np.ndarray:
+    """Column ``index`` (named ``name``) of the data rows ``rows`` (default all) as finite floats."""
+    cells = [body[i][index] for i in (range(len(body)) if rows is None else rows)]
     try:
-        values = np.array([[float(cell) for cell in row] for row in body])
+        values = np.array([float(cell) for cell in cells])
     except ValueError as error:
-        raise MplearnValueError(f"non-numeric value: {error}") from None
-    pick = lambda keys: values[:, [column[key] for key in keys]]
-    derivative_columns = {kind: [f"{kind}{name}" for name in names] for kind in "va"}
-    present = {kind: all(key in column for key in keys) for kind, keys in derivative_columns.items()}
-    if "demo" in column:
-        labels = values[:, column["demo"]]
-        if not np.all(np.isfinite(labels)) or np.any(labels != np.round(labels)):
-            raise MplearnValueError("the 'demo' column must hold integers")
-        order = list(dict.fromkeys(labels.tolist()))
-        groups = [np.flatnonzero(labels == label) for label in order]
-    else:
-        order, groups = [0], [np.arange(len(values))]
-    demos = []
-    for label, rows_of_demo in zip(order, groups):
-        part = lambda keys: pick(keys)[rows_of_demo]
-        try:
-            demos.append(Trajectory(
-                values[rows_of_demo, column["t"]], part(names),
-                part(derivative_columns["v"]) if present["v"] else None,
-                part(derivative_columns["a"]) if present["a"] else None,
-            ))
-        except ValueError as error:
-            raise MplearnValueError(f"demo {int(label)}: {error}") from None
+        raise MplearnValueError(f"non-numeric value in column {name!r}: {error}") from None
+    if not np.all(np.isfinite(values)):
+        raise MplearnValueError(f"column {name!r} holds NaN or infinite values")
+    return values
+
+
+def _pen_strokes(body: list[list[str]], column: dict, rows) -> np.ndarray:
+    """Each row's pen-down stroke (-1 where the pen is up) from the ``pen`` and ``stroke`` columns."""
+    if "stroke" not in column:
+        raise MplearnValueError("a file with a 'pen' column needs a 'stroke' column")
+    pen = _numbers(body, column["pen"], "pen", rows)
+    if not np.all(np.isin(pen, (0, 1))):
+        raise MplearnValueError("the 'pen' column must hold 1 (pen down) or 0 (pen up)")
+    ink = rows[pen == 1]
+    stroke = np.full(len(rows), -1.0)
+    stroke[pen == 1] = _numbers(body, column["stroke"], "stroke", ink)
+    return stroke
+
+
+def _pen_demos(t: np.ndarray, x: np.ndarray, stroke: np.ndarray, strokes: str) -> list[Trajectory]:
+    """A recording's pen-down samples as one joined pen path, or (``separate``) one per stroke.
+
+    The pen-up samples of the file (``stroke`` -1) are not read: the path between two
+    strokes is made again by :func:`mplearn.data.join_strokes`, as the pad and the
+    ``words:`` source make it, so a file gives the numbers of the recording it holds.
+    """
+    from mplearn.data import join_strokes
+    if stroke.shape != t.shape or np.any(stroke != np.round(stroke)) or np.any(stroke < -1):
+        raise MplearnValueError("the strokes must be one integer per sample, -1 where the pen is up")
+    down = stroke >= 0
+    ids = stroke[down]
+    if not ids.size:
+        raise MplearnValueError("it has no pen-down sample")
+    if np.any(np.diff(ids) < 0):
+        raise MplearnValueError("the 'stroke' column must number the strokes 0, 1, ... in the order drawn")
+    cuts = np.flatnonzero(np.diff(ids)) + 1
+    times, points = np.split(t[down], cuts), np.split(x[down], cuts)
+    if strokes == "separate":
+        return [Trajectory(ti, xi) for ti, xi in zip(times, points) if len(ti) > 1]
+    path, clock = join_strokes(points, times)
+    return [Trajectory(clock, path)]
+
+
+def _check_pen_options(strokes: str, label: str | None, pen: bool, labels: bool) -> None:
+    if strokes not in ("joined", "separate"):
+        raise MplearnValueError(f"strokes must be 'joined' or 'separate', got {strokes!r}")
+    if strokes == "separate" and not pen:
+        raise MplearnValueError("strokes='separate' needs a file that says where the pen is down "
+                                "(a 'pen' and a 'stroke' column, or 'stroke_<i>' arrays)")
+    if label is not None and not labels:
+        raise MplearnValueError("label= needs a file that labels its demos (a 'label' column or a 'labels' array)")
+
+
+def _selected(demos: list[Trajectory], label: str | None) -> list[Trajectory]:
+    if not demos and label is not None:
+        raise MplearnValueError(f"no demo is labelled {label!r}")
     return demos
 
 
 # ----------------------------------------------------------------------- NPZ
-def _write_npz(trajectories, path: Path) -> None:
+def npz_arrays(trajectories) -> dict[str, np.ndarray]:
+    """The arrays of the ``.npz`` file of ``trajectories`` (format, version, ``t_<i>``, ``x_<i>``, ...)."""
     arrays: dict[str, Any] = {"format": np.array(FORMAT), "version": np.array(VERSION)}
     for index, demo in enumerate(trajectories):
         arrays[f"t_{index}"], arrays[f"x_{index}"] = demo.t, demo.x
@@ -220,21 +315,46 @@ def _write_npz(trajectories, path: Path) -> None:
             arrays[f"v_{index}"] = demo.recorded_v
         if demo.recorded_a is not None:
             arrays[f"a_{index}"] = demo.recorded_a
+    return arrays
+
+
+def _write_npz(trajectories, path: Path) -> None:
     with atomic_write(path, "wb") as stream:
-        np.savez(stream, **arrays)
+        np.savez(stream, **npz_arrays(trajectories))
 
 
-def _read_npz(path: Path) -> list[Trajectory]:
-    arrays = read_npz(path, text=("format",))
+def _read_npz(path: Path, strokes: str = "joined", label: str | None = None) -> list[Trajectory]:
+    arrays = read_npz(path, text=("format", "labels", "manifest"))
     if "format" not in arrays:
         if "t" in arrays and "x" in arrays:
+            _check_pen_options(strokes, label, pen=False, labels=False)
             return [Trajectory(arrays["t"], arrays["x"], arrays.get("v"), arrays.get("a"))]
         raise MplearnValueError("not an mplearn trajectory file (no 'format' array, nor 't' and 'x')")
     version = arrays.get("version")
     _check_header(str(arrays["format"]), int(version) if version is not None and version.size == 1 else version)
     count = sum(1 for key in arrays if key.startswith("t_"))
-    return [Trajectory(arrays[f"t_{i}"], arrays[f"x_{i}"], arrays.get(f"v_{i}"),
-                       arrays.get(f"a_{i}")) for i in range(count)]
+    labels = _labels(arrays, count)
+    _check_pen_options(strokes, label, pen="stroke_0" in arrays, labels=labels is not None)
+    demos = []
+    for i in range(count):
+        if label is not None and labels[i] != label:
+            continue
+        if strokes == "separate":
+            demos += _pen_demos(arrays[f"t_{i}"], arrays[f"x_{i}"], arrays[f"stroke_{i}"], strokes)
+        else:
+            demos.append(Trajectory(arrays[f"t_{i}"], arrays[f"x_{i}"], arrays.get(f"v_{i}"),
+                                    arrays.get(f"a_{i}")))
+    return _selected(demos, label)
+
+
+def _labels(arrays: dict, count: int) -> list[str] | None:
+    """The ``labels`` entry of an ``.npz`` file (a JSON list of one string per demo), if any."""
+    if "labels" not in arrays:
+        return None
+    labels = loads_json(str(arrays["labels"]))
+    if not isinstance(labels, list) or len(labels) != count or not all(isinstance(x, str) for x in labels):
+        raise MplearnValueError(f"'labels' must be a JSON list of {count} strings, one per demo")
+    return labels
 
 
 # ---------------------------------------------------------------------- JSON

@@ -20,8 +20,25 @@ def _loader(scheme: str):
     if scheme == "synthetic":
         from mplearn.data._synthetic import load_synthetic
         return load_synthetic
+    return _load_file
+
+
+def _load_file(spec: str) -> list[Trajectory]:
+    """``<path>[?strokes=joined|separate&label=<label>]`` (see :func:`mplearn.io.load_trajectories`)."""
+    from pathlib import Path
+    from urllib.parse import unquote
+
     from mplearn.io import load_trajectories
-    return load_trajectories
+    path, _, query = spec.rpartition("?") if "?" in spec and not Path(spec).exists() else (spec, "", "")
+    options: dict[str, str] = {}
+    for pair in filter(None, query.split("&")):
+        key, _, value = pair.partition("=")
+        if key not in ("strokes", "label"):
+            raise MplearnValueError(f"unknown file option {key!r}; known: strokes, label")
+        if key in options:
+            raise MplearnValueError(f"file option {key!r} is given twice")
+        options[key] = unquote(value)
+    return load_trajectories(path, **options)
 
 
 def load(uri: str) -> list[Trajectory]:
@@ -31,7 +48,7 @@ def load(uri: str) -> list[Trajectory]:
     ----------
     uri : str
         ``lasa:<Shape>``, ``words:<text>[@font]``, ``synthetic:<name>[?key=value&...]``
-        or ``file:<path>``; a bare path to an existing ``.csv/.npz/.json`` file is
+        or ``file:<path>[?strokes=separate&label=<label>]``; a bare path to an existing ``.csv/.npz/.json`` file is
         read as ``file:``.
 
     Returns

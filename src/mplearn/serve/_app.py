@@ -7,7 +7,7 @@ Routes (all JSON unless said otherwise)::
     POST /api/collections                    {"name"} -> the collection (created when new)
     GET  /api/collections/{id}/recordings    ?strokes=true adds the raw strokes; ?deleted=true the deleted ones
     POST /api/collections/{id}/recordings    {"label", "strokes": [{"t", "x", "y", "p", "pointer"}]}
-    GET  /api/collections/{id}/download      ?format=csv|npz: a file for `file:` URIs
+    GET  /api/collections/{id}/download      ?format=csv|npz|zip: every channel, for `file:` URIs (zip: + manifest)
     POST /api/collections/{id}/runs          {"kind": "bootstrap"|"nivf"|"dmp", ...}: queue a run
     GET  /api/recordings/{id}                one recording with its strokes (and when it was deleted)
     DELETE /api/recordings/{id}              soft delete: out of every fit, run and export; undone by
@@ -47,7 +47,8 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from mplearn._errors import MplearnValueError
 from mplearn._typing import PathLike
-from mplearn.serve._ink import FILE_TYPES, collection_file, recording_trajectory
+from mplearn.serve._export import EXPORT_TYPES, collection_export
+from mplearn.serve._ink import recording_trajectory
 from mplearn.serve._runs import Busy, Decompositions, Runner
 from mplearn.serve._schemas import (
     LIMITS,
@@ -134,10 +135,6 @@ class _ServerTiming:
             await send(message)
 
         return await self.app(scope, receive, timed)
-
-
-def _collection_file(rows: list[dict], kind: str) -> bytes:
-    return collection_file([recording_trajectory(row["strokes"]) for row in rows], kind)
 
 
 def _join_and_add(store: Store, collection_id: int, label: str, strokes: list[dict]):
@@ -265,14 +262,15 @@ def _collection_routes(app: FastAPI, store: Store) -> None:
 
     @app.get("/api/collections/{collection_id}/download")
     async def download(collection_id: RowId, format: str = "csv"):
-        if format not in FILE_TYPES:
-            return _error(400, f"format must be one of {', '.join(FILE_TYPES)}, got {format!r}")
+        if format not in EXPORT_TYPES:
+            return _error(400, f"format must be one of {', '.join(EXPORT_TYPES)}, got {format!r}")
         info = await _call(store.collection_info, collection_id)
         rows = await _call(store.recordings, collection_id, True)
         if not rows:
             return _error(404, f"collection {info['name']!r} holds no recording yet")
-        data = await _call(_collection_file, rows, format)
-        return Response(data, media_type=FILE_TYPES[format], headers={
+        deleted = await _call(store.recordings, collection_id, False, True)
+        data = await _call(collection_export, info, rows, format, len(deleted))
+        return Response(data, media_type=EXPORT_TYPES[format], headers={
             "Content-Disposition": f'attachment; filename="collection-{collection_id}.{format}"'})
 
 

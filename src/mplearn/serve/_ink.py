@@ -11,18 +11,21 @@ pen-up move (a Hermite bridge timed across the lift).
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
-
 import numpy as np
 
-from mplearn._errors import MplearnValueError
 from mplearn.trajectory import Trajectory
 
-__all__ = ["MM_PER_PX", "collection_file", "recording_trajectory", "to_pixels", "word_strokes"]
+__all__ = ["MM_PER_PX", "ink_arrays", "recording_trajectory", "to_pixels", "word_strokes"]
 
 MM_PER_PX = 25.4 / 96.0
-FILE_TYPES = {"csv": "text/csv", "npz": "application/octet-stream"}
+
+
+def ink_arrays(strokes: list[dict]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Each recorded stroke's positions in millimetres (y up), shape (n_i, 2), and its
+    times in seconds from the recording's first sample, shape (n_i,)."""
+    positions = [np.column_stack([s["x"], s["y"]]) * [MM_PER_PX, -MM_PER_PX] for s in strokes]
+    t0 = strokes[0]["t"][0]
+    return positions, [(np.asarray(s["t"], dtype=float) - t0) / 1000.0 for s in strokes]
 
 
 def recording_trajectory(strokes: list[dict]) -> Trajectory:
@@ -40,27 +43,13 @@ def recording_trajectory(strokes: list[dict]) -> Trajectory:
         seconds from the first sample.
     """
     from mplearn.data import join_strokes
-    positions = [np.column_stack([s["x"], s["y"]]) * [MM_PER_PX, -MM_PER_PX] for s in strokes]
-    t0 = strokes[0]["t"][0]
-    times = [(np.asarray(s["t"], dtype=float) - t0) / 1000.0 for s in strokes]
-    x, t = join_strokes(positions, times)
+    x, t = join_strokes(*ink_arrays(strokes))
     return Trajectory(t, x)
 
 
 def to_pixels(x) -> list:
     """Millimetre positions (n, 2), y up, back to the pad's pixels, rounded to 0.01 px."""
     return np.round(np.asarray(x, dtype=float) / [MM_PER_PX, -MM_PER_PX], 2).tolist()
-
-
-def collection_file(trajectories: list[Trajectory], kind: str) -> bytes:
-    """A collection as the bytes of a ``.csv`` or ``.npz`` file that ``file:`` URIs read."""
-    from mplearn.io import save_trajectories
-    if kind not in FILE_TYPES:
-        raise MplearnValueError(f"file type must be one of {', '.join(FILE_TYPES)}, got {kind!r}")
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / f"collection.{kind}"
-        save_trajectories(trajectories, path)
-        return path.read_bytes()
 
 
 def word_strokes(text: str = "Hello", *, rate_hz: float = 120.0, n_lifts: int = 2,

@@ -169,7 +169,7 @@ class Store:
     def recordings(self, collection_id: int, with_strokes: bool = False, deleted: bool = False) -> list[dict]:
         """The recordings of a collection in the order recorded: the live ones, or (``deleted``)
         the deleted ones, which every fit, run and export leaves out until they are restored."""
-        columns = "id, collection_id, label, created, n_points, deleted" + (", strokes" if with_strokes else "")
+        columns = "id, collection_id, label, created, n_points, deleted" + (", strokes, sha256" if with_strokes else "")
         alive = "IS NOT NULL" if deleted else "IS NULL"
         with self.connect(write=False) as db:
             rows = db.execute(f"SELECT {columns} FROM recordings WHERE collection_id=? AND deleted {alive} "
