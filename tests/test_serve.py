@@ -4,6 +4,7 @@ import hashlib
 import json
 import math
 import os
+import time
 
 import numpy as np
 import pytest
@@ -37,7 +38,7 @@ def stroke(t, x, y, **extra):
 
 @pytest.mark.parametrize("strokes, message", [
     ([], "at least 1 item"),
-    ([stroke([], [], [])], "at least 1 item"),
+    ([stroke([], [], [])], "a stroke needs at least 1 sample"),
     ([stroke([0, 5, 3], [0, 1, 2], [0, 1, 2])], "strictly increasing"),
     ([stroke([0, 5], [0, 1], [0])], "one length each"),
     ([stroke([0, 5], [0, 1], [0, 1]), stroke([4, 9], [5, 6], [5, 6])], "not after stroke 0"),
@@ -45,13 +46,13 @@ def stroke(t, x, y, **extra):
     ([stroke([0, 5], [0, 1], [0, 1], p=[0.5, 2.0])], "less than or equal to 1"),
     ([stroke([0, 5], [0, 1], [0, 1], pointer="laser")], "pointer"),
     ([stroke(list(range(LIMITS["points"] + 1)), [0] * (LIMITS["points"] + 1), list(range(LIMITS["points"] + 1)))],
-     "at most 20000"),
+     "this recording has 20001 samples, more than the 20000 one recording may hold"),
 ])
 def test_bad_recordings_answer_422_naming_the_problem(served, strokes, message):
     client, collection, _ = served
     response = post_recording(client, collection, strokes)
     assert response.status_code == 422
-    assert message in response.json()["error"]
+    assert message in response.json()["error"] and response.json()["error"].count(message) == 1   # said once
 
 
 def test_nan_and_unknown_fields_are_refused(served):
@@ -288,6 +289,48 @@ def test_decomposition_draws_points_and_is_stored(served):
     assert again["cached"] and again["segments"] == result["segments"]
 
 
+def test_decomposition_takes_precision_and_stop_rule_names_its_primitives_and_warns_of_sparse_ink(served):
+    from mplearn.decompose import Decomposer
+    client, collection, _ = served
+    strokes = word_strokes("Hello")
+    recording = post_recording(client, collection, strokes).json()["id"]
+    path = f"/api/recordings/{recording}/decompose"
+    budget = client.post(path, json={"library": "mjm51", "precision": 30, "via_points": 8}).json()
+    expected = Decomposer("mjm51", precision=30, via_points=8).fit(recording_trajectory(strokes)).result_
+    assert budget["precision"] == 30 and budget["n_via_points"] <= 8 and budget["pmse"] == pytest.approx(expected.pmse)
+    names = [row["primitive"] for row in budget["segments"]]
+    assert [u["id"] for u in budget["used"]] == list(dict.fromkeys(names))
+    assert sum(u["count"] for u in budget["used"]) == len(names) and len(budget["used"][0]["path"]) == 40
+    assert budget["warnings"] == []                        # 120 Hz handwriting is dense enough
+    both = client.post(path, json={"max_error": 0.05, "via_points": 8})
+    assert both.status_code == 422 and "at most one stop rule" in both.json()["error"]
+    assert client.post(path, json={"precision": 0}).status_code == 422
+    # the same word drawn fast: a sample every 25 ms, far apart for p = 100
+    sparse = word_strokes("Hello", rate_hz=20.0, n_lifts=0)
+    quick = post_recording(client, collection, sparse).json()["id"]
+    warned = client.post(f"/api/recordings/{quick}/decompose", json={"precision": 100}).json()
+    assert len(warned["warnings"]) == 1 and "Draw slower" in warned["warnings"][0]
+
+
+def test_a_fit_over_several_labels_warns_and_a_label_fits_alone(own):
+    client = own
+    collection = client.post("/api/collections", json={"name": "mixed"}).json()["id"]
+    for word in ("ab", "xy", "ab"):
+        post_recording(client, collection, word_strokes(word), label=word)
+
+    def fitted(body):
+        run = client.post(f"/api/collections/{collection}/runs", json={"kind": "dmp", **body}).json()
+        _wait(lambda: client.get(f"/api/runs/{run['id']}").json()["state"] not in ("queued", "running"))
+        return run, client.get(f"/api/runs/{run['id']}").json()
+
+    run, mixed = fitted({})
+    assert "2 labels ('ab', 'xy')" in mixed["result"]["warnings"][0]
+    run, alone = fitted({"label": "ab"})
+    assert alone["result"]["warnings"] == [] and len(run["inputs"]) == 2
+    none = client.post(f"/api/collections/{collection}/runs", json={"kind": "dmp", "label": "zz"})
+    assert none.status_code == 400 and "labelled 'zz'" in none.json()["error"]
+
+
 def test_a_full_queue_answers_busy_with_when_to_retry(served):
     client, collection, _ = served
     decompositions = client.app.state.decompositions
@@ -373,14 +416,40 @@ def test_store_marks_runs_of_a_dead_server_interrupted_and_keeps_inputs(tmp_path
     collection = first.collection("c")
     recording = first.add_recording(collection, "w", word_strokes("a"))
     run = first.add_run("bootstrap", collection, {"iterations": 5, "seed": 0}, [recording], 8)
+    waiting = first.add_run("dmp", collection, {"seed": 0}, [recording], 8)
     assert first.start_run(run)
     second = Store(tmp_path / "pad.sqlite", owner="alive")
-    assert second.interrupt_others() == 1
-    assert second.run(run)["state"] == "interrupted"
+    # the run that never started is this server's now (it runs it); the working one was interrupted
+    assert second.take_over() == {"resumed": [waiting], "interrupted": 1}
+    assert second.run(run)["state"] == "interrupted" and second.run(waiting)["owner"] == "alive"
     assert not first.report(run, {"iteration": 1})          # the orphan's writes are refused
     assert not first.finish_run(run, "done", {"x": 1})
     assert second.check() == {"n_recordings": 1, "integrity": "ok", "corrupted": []}
     assert second.recording(recording)["strokes"] == word_strokes("a")
+
+
+def test_a_run_is_cancelled_and_queued_again_on_its_live_recordings(own):
+    client = own
+    collection = client.post("/api/collections", json={"name": "runs"}).json()["id"]
+    ids = [post_recording(client, collection, word_strokes(w), label=w).json()["id"] for w in ("ab", "xy")]
+    store = client.app.state.store
+    held = store.add_run("bootstrap", collection, {"iterations": 5, "seed": 0, "lyapunov": "pquadratic",
+                                                   "name": ""}, ids, 2)     # queued, never submitted
+    cancelled = client.post(f"/api/runs/{held}/cancel")
+    assert cancelled.status_code == 200 and cancelled.json()["state"] == "cancelled"
+    again = client.post(f"/api/runs/{held}/cancel")
+    assert again.status_code == 400 and "is cancelled" in again.json()["error"]
+    assert client.post("/api/runs/999/cancel").status_code == 404
+    client.delete(f"/api/recordings/{ids[1]}")
+    rerun = client.post(f"/api/runs/{held}/rerun")
+    assert rerun.status_code == 202
+    new = rerun.json()
+    assert new["id"] != held and new["kind"] == "bootstrap" and new["inputs"] == ids[:1]
+    assert new["params"] == store.run(held)["params"]
+    busy = client.post(f"/api/runs/{new['id']}/rerun")
+    assert busy.status_code in (202, 400)      # 400 while it is queued or running
+    listed = {r["id"]: r for r in client.get("/api/runs", params={"collection": collection}).json()["runs"]}
+    assert listed[held]["state"] == "cancelled" and listed[held]["outcome"] == {}
 
 
 def test_store_refuses_foreign_files_and_other_versions(tmp_path):
@@ -402,3 +471,30 @@ def test_cli_serve_is_registered_and_checks_its_port(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["serve", "--port", "0"])
     assert stop.value.code == 2 and "--port" in capsys.readouterr().err
+
+
+def _wait(condition, seconds=60.0):
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.1)
+
+
+def test_a_restarted_server_runs_what_was_queued_and_a_cancel_stops_a_working_run(tmp_path):
+    db = tmp_path / "restart.sqlite"
+    dead = Store(db, owner="dead")
+    collection = dead.collection("c")
+    recording = dead.add_recording(collection, "ab", word_strokes("ab"))
+    queued = dead.add_run("dmp", collection, {"seed": 0}, [recording], 8)     # never started
+    with TestClient(create_app(db, workers=1), base_url=BASE) as client:
+        assert client.get("/api/health").json()["runs_at_start"] == {"resumed": [queued], "interrupted": 0}
+        _wait(lambda: client.get(f"/api/runs/{queued}").json()["state"] == "done")
+        run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 200}).json()
+        _wait(lambda: client.get(f"/api/runs/{run['id']}").json()["progress"])
+        assert client.post(f"/api/runs/{run['id']}/cancel").json()["state"] == "cancelled"
+        runner = client.app.state.runner
+        _wait(lambda: not runner.processes, 10.0)           # its worker is gone
+        progress = len(client.get(f"/api/runs/{run['id']}").json()["progress"])
+        time.sleep(1.0)
+        after = client.get(f"/api/runs/{run['id']}").json()
+        assert after["state"] == "cancelled" and len(after["progress"]) == progress and after["result"] is None

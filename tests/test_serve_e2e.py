@@ -145,7 +145,7 @@ def test_load_then_kill_9_during_a_bootstrap_loses_no_recording(server):
         time.sleep(0.2)
     server.kill()                                   # kill -9 in the middle of the bootstrap
     store = Store(server.db, owner="after")
-    assert store.interrupt_others() == 1
+    assert store.take_over() == {"resumed": [], "interrupted": 1}
     assert store.check() == {"n_recordings": len(posted), "integrity": "ok", "corrupted": []}
     assert all(store.recording(id)["strokes"] == strokes for id, strokes in posted.items())
     interrupted = store.run(run["id"])

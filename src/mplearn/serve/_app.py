@@ -13,8 +13,11 @@ Routes (all JSON unless said otherwise)::
     DELETE /api/recordings/{id}              soft delete: out of every fit, run and export; undone by
     POST /api/recordings/{id}/restore        ... this
     PATCH /api/recordings/{id}               {"label"} and/or {"collection_id"}: relabel, move
-    POST /api/recordings/{id}/decompose      {"library": "mjm7"|"mjm51"|"lib:<id>", "criterion"}
-    GET  /api/runs, /api/runs/{id}           runs (?collection=id); one run with progress and result
+    POST /api/recordings/{id}/decompose      {"library": "mjm7"|"mjm51"|"lib:<id>", "criterion", "precision",
+                                             "max_error" | "via_points"}: + the primitives used, warnings
+    GET  /api/runs, /api/runs/{id}           runs (?collection=id) with their outcome; one run with progress and result
+    POST /api/runs/{id}/cancel               stop a queued or running run
+    POST /api/runs/{id}/rerun                queue a finished run again (after a restart: an interrupted one)
     GET  /api/runs/{id}/events               server-sent events: "progress" per iteration, "end"
     GET  /api/libraries                      learned libraries
     GET  /api/libraries/{id}/download        the library file (`mplearn decompose --library`)
@@ -59,7 +62,7 @@ from mplearn.serve._schemas import (
     RecordingPatch,
     RunIn,
 )
-from mplearn.serve._store import SCHEMA_VERSION, Store
+from mplearn.serve._store import SCHEMA_VERSION, Store, canonical_json
 
 __all__ = ["create_app"]
 
@@ -196,8 +199,10 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
         reads = ThreadPoolExecutor(_READ_THREADS, thread_name_prefix="mplearn-read")
         asyncio.get_running_loop().set_default_executor(reads)     # asyncio.to_thread reads
         app.state.writes = ThreadPoolExecutor(_WRITE_THREADS, thread_name_prefix="mplearn-write")
-        app.state.interrupted = store.interrupt_others()
+        app.state.taken_over = store.take_over()
         app.state.runner = Runner(store, run_slots, run_seconds)
+        for run_id in app.state.taken_over["resumed"]:     # queued before a restart: run now
+            app.state.runner.submit(run_id)
         app.state.decompositions = Decompositions(store, app.state.writes, workers, within=answer_within)
         app.state.decompositions.warm()
         try:
@@ -233,7 +238,7 @@ def _page_routes(app: FastAPI, store: Store) -> None:
     @app.get("/api/health")
     async def health():
         return {"ok": True, "schema_version": SCHEMA_VERSION, "limits": LIMITS,
-                "interrupted_at_start": app.state.interrupted, **await _call(store.check)}
+                "runs_at_start": app.state.taken_over, **await _call(store.check)}
 
 
 def _collection_routes(app: FastAPI, store: Store) -> None:
@@ -298,12 +303,13 @@ def _recording_routes(app: FastAPI, store: Store) -> None:
 
     @app.post("/api/recordings/{recording_id}/decompose")
     async def decompose(recording_id: RowId, body: DecomposeIn):
-        data, key = None, f"{body.library}:{body.criterion}"
+        data, key = None, body.library
         if body.library.startswith("lib:"):
             library = await _call(learned, int(body.library[4:]))
-            data, key = library["data"], f"lib:{library['sha256']}:{body.criterion}"
+            data, key = library["data"], f"lib:{library['sha256']}"
+        settings = body.settings()
         text, cached = await app.state.decompositions.decompose(
-            f"{recording_id}:{key}", recording_id, body.library, body.criterion, data)
+            f"{recording_id}:{key}:{canonical_json(settings)}", recording_id, body.library, settings, data)
         # the stored JSON text goes out as it is, with the recording's id added
         return Response(f'{{"recording_id":{recording_id},"cached":{json.dumps(cached)},{text[1:]}',
                         media_type="application/json")
@@ -314,16 +320,37 @@ def _run_routes(app: FastAPI, store: Store, max_runs: int) -> None:
     @app.post("/api/collections/{collection_id}/runs", status_code=202)
     async def add_run(collection_id: RowId, body: RunIn):
         rows = await _call(store.recordings, collection_id)
+        if body.label is not None:
+            rows = [row for row in rows if row["label"] == body.label]
         if not rows:
-            return _error(400, "the collection holds no recording yet")
+            return _error(400, "the collection holds no recording yet" if body.label is None else
+                          f"the collection holds no recording labelled {body.label!r}")
         inputs = [row["id"] for row in rows][-LIMITS["recordings_per_run"]:]
-        params = body.model_dump(exclude={"kind"})
+        params = {**body.model_dump(exclude={"kind"}),
+                  "labels": sorted({row["label"] for row in rows[-LIMITS["recordings_per_run"]:]})}
         try:
             run_id = await _write(app, store.add_run, body.kind, collection_id, params, inputs, max_runs)
         except OverflowError as error:
             return _error(429, str(error))
         app.state.runner.submit(run_id)
         return await _call(store.run, run_id, False)
+
+    @app.post("/api/runs/{run_id}/cancel")
+    async def cancel(run_id: RowId):
+        """A queued run never starts; a running one's worker is stopped."""
+        run = await _write(app, store.cancel_run, run_id)
+        app.state.runner.stop(run_id)
+        return run
+
+    @app.post("/api/runs/{run_id}/rerun", status_code=202)
+    async def rerun(run_id: RowId):
+        """Queue a finished (interrupted, failed, cancelled, done) run again, on its live recordings."""
+        try:
+            new_id = await _write(app, store.rerun, run_id, max_runs)
+        except OverflowError as error:
+            return _error(429, str(error))
+        app.state.runner.submit(new_id)
+        return await _call(store.run, new_id, False)
 
     @app.get("/api/runs")
     async def runs(collection: Annotated[int | None, Query(**SQLITE_INTEGERS)] = None):

@@ -77,6 +77,12 @@ class Runner:
                                       error=f"the worker process ended with status {process.exitcode}")
             del self.processes[run_id]
 
+    def stop(self, run_id: int) -> None:
+        """Stop the worker of run ``run_id`` if it is working (a cancelled run)."""
+        process = self.processes.get(run_id)
+        if process is not None:
+            process.terminate()
+
     def close(self) -> None:
         """Stop the workers; their runs stay ``running`` and the next server marks them interrupted."""
         self.stopping.set()
@@ -153,7 +159,7 @@ class Decompositions:
                        f"more than the {self.within:g} s this server answers within)",
                        self.predicted() - self.within)
 
-    async def decompose(self, key: str, recording_id: int, library: str, criterion: str,
+    async def decompose(self, key: str, recording_id: int, library: str, settings: dict,
                         data: bytes | None) -> tuple[str, bool]:
         """The decomposition of a recording as JSON text, and whether it was stored already.
 
@@ -174,7 +180,7 @@ class Decompositions:
         flight = asyncio.get_running_loop().create_future()
         self.flights[key] = flight
         try:
-            result = await self._compute(len(self.flights) - 1, recording_id, library, criterion, data)
+            result = await self._compute(len(self.flights) - 1, recording_id, library, settings, data)
         except asyncio.CancelledError:
             flight.cancel()
             raise
@@ -196,12 +202,12 @@ class Decompositions:
         if len(self.recent) > self.max_recent:
             self.recent.popitem(last=False)
 
-    async def _compute(self, ahead: int, recording_id: int, library: str, criterion: str,
+    async def _compute(self, ahead: int, recording_id: int, library: str, settings: dict,
                        data: bytes | None) -> str:
         started = time.perf_counter()
         try:
             future = self.pool.submit(decompose_recording, str(self.store.path), recording_id,
-                                      library, criterion, data)
+                                      library, settings, data)
             text = await asyncio.wait_for(asyncio.wrap_future(future), self.timeout)
         except BrokenProcessPool:
             self.pool = self._pool()

@@ -40,11 +40,11 @@ class _Body(BaseModel):
 class Stroke(_Body):
     """One pen-down stroke: times in ms (strictly increasing), positions in CSS px, y down."""
 
-    t: list[Number] = Field(min_length=1, max_length=LIMITS["points"])
-    x: list[Coordinate] = Field(min_length=1, max_length=LIMITS["points"])
-    y: list[Coordinate] = Field(min_length=1, max_length=LIMITS["points"])
-    p: list[Pressure] | None = Field(None, max_length=LIMITS["points"],
-                                     description="pressure in [0, 1] where the device gives it")
+    # the samples are counted once, over the whole recording (RecordingIn); the body's size bounds each list
+    t: list[Number]
+    x: list[Coordinate]
+    y: list[Coordinate]
+    p: list[Pressure] | None = Field(None, description="pressure in [0, 1] where the device gives it")
     pointer: Literal["mouse", "pen", "touch"] = "mouse"
 
     @model_validator(mode="after")
@@ -54,6 +54,8 @@ class Stroke(_Body):
             lengths["p"] = len(self.p)
         if len(set(lengths.values())) != 1:
             raise MplearnValueError(f"t, x, y (and p) must have one length each, got {lengths}")
+        if not self.t:
+            raise MplearnValueError("a stroke needs at least 1 sample")
         bad = next((i for i in range(1, len(self.t)) if self.t[i] <= self.t[i - 1]), None)
         if bad is not None:
             raise MplearnValueError(f"t must be strictly increasing; sample {bad} at {self.t[bad]} ms "
@@ -71,7 +73,8 @@ class RecordingIn(_Body):
     def _bounded(self):
         n = sum(len(stroke.t) for stroke in self.strokes)
         if n > LIMITS["points"]:
-            raise MplearnValueError(f"a recording may hold at most {LIMITS['points']} points, got {n}")
+            raise MplearnValueError(f"this recording has {n} samples, more than the {LIMITS['points']} one "
+                                    "recording may hold (about 2.5 minutes of drawing): save it in parts")
         if n < 2:
             raise MplearnValueError("a recording needs at least 2 points")
         for k in range(1, len(self.strokes)):
@@ -105,16 +108,34 @@ class CollectionIn(_Body):
 
 
 class DecomposeIn(_Body):
-    """``library``: ``mjm7``, ``mjm51`` or ``lib:<id>`` (a learned library of this store)."""
+    """``library``: ``mjm7``, ``mjm51`` or ``lib:<id>`` (a learned library of this store);
+    ``precision`` p (default the library's) and at most one stop rule besides the thesis's
+    intersection test: ``max_error`` (a fraction of the drawing's size) or ``via_points``
+    (a budget: the least PMSE with at most this many)."""
 
     library: str = Field("mjm51", pattern=r"^(mjm7|mjm51|lib:[0-9]{1,12})$")
     criterion: Literal["mpe", "pmse", "area", "parallel"] = "pmse"
+    precision: float | None = Field(None, gt=0, le=1000, allow_inf_nan=False)
+    max_error: float | None = Field(None, gt=0, le=1, allow_inf_nan=False)
+    via_points: int | None = Field(None, ge=2, le=1000)
+
+    @model_validator(mode="after")
+    def _one_rule(self):
+        if self.max_error is not None and self.via_points is not None:
+            raise MplearnValueError("give at most one stop rule: max_error or via_points")
+        return self
+
+    def settings(self) -> dict:
+        """The decomposer's settings besides the library, as :func:`decompose_recording` takes them."""
+        return self.model_dump(exclude={"library"})
 
 
 class RunIn(_Body):
-    """A background run on a collection: a bootstrap (Ch. 8) or a fit of an NiVF or a DMP."""
+    """A background run on a collection: a bootstrap (Ch. 8) or a fit of an NiVF or a DMP,
+    on all its recordings or (``label``) those of one label."""
 
     kind: Literal["bootstrap", "nivf", "dmp"]
+    label: str | None = Field(None, max_length=80)
     iterations: int = Field(30, ge=1, le=LIMITS["iterations"])
     seed: int = Field(0, ge=0, le=2**31 - 1)
     lyapunov: Literal["quadratic", "pquadratic", "elm"] = "pquadratic"

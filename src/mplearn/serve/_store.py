@@ -5,8 +5,9 @@ Every write is one transaction with ``synchronous=FULL``, so a recording that th
 server acknowledged survives a ``kill -9`` of the server and a power cut alike. Each
 recording is stored with the SHA-256 of its canonical JSON, which :meth:`Store.check`
 verifies. A run belongs to the server process that queued it (its ``owner`` token);
-when a server starts, runs of earlier servers still ``queued`` or ``running`` are
-marked ``interrupted``; their inputs (the recordings) are never touched by a run.
+when a server starts, it takes over the runs of earlier servers still ``queued`` (and
+runs them) and marks those still ``running`` ``interrupted`` (a user may queue them
+again); their inputs (the recordings) are never touched by a run.
 
 Schema versions: ``meta.schema_version``; a file of another version is refused with a
 clear message, never altered.
@@ -29,7 +30,7 @@ from mplearn._typing import PathLike
 __all__ = ["SCHEMA_VERSION", "RUN_STATES", "Store"]
 
 SCHEMA_VERSION = 2      # 2: recordings.deleted (soft delete); a version-1 file is migrated on open
-RUN_STATES = ("queued", "running", "done", "failed", "interrupted")
+RUN_STATES = ("queued", "running", "done", "failed", "interrupted", "cancelled")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -55,6 +56,9 @@ CREATE TABLE IF NOT EXISTS decompositions (
     key TEXT PRIMARY KEY, recording_id INTEGER NOT NULL REFERENCES recordings(id),
     result TEXT NOT NULL, created REAL NOT NULL);
 """
+
+
+_OUTCOME = ("library_id", "n_library", "rmse", "stable", "violation", "lyapunov", "warnings")   # a run's list entry
 
 
 def _digest(text: str | bytes) -> str:
@@ -301,7 +305,8 @@ class Store:
         if not with_snapshot:
             out.pop("snapshot")
             out["n_progress"] = len(out.pop("progress"))
-            out.pop("result")
+            result = out.pop("result") or {}
+            out["outcome"] = {key: result[key] for key in _OUTCOME if key in result}
         return out
 
     def start_run(self, run_id: int) -> bool:
@@ -349,11 +354,39 @@ class Store:
                         time.time(), run_id))
             return True
 
-    def interrupt_others(self) -> int:
-        """Mark the queued or running runs of other (dead) servers ``interrupted``."""
+    def take_over(self) -> dict:
+        """Take over the runs of other (dead) servers: the queued ones this server runs
+        (``resumed``: their ids, in the order queued), the running ones are marked
+        ``interrupted`` (``interrupted``: how many; :meth:`rerun` queues one again)."""
         with self.connect() as db:
+            resumed = [row[0] for row in db.execute(
+                "UPDATE runs SET owner=? WHERE owner<>? AND state='queued' RETURNING id", (self.owner, self.owner))]
             cursor = db.execute("UPDATE runs SET state='interrupted', finished=?, error=? WHERE "
-                                "owner<>? AND state IN ('queued', 'running')",
-                                (time.time(), "the server stopped before the run finished",
-                                 self.owner))
-            return cursor.rowcount
+                                "owner<>? AND state='running'",
+                                (time.time(), "the server stopped while the run was working", self.owner))
+            return {"resumed": sorted(resumed), "interrupted": cursor.rowcount}
+
+    def cancel_run(self, run_id: int) -> dict:
+        """Cancel a queued or running run of this server (its worker stops at its next report)."""
+        with self.connect() as db:
+            cursor = db.execute("UPDATE runs SET state='cancelled', finished=?, error=? WHERE id=? AND owner=? "
+                                "AND state IN ('queued', 'running')",
+                                (time.time(), "cancelled before it finished", run_id, self.owner))
+        run = self.run(run_id, False)      # KeyError (404) for an unknown run
+        if cursor.rowcount == 0:
+            raise MplearnValueError(f"run {run_id} is {run['state']}; only a queued or running run can be cancelled")
+        return run
+
+    def rerun(self, run_id: int, max_active: int) -> int:
+        """Queue a finished run again: its kind and parameters on its recordings that are still
+        live (a recording deleted since is left out, as from every run)."""
+        run = self.run(run_id, False)
+        if run["state"] in ("queued", "running"):
+            raise MplearnValueError(f"run {run_id} is {run['state']}; cancel it first or wait for it")
+        with self.connect(write=False) as db:
+            live = {row[0] for row in db.execute(f"SELECT id FROM recordings WHERE deleted IS NULL AND id IN "
+                                                 f"({','.join('?' * len(run['inputs']))})", run["inputs"])}
+        inputs = [i for i in run["inputs"] if i in live]
+        if not inputs:
+            raise MplearnValueError(f"every recording of run {run_id} was deleted since")
+        return self.add_run(run["kind"], run["collection_id"], run["params"], inputs, max_active)

@@ -40,7 +40,8 @@ if TYPE_CHECKING:
     from mplearn.bootstrap import BootstrapLibrary
 
 __all__ = ["BUILTIN", "DECOMPOSE_NICE", "RUN_KINDS", "RUN_NICE", "decompose_recording", "export_library",
-           "library_bytes", "init_worker", "load_library_bytes", "niceness", "run_job"]
+           "label_warnings", "library_bytes", "init_worker", "load_library_bytes", "niceness", "run_job",
+           "sampling_warnings"]
 
 BUILTIN = ("mjm7", "mjm51")
 RUN_KINDS = ("bootstrap", "nivf", "dmp")
@@ -92,7 +93,7 @@ def _store(db_path: str) -> Store:
     return Store(db_path, owner="decompositions")
 
 
-def decompose_recording(db_path: str, recording_id: int, library: str, criterion: str,
+def decompose_recording(db_path: str, recording_id: int, library: str, settings: dict,
                         data: bytes | None = None) -> str:
     """Decompose one stored recording (Sec. 7.2) and return its result as JSON text.
 
@@ -107,22 +108,50 @@ def decompose_recording(db_path: str, recording_id: int, library: str, criterion
         The recording to decompose.
     library : str
         ``"mjm7"``, ``"mjm51"`` or a learned library's key (then ``data`` holds its file).
-    criterion : str
-        Matching criterion, Eq. (7.1)-(7.4).
+    settings : dict
+        Keywords of :class:`~mplearn.decompose.Decomposer`: ``criterion`` (Eq. 7.1-7.4),
+        ``precision``, ``max_error``, ``via_points``.
 
     Returns
     -------
     str
         The canonical JSON document: the ``decompose --json`` document plus ``points``
         (segmentation points, both ends included) and ``reproduction`` (the
-        primitives joined), in pad pixels.
+        primitives joined), in pad pixels; ``used`` (each primitive used, in the order
+        first used, with its count and normalised path) and ``warnings``.
     """
     from mplearn.decompose import Decomposer
     store = _store(db_path)
     trajectory = recording_trajectory(store.recording(recording_id)["strokes"])
-    result = Decomposer(_library(library, data), criterion=criterion).fit(trajectory).result_
+    result = Decomposer(_library(library, data), **settings).fit(trajectory).result_
+    names = [segment.primitive for segment in result.segments]
+    paths = result.library.stacked(_THUMB_POINTS)
+    used = [{"id": name, "count": names.count(name), "path": np.round(paths[result.library.index(name)], 4).tolist()}
+            for name in dict.fromkeys(names)]
     return canonical_json({**result.to_dict(), "points": to_pixels(result.segmentation_points),
-                           "reproduction": to_pixels(result.reproduce(30))})
+                           "reproduction": to_pixels(result.reproduce(30)), "used": used,
+                           "warnings": sampling_warnings(trajectory, result.thickness, result.settings["precision"])})
+
+
+def sampling_warnings(trajectory, thickness: float, precision: float) -> list[str]:
+    """A warning when the recording's samples lie farther apart than the decomposition's
+    thickness (the drawing's size over the precision): between two samples it sees a
+    straight line, so it cannot place via points where the pen turned between them."""
+    steps = np.linalg.norm(np.diff(trajectory.x, axis=0), axis=1)
+    spacing = float(np.median(steps))
+    if spacing <= thickness:
+        return []
+    return [f"the samples lie {spacing:.2f} mm apart (median), more than the {thickness:.2f} mm the "
+            f"decomposition resolves at precision {precision:g}: it sees straight lines between them "
+            f"({trajectory.n_steps} samples). Draw slower, or choose a lower precision"]
+
+
+def label_warnings(labels: list[str]) -> list[str]:
+    """A warning when one model is fitted to recordings of several labels (different movements)."""
+    if len(labels) < 2:
+        return []
+    return [f"the recordings have {len(labels)} labels ({', '.join(repr(label) for label in labels)}): one "
+            "model of different movements averages them; fit one label at a time"]
 
 
 def init_worker(nice: int = 0) -> None:
@@ -220,6 +249,7 @@ def _nivf(demos, params, report):
     tips = grid + 0.6 * cell * velocity / np.maximum(np.linalg.norm(velocity, axis=1, keepdims=True), 1e-12)
     summary = model.summary()
     return {"model": "nivf", "lyapunov": params["lyapunov"], "stable": bool(summary["stable"]),
+            "warnings": label_warnings(params.get("labels", [])),
             "violation": summary["violation"], "train_seconds": summary["train_seconds"],
             "field": {"from": to_pixels(grid), "to": to_pixels(tips)},
             "target": to_pixels(model.target_[None])[0],
@@ -232,5 +262,5 @@ def _dmp(demos, params, report):
     report({"stage": "fitting"})
     model = DMP(random_state=params["seed"]).fit(demos)
     copies = model.reproduce(demos)
-    return {"model": "dmp", "rmse": float(model.rmse(demos)),
+    return {"model": "dmp", "rmse": float(model.rmse(demos)), "warnings": label_warnings(params.get("labels", [])),
             "reproductions": [_thin(copy.x) for copy in copies]}, None
