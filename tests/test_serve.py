@@ -15,6 +15,7 @@ pytest.importorskip("httpx")
 from fastapi.testclient import TestClient
 
 from mplearn.serve import LIMITS, Store, create_app, recording_trajectory
+from mplearn.serve._export import exported_strokes
 from mplearn.serve._ink import word_strokes
 
 BASE = "http://127.0.0.1"
@@ -144,20 +145,6 @@ def test_recording_is_joined_like_words_and_downloads_for_file_uris(served, tmp_
     assert client.get(f"/api/collections/{collection}/download", params={"format": "pickle"}).status_code == 400
 
 
-def _recorded_channels(path) -> list[list[dict]]:
-    """The strokes of each recording, read back from the raw columns of a pad CSV export."""
-    import csv
-    recordings: dict[int, dict[int, dict]] = {}
-    with open(path, newline="") as stream:
-        for row in csv.DictReader(stream):
-            if row["pen"] == "1":
-                stroke = recordings.setdefault(int(row["demo"]), {}).setdefault(
-                    int(row["stroke"]), {"t": [], "x": [], "y": [], "p": [], "pointer": row["pointer"]})
-                for key, column in (("t", "t_ms"), ("x", "x_px"), ("y", "y_px"), ("p", "pressure")):
-                    stroke[key].append(float(row[column]))
-    return [list(strokes.values()) for _, strokes in sorted(recordings.items())]
-
-
 def test_exports_keep_every_channel_and_read_back_as_the_pads_paths(own, tmp_path):
     import zipfile
 
@@ -174,7 +161,7 @@ def test_exports_keep_every_channel_and_read_back_as_the_pads_paths(own, tmp_pat
         files[kind] = tmp_path / f"channels.{kind}"
         files[kind].write_bytes(client.get(f"/api/collections/{collection}/download", params={"format": kind}).content)
     # lossless: every recorded sample, time stamp, position, pressure and pointer type comes back as sent
-    assert _recorded_channels(files["csv"]) == list(strokes.values())
+    assert exported_strokes(files["csv"]) == list(strokes.values())
     for kind in ("csv", "npz"):
         demos = load(f"file:{files[kind]}")
         for demo, sent in zip(demos, strokes.values(), strict=True):

@@ -31,13 +31,13 @@ needs_chromium = pytest.mark.skipif(not Path(CHROMIUM).is_file(),
 
 
 @contextlib.contextmanager
-def pad_page():
-    """A Chromium page (Playwright, Debian's browser), closed on leaving."""
+def pad_page(width: int = 1240, height: int = 900, **options):
+    """A Chromium page (Playwright, Debian's browser) of a new context, closed on leaving."""
     playwright = pytest.importorskip("playwright.sync_api")
     with playwright.sync_playwright() as driver:
         browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
         try:
-            page = browser.new_page(viewport={"width": 1240, "height": 900})
+            page = browser.new_context(viewport={"width": width, "height": height}, **options).new_page()
             yield page
         finally:
             browser.close()
@@ -226,3 +226,120 @@ def test_a_lost_server_is_shown_and_found_again(tmp_path):
             page.wait_for_selector("#recordings li")
     finally:
         server.stop()
+
+
+def _contrast(page, selector: str) -> float:
+    """WCAG contrast ratio of an element's text against the background it is drawn on."""
+    return page.evaluate("""(selector) => {
+      const rgb = (c) => c.match(/[\\d.]+/g).slice(0, 4).map(Number);
+      const node = document.querySelector(selector);
+      let back = node, colour = rgb(getComputedStyle(node).color);
+      while (back && rgb(getComputedStyle(back).backgroundColor)[3] === 0) back = back.parentElement;
+      const bg = back ? rgb(getComputedStyle(back).backgroundColor) : [255, 255, 255];
+      const lum = ([r, g, b]) => [r, g, b].map((v) => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; })
+        .reduce((sum, v, i) => sum + v * [0.2126, 0.7152, 0.0722][i], 0);
+      const [a, b] = [lum(colour), lum(bg)].sort((x, y) => y - x);
+      return (a + 0.05) / (b + 0.05);
+    }""", selector)
+
+
+@needs_chromium
+@pytest.mark.parametrize("width, height, pointer", [(390, 844, "touch"), (820, 1180, "pen")])
+def test_the_pad_fits_a_phone_and_a_tablet_and_records_touch_and_pen(server, width, height, pointer):
+    from mplearn.serve._process import dispatch_strokes
+    shots = os.environ.get("MPLEARN_SCREENSHOTS")
+    with pad_page(width, height, has_touch=True, is_mobile=width < 600, device_scale_factor=2) as page:
+        page.goto(server.url)
+        page.wait_for_selector("#status:has-text('ready')")
+        # nothing wider than the screen, every control within reach, the status legible
+        assert page.evaluate("document.documentElement.scrollWidth") <= width
+        for control in page.locator("button:visible, select:visible, input:visible, a:visible").all():
+            box = control.bounding_box()
+            assert box["x"] >= 0 and box["x"] + box["width"] <= width + 0.5, control.evaluate("e => e.outerHTML")
+        assert _contrast(page, "#status") >= 4.5
+        dispatch_strokes(page, word_strokes("ab"), pointer=pointer)
+        page.fill("#label", pointer)
+        page.click("#save")
+        page.wait_for_selector("#recordings li.selected")
+        page.click("#decompose")
+        page.wait_for_selector("#used figure")
+        assert _contrast(page, "#status") >= 4.5 and _contrast(page, "#result-info") >= 4.5
+        if shots and width < 600:
+            page.screenshot(path=str(Path(shots) / "pad_phone.png"), full_page=True)
+    (recording,) = httpx.get(server.url + "/api/collections/1/recordings?strokes=true").json()["recordings"]
+    strokes = recording["strokes"]
+    assert {s["pointer"] for s in strokes} == {pointer} and len(strokes) == len(word_strokes("ab"))
+    # positions are pad units whatever the screen: the word lies where it was drawn on the 900-unit pad
+    sent = np.concatenate([s["x"] for s in word_strokes("ab")])
+    got = np.concatenate([s["x"] for s in strokes])
+    assert abs(got.min() - sent.min()) < 1.5 and abs(got.max() - sent.max()) < 1.5
+    if pointer == "pen":
+        assert len({p for s in strokes for p in s["p"]}) > 3      # the pen's pressure is kept
+
+
+@needs_chromium
+def test_a_data_set_recorded_in_the_page_reads_back_in_the_cli_with_the_pages_numbers(server, tmp_path, capsys):
+    """The issue's scripted session: 3 words x 3 repetitions with a pen and a finger, one deleted,
+    one relabelled, a second tab kept in step, a decomposition with the user's precision and
+    budget, a DMP fitted on one label and shown again after a reload, the CSV downloaded: the
+    CLI reads it with the page's numbers, and every recorded channel comes back."""
+    import re
+
+    from mplearn.cli import main
+    from mplearn.serve._export import exported_strokes
+    from mplearn.serve._process import dispatch_strokes
+    shots = os.environ.get("MPLEARN_SCREENSHOTS")
+    words = ("ab", "on", "xy")
+    with pad_page(accept_downloads=True, has_touch=True) as page:
+        other = page.context.new_page()                 # a second tab on the same pad
+        for tab in (page, other):
+            tab.goto(server.url)
+            tab.wait_for_selector("#status:has-text('ready')")
+        for repetition in range(3):
+            for k, word in enumerate(words):
+                dispatch_strokes(page, word_strokes(word), pointer=("pen", "touch")[(repetition + k) % 2], every=2)
+                page.fill("#label", word)
+                page.click("#save")
+                page.wait_for_selector(f"#recordings li >> nth={3 * repetition + k}")
+        other.wait_for_function("document.querySelectorAll('#recordings li').length === 9")
+        page.locator("#recordings li >> nth=3").locator("button:has-text('delete')").click()     # the 2nd ab
+        page.wait_for_selector("#status:has-text('deleted recording 4')")
+        page.once("dialog", lambda dialog: dialog.accept("yx"))
+        page.locator("#recordings li >> nth=7").locator("button:has-text('relabel')").click()    # the 3rd xy
+        page.wait_for_selector("#recordings li >> text=yx")
+        other.wait_for_selector("#recordings li >> text=yx")
+        assert other.locator("#recordings li").count() == 8
+        page.locator("#recordings li >> nth=1").click()                                          # the 1st on
+        page.fill("#precision", "40")
+        page.select_option("#stop-rule", "via_points")
+        page.fill("#stop-value", "10")
+        with page.expect_response(lambda response: response.url.endswith("/decompose")) as answer:
+            page.click("#decompose")
+        shown = answer.value.json()
+        page.wait_for_selector("#used figure")
+        assert f"{shown['n_segments']} primitives of mjm51" in page.inner_text("#result-info")
+        page.select_option("#fit-label", "on")
+        page.click("#fit-dmp")
+        page.wait_for_selector("#runs li.done", timeout=60_000)
+        page.reload()                                   # the run outlives the page
+        page.wait_for_selector("#status:has-text('ready')")
+        page.locator("#runs li.done").locator("button:has-text('show')").click()
+        page.wait_for_selector("#result-info:has-text('DMP: RMSE')")
+        page_rmse = float(re.search(r"RMSE ([0-9.]+) mm", page.inner_text("#result-info")).group(1))
+        if shots:
+            page.screenshot(path=str(Path(shots) / "pad_dataset.png"))
+        with page.expect_download() as download:
+            page.click("#csv")
+        csv = tmp_path / "recordings.csv"
+        download.value.save_as(csv)
+    main(["decompose", "--data", f"file:{csv}?label=on", "--precision", "40", "--via-points", "10", "--json"])
+    decomposed = json.loads(capsys.readouterr().out)
+    assert decomposed["pmse"] == shown["pmse"] and decomposed["segments"] == shown["segments"]
+    main(["dmp", "fit", "--data", f"file:{csv}?label=on", "--json"])
+    fitted = json.loads(capsys.readouterr().out)
+    (run,) = httpx.get(server.url + "/api/runs").json()["runs"]
+    assert fitted["rmse"] == run["outcome"]["rmse"] and round(fitted["rmse"], 3) == page_rmse
+    assert fitted["n_demos"] == 3 and len(run["inputs"]) == 3
+    live = httpx.get(server.url + "/api/collections/1/recordings?strokes=true").json()["recordings"]
+    assert [r["label"] for r in live] == ["ab", "on", "xy", "on", "xy", "ab", "on", "yx"]
+    assert exported_strokes(csv) == [r["strokes"] for r in live]     # lossless, every channel

@@ -38,7 +38,7 @@ import numpy as np
 
 from mplearn.serve._ink import MM_PER_PX, ink_arrays, recording_trajectory
 
-__all__ = ["CSV_COLUMNS", "EXPORT_TYPES", "collection_export"]
+__all__ = ["CSV_COLUMNS", "EXPORT_TYPES", "collection_export", "exported_strokes"]
 
 EXPORT_TYPES = {"csv": "text/csv", "npz": "application/octet-stream", "zip": "application/zip"}
 
@@ -184,3 +184,41 @@ def collection_export(collection: dict, recordings: list[dict], kind: str, n_del
         for name, data in files.items():
             archive.writestr(name, data)
     return stream.getvalue()
+
+
+def exported_strokes(path) -> list[list[dict]]:
+    """The recordings of a pad CSV export as the pad sent them: each one's strokes with
+    their times (ms), positions (px), pressures and pointer type, read from the raw
+    columns (what ``POST /api/collections/{id}/recordings`` takes back).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``csv`` download of :func:`collection_export`.
+
+    Returns
+    -------
+    list of list of dict
+        Per recording, in the file's order, ``{"t", "x", "y", "p", "pointer"}`` per stroke
+        (``p`` None where the device gave no pressure).
+    """
+    from mplearn._errors import MplearnValueError
+    recordings: dict[int, dict[int, dict]] = {}
+    with open(path, newline="", encoding="utf-8-sig") as stream:
+        reader = csv.DictReader(stream)
+        if reader.fieldnames is None or set(CSV_COLUMNS) - set(reader.fieldnames):
+            raise MplearnValueError(f"{path} is not a pad export: it lacks the columns "
+                                    f"{sorted(set(CSV_COLUMNS) - set(reader.fieldnames or ()))}")
+        for row in reader:
+            if row["pen"] != "1":
+                continue
+            stroke = recordings.setdefault(int(row["demo"]), {}).setdefault(
+                int(row["stroke"]), {"t": [], "x": [], "y": [], "p": [], "pointer": row["pointer"]})
+            for key, column in (("t", "t_ms"), ("x", "x_px"), ("y", "y_px")):
+                stroke[key].append(float(row[column]))
+            stroke["p"].append(float(row["pressure"]) if row["pressure"] else None)
+    for strokes in recordings.values():
+        for stroke in strokes.values():
+            if None in stroke["p"]:
+                stroke["p"] = None
+    return [list(strokes.values()) for _, strokes in sorted(recordings.items())]

@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["ServerProcess", "draw_strokes"]
+__all__ = ["ServerProcess", "dispatch_strokes", "draw_strokes"]
 
 
 def _free_port() -> int:
@@ -75,16 +75,52 @@ class ServerProcess:
         self.stop()
 
 
+def _on_screen(page):
+    """A function from pad units (the 900 x 420 canvas) to the page's CSS pixels, wherever the
+    pad is drawn and at whatever size."""
+    box = page.locator("#pad").bounding_box()
+    border = page.evaluate("[document.getElementById('pad').clientLeft, document.getElementById('pad').width]")
+    scale = (box["width"] - 2 * border[0]) / border[1]
+    return lambda x, y: (box["x"] + border[0] + scale * x, box["y"] + border[0] + scale * y)
+
+
 def draw_strokes(page, strokes, every: int = 1) -> None:
-    """Draw ``strokes`` (pad pixels) on the pad of a Playwright ``page`` with its mouse.
+    """Draw ``strokes`` (pad units) on the pad of a Playwright ``page`` with its mouse.
 
     One pointer move per ``every``-th sample; the browser stamps the events itself.
     """
-    box = page.locator("#pad").bounding_box()
+    at = _on_screen(page)
     for stroke in strokes:
         points = list(zip(stroke["x"], stroke["y"]))
-        page.mouse.move(box["x"] + points[0][0], box["y"] + points[0][1])
+        page.mouse.move(*at(*points[0]))
         page.mouse.down()
         for x, y in points[1::every]:
-            page.mouse.move(box["x"] + x, box["y"] + y)
+            page.mouse.move(*at(x, y))
         page.mouse.up()
+
+
+_DISPATCH = """async ([strokes, pointer, ms]) => {
+  const pad = document.getElementById("pad");
+  const wait = () => new Promise((done) => setTimeout(done, ms));
+  for (const s of strokes) {
+    for (let i = 0; i < s.x.length; i++) {
+      const type = i === 0 ? "pointerdown" : i === s.x.length - 1 ? "pointerup" : "pointermove";
+      pad.dispatchEvent(new PointerEvent(type, { pointerType: pointer, pointerId: 7, isPrimary: true, bubbles: true,
+        clientX: s.x[i], clientY: s.y[i], pressure: type === "pointerup" ? 0 : s.p[i], buttons: type === "pointerup" ? 0 : 1 }));
+      await wait();
+    }
+  }
+}"""
+
+
+def dispatch_strokes(page, strokes, pointer: str = "pen", every: int = 1, ms: float = 4.0) -> None:
+    """Draw ``strokes`` on the pad as pointer events of type ``pointer`` (``"pen"`` with its
+    pressure, ``"touch"``), one every ``ms`` milliseconds: what a stylus or a finger sends,
+    which Playwright's mouse cannot."""
+    at = _on_screen(page)
+    screen = []
+    for stroke in strokes:
+        keep = sorted(set(range(0, len(stroke["x"]), every)) | {len(stroke["x"]) - 1})
+        xy = [at(stroke["x"][i], stroke["y"][i]) for i in keep]
+        screen.append({"x": [x for x, _ in xy], "y": [y for _, y in xy], "p": [stroke["p"][i] for i in keep]})
+    page.evaluate(_DISPATCH, [screen, pointer, ms])

@@ -142,8 +142,8 @@ def sampling_warnings(trajectory, thickness: float, precision: float) -> list[st
     if spacing <= thickness:
         return []
     return [f"the samples lie {spacing:.2f} mm apart (median), more than the {thickness:.2f} mm the "
-            f"decomposition resolves at precision {precision:g}: it sees straight lines between them "
-            f"({trajectory.n_steps} samples). Draw slower, or choose a lower precision"]
+            f"decomposition resolves at precision {precision:g}: it sees straight lines between them. "
+            "Draw slower, or choose a lower precision"]
 
 
 def label_warnings(labels: list[str]) -> list[str]:

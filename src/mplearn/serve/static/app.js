@@ -6,8 +6,19 @@ const $ = (id) => document.getElementById(id);
 const SVG = "http://www.w3.org/2000/svg";
 const pad = $("pad"), ctx = pad.getContext("2d"), overlay = $("overlay");
 const state = { collection: null, strokes: [], current: null, recording: null, recordings: [],
+                limits: { points: 20000 }, dropped: 0, full: false, runs: [], following: null,
                 stats: { events: 0, samples: 0, handlerMs: 0, maxHandlerMs: 0 } };
 window.padState = state;   // read by the end-to-end test and the input benchmark
+
+// other tabs of this pad hear of every change and reload what they show
+const tabs = "BroadcastChannel" in window ? new BroadcastChannel("mplearn-pad") : null;
+function changed() { if (tabs) tabs.postMessage({ collection: state.collection }); }
+if (tabs) tabs.onmessage = async () => {
+  try {
+    await loadCollections(state.collection, state.recording);
+    status("updated: another tab changed this pad");
+  } catch (error) { status(error.message, true); }
+};
 
 function status(text, error) {
   $("status").textContent = text;
@@ -103,14 +114,19 @@ const pointsAttr = (xy) => xy.map(([x, y]) => `${x},${y}`).join(" ");
 // Every pointer sample counts: getCoalescedEvents() gives the samples the browser merged
 // into one pointermove (pens and mice report at 120 Hz or more); times are the events' own
 // high-resolution timestamps in ms.
+// Positions are in pad units: the pad is 900 x 420 units wide at any size on the screen
+// (one unit is one CSS pixel on a screen where the whole pad fits).
+const inkSamples = () => state.strokes.reduce((sum, s) => sum + s.t.length, 0) + (state.current ? state.current.t.length : 0);
+
 function addSample(stroke, e) {
-  const rect = pad.getBoundingClientRect();
+  const rect = pad.getBoundingClientRect(), scale = pad.width / pad.clientWidth;
   const t = e.timeStamp, last = stroke.t.length ? stroke.t[stroke.t.length - 1] : -Infinity;
   const previousEnd = state.strokes.length ? state.strokes[state.strokes.length - 1].t.slice(-1)[0] : -Infinity;
-  if (t <= last || t <= previousEnd) return false;       // the API needs strictly increasing times
+  if (t <= last || t <= previousEnd) { state.dropped++; return false; }   // the API needs increasing times
+  if (inkSamples() >= state.limits.points) { state.full = true; return false; }
   stroke.t.push(t);
-  stroke.x.push(Math.round((e.clientX - rect.left) * 100) / 100);
-  stroke.y.push(Math.round((e.clientY - rect.top) * 100) / 100);
+  stroke.x.push(Math.round((e.clientX - rect.left - pad.clientLeft) * scale * 100) / 100);
+  stroke.y.push(Math.round((e.clientY - rect.top - pad.clientTop) * scale * 100) / 100);
   stroke.p.push(e.pointerType === "mouse" && e.pressure === 0 ? 0.5 : Math.min(Math.max(e.pressure, 0), 1));
   return true;
 }
@@ -138,6 +154,7 @@ pad.addEventListener("pointermove", (e) => {
   const spent = performance.now() - started;
   state.stats.events++; state.stats.handlerMs += spent;
   state.stats.maxHandlerMs = Math.max(state.stats.maxHandlerMs, spent);
+  if (state.full || inkSamples() > 0.9 * state.limits.points) inkInfo();
 });
 
 function endStroke(e) {
@@ -151,17 +168,25 @@ function endStroke(e) {
 pad.addEventListener("pointerup", endStroke);
 pad.addEventListener("pointercancel", endStroke);
 
+// what the ink holds, and what did not go into it (said, never silent)
 function inkInfo() {
-  const n = state.strokes.reduce((sum, s) => sum + s.t.length, 0);
+  const n = inkSamples(), limit = state.limits.points;
   const first = state.strokes[0], last = state.strokes[state.strokes.length - 1];
-  const seconds = n ? (last.t[last.t.length - 1] - first.t[0]) / 1000 : 0;
-  $("ink-info").textContent = n ? `${state.strokes.length} strokes, ${n} samples, ${seconds.toFixed(2)} s` : "";
+  const seconds = state.strokes.length ? (last.t[last.t.length - 1] - first.t[0]) / 1000 : 0;
+  const notes = [];
+  if (state.dropped) notes.push(`${state.dropped} samples left out: their time stamp repeated the one before`);
+  if (state.full) notes.push(`the recording is full (${limit} samples, the most one holds): save it, or undo a stroke`);
+  else if (n > 0.9 * limit) notes.push(`${limit - n} samples left before this recording is full`);
+  $("ink-info").textContent = (n ? `${state.strokes.length} strokes, ${n} samples, ${seconds.toFixed(2)} s` : "") +
+    (notes.length ? ` (${notes.join("; ")})` : "");
+  $("ink-info").className = state.full || notes.length > (state.dropped ? 1 : 0) ? "warn" : "";
+  $("replay").disabled = !n;
 }
 
 function newInk() {
-  state.strokes = []; state.recording = null;
-  drawStrokes([]); clearOverlay(); inkInfo();
-  $("decompose").disabled = $("replay").disabled = true;
+  state.strokes = []; state.recording = null; state.dropped = 0; state.full = false;
+  drawStrokes([]); clearOverlay(); inkInfo(); showUsed(null);
+  savedOnly(false);
   for (const li of document.querySelectorAll("#recordings li")) li.classList.remove("selected");
 }
 
@@ -172,6 +197,7 @@ function undoStroke() {
   if (state.recording !== null) return status("a saved recording keeps its strokes: clear to draw anew", true);
   if (!state.strokes.length) return status("no stroke to undo", true);
   state.strokes.pop();
+  state.full = false;
   drawStrokes(state.strokes); clearOverlay(); inkInfo();
   status(`removed the last stroke, ${state.strokes.length} left`);
 }
@@ -190,6 +216,7 @@ $("save").onclick = async () => {
     await loadRecordings(saved.id);
     const option = $("collection").selectedOptions[0];
     option.textContent = option.textContent.replace(/\(\d+\)$/, `(${state.recordings.length})`);
+    changed();
   } catch (error) { status(error.message, true); }
 };
 
@@ -208,7 +235,7 @@ $("replay").onclick = () => {
 };
 
 // ------------------------------------------------------------------ collections and recordings
-async function loadCollections(select) {
+async function loadCollections(select, recording) {
   let { collections } = await api("GET", "/api/collections");
   if (!collections.length) collections = [await api("POST", "/api/collections", { name: "my recordings" })];
   const box = $("collection");
@@ -216,9 +243,9 @@ async function loadCollections(select) {
   state.collection = select ?? Number(localStorage.getItem("collection")) ?? collections[0].id;
   if (!collections.some((c) => c.id === state.collection)) state.collection = collections[0].id;
   box.value = state.collection;
-  $("csv").href = `/api/collections/${state.collection}/download?format=csv`;
-  $("npz").href = `/api/collections/${state.collection}/download?format=npz`;
-  await loadRecordings();
+  for (const kind of ["csv", "npz", "zip"]) $(kind).href = `/api/collections/${state.collection}/download?format=${kind}`;
+  await loadRecordings(recording);
+  await loadRuns();
 }
 
 $("collection").onchange = async () => {
@@ -232,6 +259,7 @@ $("new-collection").onsubmit = async (e) => {
     const c = await api("POST", "/api/collections", { name: $("collection-name").value });
     localStorage.setItem("collection", c.id);
     $("collection-name").value = ""; newInk(); await loadCollections(c.id);
+    changed();
   } catch (error) { status(error.message, true); }
 };
 
@@ -266,6 +294,10 @@ async function loadRecordings(selectId) {
   }));
   const selected = recordings.find((r) => r.id === selectId);
   if (selected) showRecording(selected);
+  const labels = [...new Set(recordings.map((r) => r.label))].sort();
+  const keep = $("fit-label").value;
+  $("fit-label").replaceChildren(new Option("all labels", ""), ...labels.map((l) => new Option(l || "(no label)", l)));
+  if (labels.includes(keep)) $("fit-label").value = keep;
   await loadLibraries();
 }
 
@@ -288,6 +320,7 @@ function curationButtons(r) {
     await api("PATCH", `/api/recordings/${r.id}`, { label });
     status(`recording ${r.id} is now labelled "${label}"`);
     await loadRecordings(r.id);
+    changed();
   });
   const move = document.createElement("select");
   move.title = "move this recording to another collection";
@@ -301,6 +334,7 @@ function curationButtons(r) {
       await api("PATCH", `/api/recordings/${r.id}`, { collection_id: Number(move.value) });
       status(`moved recording ${r.id} to ${move.selectedOptions[0].textContent}`);
       await loadCollections(state.collection);
+      changed();
     } catch (error) { status(error.message, true); }
   };
   box.append(move);
@@ -311,6 +345,7 @@ function curationButtons(r) {
     status(`deleted recording ${r.id}`);
     $("undo-delete").hidden = false;
     await loadCollections(state.collection);
+    changed();
   });
   return box;
 }
@@ -326,23 +361,42 @@ $("undo-delete").onclick = async () => {
     await loadCollections(state.collection);
     const r = state.recordings.find((x) => x.id === restored);
     if (r) showRecording(r);
+    changed();
   } catch (error) { status(error.message, true); }
 };
 
+// decompose works on a saved recording: say so where it is disabled
+function savedOnly(saved) {
+  $("decompose").disabled = !saved;
+  $("decompose").title = saved ? "decompose the selected recording with the library" :
+    "save the ink first, or pick a recording on the right: decompositions work on saved recordings";
+}
+
 function showRecording(r) {
-  state.strokes = r.strokes; state.recording = r.id;
+  state.strokes = r.strokes; state.recording = r.id; state.dropped = 0; state.full = false;
   drawStrokes(r.strokes); clearOverlay(); inkInfo();
-  showResult("");     // the numbers of another recording would be stale
-  $("decompose").disabled = $("replay").disabled = false;
+  showResult(""); showUsed(null);    // the numbers of another recording would be stale
+  savedOnly(true);
   for (const li of document.querySelectorAll("#recordings li")) li.classList.toggle("selected", Number(li.dataset.id) === r.id);
 }
 
 // ------------------------------------------------------------------ results, each number explained on hover
 const MM_NOTE = "mm on the pad: CSS millimetres (96 px per inch at the browser's zoom), not the size on the glass";
 
-function showResult(text, explanation = "") {
+function showResult(text, explanation = "", warnings = []) {
   $("result-info").textContent = text;
   $("result-info").title = explanation ? `${explanation}. ${MM_NOTE}.` : "";
+  $("warnings").replaceChildren(...warnings.map((w) => Object.assign(document.createElement("li"), { textContent: w })));
+}
+
+// the primitives a decomposition used, as thumbnails with their names and counts
+function showUsed(result) {
+  const box = $("used");
+  box.replaceChildren();
+  if (!result) return;
+  box.append(Object.assign(document.createElement("span"), { textContent: "primitives used:" }),
+             ...result.used.map((p) => primitiveFigure(p.path, `${p.id} · ${p.count}×`,
+                                                       `${p.id}: ${p.count} of the ${result.n_segments} segments`)));
 }
 
 // ------------------------------------------------------------------ decomposition
@@ -357,16 +411,34 @@ $("decompose").onclick = async () => {
   status("decomposing ...");
   try {
     const result = await patiently("POST", `/api/recordings/${state.recording}/decompose`,
-                                   { library: $("library").value, criterion: $("criterion").value },
-                                   "decomposing");
+                                   decomposeSettings(), "decomposing");
     drawDecomposition(result);
     showResult(`${result.n_segments} primitives of ${result.library}, ` +
-      `${result.n_via_points} via points, RMSE ${Math.sqrt(result.pmse).toFixed(3)} mm`,
+      `${result.n_via_points} via points, RMSE ${Math.sqrt(result.pmse).toFixed(3)} mm ` +
+      `(p = ${result.precision}, stop: ${result.stop_rule})`,
            "via points: the segmentation points between the primitives (red dots), ends included; RMSE: the " +
            "root of the PMSE (Eq. 7.2), the mean squared distance of the ink from the primitives placed " +
-           "between the via points");
+           "between the via points; p: the precision (the drawing's size over p is the thickness the " +
+           "decomposition resolves); stop: the rule that ended the segmentation", result.warnings);
+    showUsed(result);
     status(`decomposed in ${(result.seconds * 1000).toFixed(0)} ms${result.cached ? " (stored)" : ""}`);
   } catch (error) { status(error.message, true); }
+};
+
+// library, criterion, precision (blank: the library's) and the stop rule of the page's controls
+function decomposeSettings() {
+  const body = { library: $("library").value, criterion: $("criterion").value };
+  if ($("precision").value) body.precision = Number($("precision").value);
+  const rule = $("stop-rule").value, value = Number($("stop-value").value);
+  if (rule === "max_error") body.max_error = value;
+  if (rule === "via_points") body.via_points = value;
+  return body;
+}
+$("stop-rule").onchange = () => {
+  const rule = $("stop-rule").value;
+  $("stop-value").hidden = rule === "intersection";
+  $("stop-value").value = rule === "max_error" ? 0.025 : 12;
+  $("stop-value").step = rule === "max_error" ? 0.005 : 1;
 };
 
 async function loadLibraries() {
@@ -378,24 +450,26 @@ async function loadLibraries() {
 }
 
 // ------------------------------------------------------------------ runs: fits and bootstraps
+// a primitive's normalised path (from (0, 0) to (1, 0), y up) as a thumbnail with a caption
+function primitiveFigure(path, text, title) {
+  const figure = document.createElement("figure");
+  const root = document.createElementNS(SVG, "svg");
+  root.setAttribute("width", 72); root.setAttribute("height", 48);
+  const xs = path.map((q) => q[0]), ys = path.map((q) => q[1]);
+  const x0 = Math.min(...xs), y1 = Math.max(...ys);
+  const scale = Math.min(64 / Math.max(Math.max(...xs) - x0, 1e-9), 40 / Math.max(y1 - Math.min(...ys), 1e-9));
+  svg("polyline", { points: pointsAttr(path.map(([x, y]) => [4 + scale * (x - x0), 4 + scale * (y1 - y)])),
+                    fill: "none", stroke: "#1565c0", "stroke-width": 1.5 }, root);
+  const caption = document.createElement("figcaption");
+  caption.textContent = text;
+  figure.title = title;
+  figure.append(root, caption);
+  return figure;
+}
+
 function drawPrimitives(snapshot) {
-  const box = $("primitives");
-  box.replaceChildren(...snapshot.primitives.map((p) => {
-    const figure = document.createElement("figure");
-    const root = document.createElementNS(SVG, "svg");
-    root.setAttribute("width", 72); root.setAttribute("height", 48);
-    // the normalised path runs from (0, 0) to (1, 0); fit its bounding box, y up
-    const xs = p.path.map((q) => q[0]), ys = p.path.map((q) => q[1]);
-    const x0 = Math.min(...xs), y1 = Math.max(...ys);
-    const scale = Math.min(64 / Math.max(Math.max(...xs) - x0, 1e-9), 40 / Math.max(y1 - Math.min(...ys), 1e-9));
-    svg("polyline", { points: pointsAttr(p.path.map(([x, y]) => [4 + scale * (x - x0), 4 + scale * (y1 - y)])),
-                      fill: "none", stroke: "#1565c0", "stroke-width": 1.5 }, root);
-    const caption = document.createElement("figcaption");
-    caption.textContent = `${p.id} · ${p.usage}×`;
-    figure.title = `${p.id}: used ${p.usage} times by the decompositions so far (its usage counter, Sec. 8.2.3)`;
-    figure.append(root, caption);
-    return figure;
-  }));
+  $("primitives").replaceChildren(...snapshot.primitives.map((p) => primitiveFigure(
+    p.path, `${p.id} · ${p.usage}×`, `${p.id}: used ${p.usage} times by the decompositions so far (its usage counter, Sec. 8.2.3)`)));
 }
 
 function drawCollection() {
@@ -419,14 +493,75 @@ function drawModel(result) {
 
 async function startRun(body) {
   try {
-    const run = await api("POST", `/api/collections/${state.collection}/runs`, body);
+    const label = $("fit-label").value;
+    const run = await api("POST", `/api/collections/${state.collection}/runs`,
+                          label && body.kind !== "bootstrap" ? { ...body, label } : body);
     status(`run ${run.id} (${run.kind}) queued`);
-    follow(run);
+    changed();
+    await loadRuns();
   } catch (error) { status(error.message, true); }
+}
+
+// ------------------------------------------------------------------ the collection's runs: history, cancel, rerun
+const AGO = (seconds) => { const s = Date.now() / 1000 - seconds;
+  return s < 90 ? `${Math.round(s)} s ago` : s < 5400 ? `${Math.round(s / 60)} min ago` : `${Math.round(s / 3600)} h ago`; };
+
+function outcomeText(run) {
+  const o = run.outcome || {};
+  if (run.state !== "done") return run.error || "";
+  if (run.kind === "bootstrap") return `${o.n_library} primitives, RMSE ${o.rmse.toFixed(3)} mm`;
+  if (run.kind === "dmp") return `RMSE ${o.rmse.toFixed(3)} mm`;
+  return `field ${o.stable ? "verified stable" : "not verified stable"} (${o.lyapunov})`;
+}
+
+async function loadRuns() {
+  const { runs } = await api("GET", `/api/runs?collection=${state.collection}`);
+  state.runs = runs;
+  const list = $("runs");
+  list.replaceChildren(...runs.slice().reverse().map((run) => {
+    const li = document.createElement("li");
+    li.dataset.id = run.id; li.className = run.state;
+    const what = run.kind === "bootstrap" ? `bootstrap, ${run.params.iterations} iterations` :
+      `${run.kind}${run.params.label ? ` of "${run.params.label}"` : ""}`;
+    const text = document.createElement("span");
+    text.textContent = `#${run.id} ${what}, ${run.inputs.length} recordings: ${run.state} ` +
+      `${AGO(run.finished || run.started || run.created)}. ${outcomeText(run)}`;
+    li.append(text);
+    const act = (label, title, action) => {
+      const b = document.createElement("button");
+      b.textContent = label; b.title = title;
+      b.onclick = async () => { try { await action(); } catch (error) { status(error.message, true); } };
+      li.append(b);
+    };
+    if (["queued", "running"].includes(run.state)) {
+      act("cancel", "stop this run; nothing it made is kept", async () => {
+        await api("POST", `/api/runs/${run.id}/cancel`);
+        status(`run ${run.id} cancelled`); changed(); await loadRuns();
+      });
+    } else {
+      act("run again", "queue this run again, with its parameters, on its recordings that are not deleted", async () => {
+        const again = await api("POST", `/api/runs/${run.id}/rerun`);
+        status(`run ${again.id} queued (again run ${run.id})`); changed(); await loadRuns();
+      });
+    }
+    if (run.state === "done") act("show", "draw this run's result", async () => showRun(await api("GET", `/api/runs/${run.id}`)));
+    if (run.outcome && run.outcome.library_id) {
+      const link = Object.assign(document.createElement("a"), { textContent: "library file",
+        href: `/api/libraries/${run.outcome.library_id}/download`, title: "for mplearn decompose --library FILE" });
+      li.append(link);
+    }
+    return li;
+  }));
+  const active = runs.filter((run) => ["queued", "running"].includes(run.state));
+  if (active.length && state.following !== active[0].id) follow(active[0]);
+  const last = runs.filter((run) => run.outcome && run.outcome.library_id).pop();
+  $("library-file").hidden = !last;
+  if (last) $("library-file").href = `/api/libraries/${last.outcome.library_id}/download`;
 }
 
 function follow(run) {
   const progress = $("progress"), total = run.params.iterations;
+  state.following = run.id;
   progress.hidden = run.kind !== "bootstrap"; progress.value = 0;
   const events = new EventSource(`/api/runs/${run.id}/events`);
   events.onerror = () => { if (events.readyState !== EventSource.CLOSED) connectionLost(); };   // it reconnects
@@ -443,40 +578,50 @@ function follow(run) {
   });
   events.addEventListener("end", async (e) => {
     events.close();
+    state.following = null;
+    progress.hidden = true;
     const end = JSON.parse(e.data);
-    if (end.state !== "done") return status(`run ${run.id} ${end.state}: ${end.error || ""}`, true);
-    const result = end.result;
-    if (run.kind === "bootstrap") {      // the compact cycle may stop before its last iteration (no progress)
-      $("progress-text").textContent += " (the last; done)";
-      drawPrimitives(result);
-      $("library-file").href = `/api/libraries/${result.library_id}/download`;
-      $("library-file").hidden = false;
-      await loadLibraries();
-      $("library").value = `lib:${result.library_id}`;
-      const index = run.inputs.indexOf(state.recording);
-      if (index >= 0) drawDecomposition(result.decompositions[index]);
-      showResult(`learned ${result.n_library} primitives, final RMSE ${result.rmse.toFixed(3)} mm`,
-             "the RMSE of the recordings' decompositions with the learned library, after the last iteration " +
-             "and the final polish (the heading's numbers are each iteration's, before its changes)");
-    } else {
-      drawModel(result);
-      if (run.kind === "dmp") {
-        showResult(`DMP: RMSE ${result.rmse.toFixed(3)} mm`, "RMSE of the DMP's reproductions (green) against the recordings");
-      } else {
-        showResult(`NiVF (${result.lyapunov}): field ${result.stable ? "verified stable" : "not verified stable"}, ` +
-               `candidate mismatch M = ${result.violation.toFixed(4)}`,
-               "stable: the fitted field passed its own check (no Lyapunov violation on the grid, every random " +
-               "start reaching the target, as 'mplearn nivf fit' reports); M (Eq. 3.17): the share of the " +
-               "recordings' samples that run against the Lyapunov candidate before the field is fitted, a " +
-               "property of the candidate, not a violation of the field");
-      }
-    }
+    await loadRuns();
+    if (end.state !== "done") return status(`run ${run.id} ${end.state}: ${end.error || ""}`, end.state !== "cancelled");
+    if (run.kind === "bootstrap") $("progress-text").textContent += " (the last; done)";
+    await showRun({ ...run, ...end });
     status(`run ${run.id} done`);
   });
+}
+
+// a finished run's result on the pad: a learned library, or a model's field and reproductions
+async function showRun(run) {
+  const result = run.result;
+  if (run.kind === "bootstrap") {
+    drawPrimitives(result);
+    await loadLibraries();
+    $("library").value = `lib:${result.library_id}`;
+    const index = run.inputs.indexOf(state.recording);
+    if (index >= 0) drawDecomposition(result.decompositions[index]);
+    showResult(`run ${run.id} learned ${result.n_library} primitives, final RMSE ${result.rmse.toFixed(3)} mm`,
+           "the RMSE of the recordings' decompositions with the learned library, after the last iteration " +
+           "and the final polish (the heading's numbers are each iteration's, before its changes)");
+    return;
+  }
+  drawModel(result);
+  if (run.kind === "dmp") {
+    showResult(`run ${run.id}, DMP: RMSE ${result.rmse.toFixed(3)} mm`,
+               "RMSE of the DMP's reproductions (green) against the recordings", result.warnings);
+  } else {
+    showResult(`run ${run.id}, NiVF (${result.lyapunov}): field ${result.stable ? "verified stable" : "not verified stable"}, ` +
+           `candidate mismatch M = ${result.violation.toFixed(4)}`,
+           "stable: the fitted field passed its own check (no Lyapunov violation on the grid, every random " +
+           "start reaching the target, as 'mplearn nivf fit' reports); M (Eq. 3.17): the share of the " +
+           "recordings' samples that run against the Lyapunov candidate before the field is fitted, a " +
+           "property of the candidate, not a violation of the field", result.warnings);
+  }
 }
 
 $("fit-nivf").onclick = () => startRun({ kind: "nivf" });
 $("fit-dmp").onclick = () => startRun({ kind: "dmp" });
 $("bootstrap").onclick = () => startRun({ kind: "bootstrap", iterations: Number($("iterations").value) });
 
-loadCollections().then(() => status("ready: draw with a pen, a mouse or a finger")).catch((error) => status(error.message, true));
+api("GET", "/api/health").then((health) => { state.limits = health.limits; })
+  .then(() => loadCollections())
+  .then(() => status("ready: draw with a pen, a mouse or a finger"))
+  .catch((error) => status(error.message, true));
