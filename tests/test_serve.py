@@ -288,11 +288,13 @@ def test_decomposition_takes_precision_and_stop_rule_names_its_primitives_and_wa
     names = [row["primitive"] for row in budget["segments"]]
     assert [u["id"] for u in budget["used"]] == list(dict.fromkeys(names))
     assert sum(u["count"] for u in budget["used"]) == len(names) and len(budget["used"][0]["path"]) == 40
-    assert budget["warnings"] == []                        # 120 Hz handwriting is dense enough
+    assert budget["warnings"] == []
+    dense = client.post(path, json={"precision": 100}).json()
+    assert dense["warnings"] == []                         # 120 Hz handwriting is dense enough at p = 100
     both = client.post(path, json={"max_error": 0.05, "via_points": 8})
     assert both.status_code == 422 and "at most one stop rule" in both.json()["error"]
     assert client.post(path, json={"precision": 0}).status_code == 422
-    # the same word drawn fast: a sample every 25 ms, far apart for p = 100
+    # the same word sampled at 20 Hz: the pen turns between samples more than p = 100 resolves
     sparse = word_strokes("Hello", rate_hz=20.0, n_lifts=0)
     quick = post_recording(client, collection, sparse).json()["id"]
     warned = client.post(f"/api/recordings/{quick}/decompose", json={"precision": 100}).json()

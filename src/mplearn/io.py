@@ -306,7 +306,7 @@ def _selected(demos: list[Trajectory], label: str | None) -> list[Trajectory]:
 
 
 # ----------------------------------------------------------------------- NPZ
-def npz_arrays(trajectories) -> dict[str, np.ndarray]:
+def npz_arrays(trajectories) -> dict[str, Any]:
     """The arrays of the ``.npz`` file of ``trajectories`` (format, version, ``t_<i>``, ``x_<i>``, ...)."""
     arrays: dict[str, Any] = {"format": np.array(FORMAT), "version": np.array(VERSION)}
     for index, demo in enumerate(trajectories):
@@ -337,7 +337,7 @@ def _read_npz(path: Path, strokes: str = "joined", label: str | None = None) -> 
     _check_pen_options(strokes, label, pen="stroke_0" in arrays, labels=labels is not None)
     demos = []
     for i in range(count):
-        if label is not None and labels[i] != label:
+        if label is not None and labels is not None and labels[i] != label:
             continue
         if strokes == "separate":
             demos += _pen_demos(arrays[f"t_{i}"], arrays[f"x_{i}"], arrays[f"stroke_{i}"], strokes)

@@ -99,28 +99,29 @@ def draw_strokes(page, strokes, every: int = 1) -> None:
         page.mouse.up()
 
 
-_DISPATCH = """async ([strokes, pointer, ms]) => {
-  const pad = document.getElementById("pad");
-  const wait = () => new Promise((done) => setTimeout(done, ms));
+_DISPATCH = """async ([strokes, pointer, speed]) => {
+  const pad = document.getElementById("pad"), t0 = strokes[0].t[0], started = performance.now();
   for (const s of strokes) {
     for (let i = 0; i < s.x.length; i++) {
+      const due = started + (s.t[i] - t0) / speed - performance.now();   // the recorded timing, sped up
+      if (due > 0) await new Promise((done) => setTimeout(done, due));
       const type = i === 0 ? "pointerdown" : i === s.x.length - 1 ? "pointerup" : "pointermove";
       pad.dispatchEvent(new PointerEvent(type, { pointerType: pointer, pointerId: 7, isPrimary: true, bubbles: true,
         clientX: s.x[i], clientY: s.y[i], pressure: type === "pointerup" ? 0 : s.p[i], buttons: type === "pointerup" ? 0 : 1 }));
-      await wait();
     }
   }
 }"""
 
 
-def dispatch_strokes(page, strokes, pointer: str = "pen", every: int = 1, ms: float = 4.0) -> None:
+def dispatch_strokes(page, strokes, pointer: str = "pen", every: int = 1, speed: float = 4.0) -> None:
     """Draw ``strokes`` on the pad as pointer events of type ``pointer`` (``"pen"`` with its
-    pressure, ``"touch"``), one every ``ms`` milliseconds: what a stylus or a finger sends,
-    which Playwright's mouse cannot."""
+    pressure, ``"touch"``) at ``speed`` times their recorded timing, pen lifts included: what
+    a stylus or a finger sends, which Playwright's mouse cannot."""
     at = _on_screen(page)
     screen = []
     for stroke in strokes:
         keep = sorted(set(range(0, len(stroke["x"]), every)) | {len(stroke["x"]) - 1})
         xy = [at(stroke["x"][i], stroke["y"][i]) for i in keep]
-        screen.append({"x": [x for x, _ in xy], "y": [y for _, y in xy], "p": [stroke["p"][i] for i in keep]})
-    page.evaluate(_DISPATCH, [screen, pointer, ms])
+        screen.append({"x": [x for x, _ in xy], "y": [y for _, y in xy], "p": [stroke["p"][i] for i in keep],
+                       "t": [stroke["t"][i] for i in keep]})
+    page.evaluate(_DISPATCH, [screen, pointer, speed])

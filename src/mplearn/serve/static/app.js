@@ -472,15 +472,15 @@ function drawPrimitives(snapshot) {
     p.path, `${p.id} · ${p.usage}×`, `${p.id}: used ${p.usage} times by the decompositions so far (its usage counter, Sec. 8.2.3)`)));
 }
 
-function drawCollection() {
+function drawCollection(inputs) {    // the recordings a run read (a label's, or all)
   clearOverlay(); drawStrokes([]);
-  for (const r of state.recordings) {
+  for (const r of state.recordings.filter((x) => inputs.includes(x.id))) {
     for (const s of r.strokes) svg("polyline", { points: pointsAttr(s.x.map((x, i) => [x, s.y[i]])), class: "demo" });
   }
 }
 
-function drawModel(result) {
-  drawCollection();
+function drawModel(result, inputs) {
+  drawCollection(inputs);
   if (result.field) {
     const marker = svg("marker", { id: "arrow", viewBox: "0 0 6 6", refX: 5, refY: 3, markerWidth: 5, markerHeight: 5, orient: "auto" },
                        svg("defs", {}));
@@ -603,7 +603,7 @@ async function showRun(run) {
            "and the final polish (the heading's numbers are each iteration's, before its changes)");
     return;
   }
-  drawModel(result);
+  drawModel(result, run.inputs);
   if (run.kind === "dmp") {
     showResult(`run ${run.id}, DMP: RMSE ${result.rmse.toFixed(3)} mm`,
                "RMSE of the DMP's reproductions (green) against the recordings", result.warnings);
