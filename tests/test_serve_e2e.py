@@ -343,3 +343,20 @@ def test_a_data_set_recorded_in_the_page_reads_back_in_the_cli_with_the_pages_nu
     live = httpx.get(server.url + "/api/collections/1/recordings?strokes=true").json()["recordings"]
     assert [r["label"] for r in live] == ["ab", "on", "xy", "on", "xy", "ab", "on", "yx"]
     assert exported_strokes(csv) == [r["strokes"] for r in live]     # lossless, every channel
+
+
+@needs_chromium
+def test_a_full_recording_keeps_its_ink_and_says_so(server):
+    with pad_page() as page:
+        page.goto(server.url)
+        page.wait_for_selector("#status:has-text('ready')")
+        assert "save the ink first" in page.get_attribute("#decompose", "title")    # why it is disabled
+        page.evaluate("padState.limits.points = 60")     # the server's 20 000, made small to reach it
+        draw_strokes(page, word_strokes("ab"))
+        info = page.inner_text("#ink-info")
+        assert "the recording is full (60 samples" in info and page.evaluate(
+            "padState.strokes.reduce((n, s) => n + s.t.length, 0)") == 60
+        page.click("#save")                               # what was drawn up to the limit is kept
+        page.wait_for_selector("#recordings li.selected")
+    (recording,) = httpx.get(server.url + "/api/collections/1/recordings").json()["recordings"]
+    assert recording["n_points"] == 60

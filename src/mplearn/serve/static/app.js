@@ -621,6 +621,7 @@ $("fit-nivf").onclick = () => startRun({ kind: "nivf" });
 $("fit-dmp").onclick = () => startRun({ kind: "dmp" });
 $("bootstrap").onclick = () => startRun({ kind: "bootstrap", iterations: Number($("iterations").value) });
 
+savedOnly(false);
 api("GET", "/api/health").then((health) => { state.limits = health.limits; })
   .then(() => loadCollections())
   .then(() => status("ready: draw with a pen, a mouse or a finger"))
