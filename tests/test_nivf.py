@@ -402,10 +402,27 @@ def test_nivf_in_three_dimensions():
     assert model.predict(demos[0].x).shape == (120, 3)
 
 
+def test_predict_is_the_guaranteed_field_and_raw_is_one_keyword_away(sshape_model):
+    from mplearn.stable._measures import integrate
+    model = sshape_model
+    inside = model.workspace_.sample_interior(np.random.default_rng(3), 50)
+    assert np.array_equal(model.predict(inside), model.predict(inside, raw=True))   # the same field in Omega
+    far = model.workspace_.high + np.array([[100.0, 40.0], [300.0, -50.0]])
+    assert np.array_equal(model.predict(far), model.control(far))
+    assert np.array_equal(model.predict(far, raw=True), model.predict_relative(far - model.target_))
+    assert not np.allclose(model.predict(far), model.predict(far, raw=True))
+    # starts far outside Omega, in every direction, reach the target under predict
+    rng = np.random.default_rng(4)
+    span = model.workspace_.high - model.workspace_.low
+    starts = model.target_ + rng.uniform(-3, 3, (40, 2)) * span
+    ends = integrate(model.predict, starts, dt=0.01, n_steps=20_000)[-1]
+    assert np.max(np.linalg.norm(ends - model.target_, axis=1)) < 1.0
+
+
 def test_control_projects_outside_points_and_offsets_the_goal(sshape_model):
     model = sshape_model
     far = model.workspace_.high + 100.0
-    assert np.allclose(model.control(far[None, :]), model.predict(model.workspace_.high[None, :]))
+    assert np.allclose(model.control(far[None, :]), model.predict(model.workspace_.high[None, :], raw=True))
     goal = model.target_ + [5.0, -3.0]
     x = np.array([[10.0, 20.0]])
     assert np.allclose(model.control(x + [5.0, -3.0], goal), model.control(x))

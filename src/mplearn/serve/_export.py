@@ -36,6 +36,7 @@ from collections import Counter
 
 import numpy as np
 
+from mplearn._typing import PathLike
 from mplearn.serve._ink import MM_PER_PX, ink_arrays, recording_trajectory
 
 __all__ = ["CSV_COLUMNS", "EXPORT_TYPES", "collection_export", "exported_strokes"]
@@ -186,7 +187,7 @@ def collection_export(collection: dict, recordings: list[dict], kind: str, n_del
     return stream.getvalue()
 
 
-def exported_strokes(path) -> list[list[dict]]:
+def exported_strokes(path: PathLike) -> list[list[dict]]:
     """The recordings of a pad CSV export as the pad sent them: each one's strokes with
     their times (ms), positions (px), pressures and pointer type, read from the raw
     columns (what ``POST /api/collections/{id}/recordings`` takes back).

@@ -685,13 +685,39 @@ class NiVF(Persistent, BaseEstimator):
         """``v(u) = W^T h(u)`` for positions ``u`` (n, d) relative to the target."""
         return self.layer_.states(u) @ self.coef_
 
-    def predict(self, x: ArrayLike) -> np.ndarray:
-        """The learned field ``v(x)`` (Eq. 3.2.2), shape (n, d), at absolute positions ``x`` (n, d).
+    def predict(self, x: ArrayLike, *, raw: bool = False) -> np.ndarray:
+        """The velocity, shape (n, d), at absolute positions ``x`` (n, d) toward the target.
 
-        No projection: outside Omega the raw network output is returned (see :meth:`control`).
+        By default the field that the stability guarantee covers, Alg. 4.3 lines 1-5
+        (:meth:`control`): the learned field ``v(x) = W^T h(x - x*)`` (Eq. 3.2.2) inside
+        Omega (``workspace_``), and outside it the field at the projection of ``x``
+        onto Omega's border.
+
+        Parameters
+        ----------
+        x : array-like, shape (n, d) or (d,)
+        raw : bool, default False
+            The network's output ``v(x)`` everywhere, without the projection.
+
+        Notes
+        -----
+        Where convergence is guaranteed: the fit constrains the field at sampled points
+        of Omega to decrease the Lyapunov candidate (Eq. 3.10) and at sampled points of
+        its border to point inwards (Eq. 3.12), and ``stable_`` is True only when the
+        verification (:func:`~mplearn.stable.verify_field`) found no violation on its
+        grid over Omega and ``n_starts`` uniform random starts in Omega reached within
+        ``radius`` of the target. Integrating this (controlled) velocity, a start
+        outside Omega moves as the border point it projects to, so for a model with
+        ``stable_`` every start in the whole space converges as the verified starts in
+        Omega do. The raw field carries no guarantee outside Omega, and a motion that
+        leaves Omega under it may not come back: integrated from 100 random starts in
+        Omega, the raw field missed the target on up to 17 % of them (Khamesh) where
+        this velocity reached all (``docs/results/nivf_predict.md``).
         """
         self._check_fitted()
-        return self.predict_relative(self._positions(x) - self.target_)
+        if raw:
+            return self.predict_relative(self._positions(x) - self.target_)
+        return self.control(x)
 
     __call__ = predict
 
