@@ -115,3 +115,42 @@ def test_foreign_and_corrupt_files_are_rejected(tmp_path):
         load_trajectories(tmp_path / "missing.csv")
     with pytest.raises(ValueError, match="unsupported file type"):
         load_trajectories(tmp_path / "data.txt")
+
+
+PEN = "demo,t,x,y,pen,stroke,label\n"
+
+
+@pytest.mark.parametrize("content, options, message", [
+    (PEN + "0,0,0,0,2,0,a\n0,1,1,1,1,0,a\n", {}, "1 \\(pen down\\) or 0"),
+    (PEN + "0,0,0,0,1,1,a\n0,1,1,1,1,0,a\n", {}, "number the strokes 0, 1"),
+    (PEN + "0,0,0,0,1,x,a\n0,1,1,1,1,0,a\n", {}, "non-numeric value in column 'stroke'"),
+    (PEN + "0,0,0,0,0,,a\n0,1,1,1,0,,a\n", {}, "no pen-down sample"),
+    ("demo,t,x,y,pen\n0,0,0,0,1\n0,1,1,1,1\n", {}, "needs a 'stroke' column"),
+    (PEN + "0,0,0,0,1,0,a\n0,1,1,1,1,0,a\n", {"label": "b"}, "no demo is labelled 'b'"),
+    (PEN + "0,0,0,0,1,0,a\n0,1,1,1,1,0,a\n", {"strokes": "each"}, "'joined' or 'separate'"),
+    ("t,x,y\n0,0,0\n1,1,1\n", {"strokes": "separate"}, "says where the pen is down"),
+    ("t,x,y\n0,0,0\n1,1,1\n", {"label": "a"}, "labels its demos"),
+])
+def test_bad_pen_recordings_and_options_give_clear_errors(tmp_path, content, options, message):
+    path = tmp_path / "pen.csv"
+    path.write_text(content)
+    with pytest.raises(ValueError, match=message):
+        load_trajectories(path, **options)
+
+
+def test_a_pen_recording_bridges_its_lifts_again_and_reads_strokes_and_labels(tmp_path):
+    from mplearn.data import join_strokes, load
+    rows = ["0,0.0,0,0,1,0,a", "0,0.1,1,0,1,0,a", "0,0.15,9,9,0,,a",       # a pen-up row: not read
+            "0,0.2,3,1,1,1,a", "0,0.3,4,2,1,1,a", "1,0.0,0,0,1,0,b", "1,0.2,2,2,1,0,b"]
+    path = tmp_path / "pen.csv"
+    path.write_text(PEN + "\n".join(rows) + "\n")
+    a, b = load(f"file:{path}")
+    path_a, clock = join_strokes([np.array([[0, 0], [1, 0]]), np.array([[3, 1], [4, 2]])], [[0, 0.1], [0.2, 0.3]])
+    np.testing.assert_array_equal(a.x, path_a)
+    np.testing.assert_array_equal(a.t, clock)
+    assert b.n_steps == 2
+    assert [d.n_steps for d in load(f"file:{path}?strokes=separate")] == [2, 2, 2]
+    (only,) = load(f"file:{path}?label=b")
+    np.testing.assert_array_equal(only.x, b.x)
+    with pytest.raises(ValueError, match="unknown file option 'lable'"):
+        load(f"file:{path}?lable=b")
