@@ -214,7 +214,7 @@ def _nivf_floor(model, demos, readout, rounds: int, candidate_rounds: int, point
 
     from mplearn.elm import draw_hidden_layer
     from mplearn.stable import ELMCandidate, learn_elm_lyapunov
-    from mplearn.stable._nivf import _REFINE_GRID
+    from mplearn.stable._nivf_passes import _REFINE_GRID
     from mplearn.stable._verify import _GRID, _value_and_gradient
     X = np.vstack([demo.x for demo in demos]) - model.target_
     d = X.shape[1]

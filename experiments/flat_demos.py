@@ -36,7 +36,7 @@ from mplearn.metrics import trajectory_error
 from mplearn.stable import ELMCandidate, NiVF, lies_flat, relative_spread
 from mplearn.stable._candidates import FLAT_CANDIDATE_EPSILON
 from mplearn.stable._measures import finite_reproductions
-from mplearn.stable._nivf import FLAT_EPSILON
+from mplearn.stable._nivf_passes import FLAT_EPSILON
 from mplearn.trajectory import Trajectory
 
 SEEDS = range(5)

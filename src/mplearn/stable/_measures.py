@@ -14,6 +14,8 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.metrics import rmse, trajectory_error
+from mplearn.stable._sampling import Box
+from mplearn.stable._verify import convergence_share
 from mplearn.trajectory import Trajectory, as_trajectories
 
 #: demonstrations as the measures take them
@@ -240,8 +242,6 @@ def evaluate_field(field: VectorField, demos: Demos, low: ArrayLike, high: Array
         distances of the random starts), ``paths`` (the reproductions, list of (n_i, d)
         arrays, see :func:`reproduce`).
     """
-    from mplearn.stable._sampling import Box
-    from mplearn.stable._verify import convergence_share
     demos = list(demos)
     control = field if control is None else control
     target = np.mean([demo.goal for demo in demos], axis=0) if target is None else np.asarray(target, float)

@@ -23,6 +23,10 @@ Optionally (``n_draws``), several initialisations are fitted and the first whose
 reproductions cover the demonstrations is kept, before the check.
 A model that misses its stability target is flagged (``stable_`` is False, a warning
 names the achieved ratio) or, with ``on_unstable="raise"``, refused.
+
+This module is the estimator: its parameters, the choice among draws and their check,
+prediction and control. One draw (steps 1-3) is :mod:`mplearn.stable._nivf_passes`, the
+file format :mod:`mplearn.stable._nivf_file`.
 """
 
 from __future__ import annotations
@@ -35,49 +39,27 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted, clone
-from mplearn._limits import check_limit, limit
-from mplearn._persist import Persistent, array_entry, check_params, meta_number
+from mplearn._persist import Persistent
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
-from mplearn.elm import HiddenLayer, draw_hidden_layer
-from mplearn.elm._qp import QPSolverError, output_constraint_rows
-from mplearn.stable._candidates import (
-    LYAPUNOV_CANDIDATES,
-    ELMCandidate,
-    FixedCandidate,
-    PQuadraticCandidate,
-    flat_up_to_3d,
-    lyapunov_learner,
-)
+from mplearn.stable._candidates import LYAPUNOV_CANDIDATES, lyapunov_learner
 from mplearn.stable._control import controlled_velocity
 from mplearn.stable._elm_field import ELMControl
-from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov, violation
-from mplearn.stable._measures import simulation_settings
-from mplearn.stable._sampling import (
-    Box,
-    ConstraintType,
-    WhitenedReadout,
-    sample_constraints,
-    workspace_box,
-)
+from mplearn.stable._measures import finite_reproductions, trajectory_error
+from mplearn.stable._nivf_file import nivf_document, nivf_from_document
+from mplearn.stable._nivf_passes import fit_draw
+from mplearn.stable._verify import verify_field
 from mplearn.trajectory import Trajectory, as_trajectories
 
 __all__ = ["NiVF", "UnstableModelError", "LYAPUNOV_CANDIDATES"]
 
 _KIND = "NiVF"
-_REFINE_GRID = {1: 1501, 2: 151, 3: 31}
-_PASSES = 4
 _COVERAGE = 1.25  # reverse / forward E_traj that accepts a draw (n_draws)
 _RETRIES = 2  # new draws after a fit that fails its own stability check
 
 
 class UnstableModelError(MplearnValueError):
     """The learned field missed its stability target (raised with ``on_unstable="raise"``)."""
-
-
-#: NiVF's default ``epsilon`` for demonstrations that lie flat in at most three dimensions
-#: (:func:`~mplearn.stable.lies_flat`; see :class:`NiVF`).
-FLAT_EPSILON = 1e-4
 
 
 #: The smallest ridge ``epsilon``: below it the ridge vanishes beside the Gram matrix's
@@ -117,18 +99,6 @@ def _check_point_to_point(demos) -> None:
             raise MplearnValueError(f"demonstration {i} ends where it starts (within 1 % of its extent): a stable "
                                     "vector field toward its end point cannot leave that point and come back; "
                                     "decompose it or fit a DMP instead")
-
-
-def _default_epsilon(n_dims: int, flat: bool = False) -> float:
-    """NiVF's ridge regularisation ``epsilon`` for data of ``n_dims`` dimensions.
-
-    1e-8 (Tab. 4.2) up to three dimensions, :data:`FLAT_EPSILON` there for demonstrations
-    that lie flat (``flat``, :func:`~mplearn.stable._candidates.flat_up_to_3d`), 1e-5
-    beyond (see :class:`NiVF`).
-    """
-    if n_dims > 3:
-        return 1e-5
-    return FLAT_EPSILON if flat else 1e-8
 
 
 class NiVF(Persistent, BaseEstimator):
@@ -334,15 +304,6 @@ class NiVF(Persistent, BaseEstimator):
             raise MplearnValueError(f"outlier_ratio must be a number >= 0 or None, got {ratio!r}")
         return learner
 
-    def _candidate(self, X, V, box, rng):
-        """Fit the candidate learner (``lyapunov``); returns ``(L, info)``."""
-        learner = lyapunov_learner(self.lyapunov)
-        learner.fit(X, V, box, random_state=rng, bias_range=self.bias_range, slope=self.slope,
-                    n_candidates=self.n_candidates, p=self.p, max_rounds=self.max_rounds,
-                    constraints_per_round=self.constraints_per_round,
-                    solver=self.solver)
-        return learner.candidate_, learner.info_
-
     @single_threaded
     def fit(self, demos: Trajectory | Sequence[Trajectory]) -> NiVF:
         """Learn the field from demonstrations (Alg. 3.1, preceded by Alg. 3.2 for L_ELM).
@@ -368,12 +329,11 @@ class NiVF(Persistent, BaseEstimator):
             # a draw that fails its own check is replaced by the next one (at most _RETRIES),
             # and once a draw that leaves one demo (outlier_ratio)
             if n_draws == 1:
-                self._fit_draw(demos, rng)
+                fit_draw(self, demos, rng)
             else:
                 self._fit_best_draw(demos, rng, int(n_draws))
             self.verification_ = {}
             if self.verify:
-                from mplearn.stable._verify import verify_field
                 self.verification_ = verify_field(self, n_starts=self.n_starts, radius=self.radius,
                                                   random_state=0)
             if self.verify and self._problems():
@@ -392,7 +352,6 @@ class NiVF(Persistent, BaseEstimator):
 
     def _demo_spread(self, demos) -> float:
         """Worst over median of the demos' E_traj (Eq. 3.22) of reproductions from their starts."""
-        from mplearn.stable._measures import finite_reproductions, trajectory_error
         paths = finite_reproductions(self._control, demos, tolerance=self.radius)
         if paths is None:
             return float("inf")
@@ -408,11 +367,10 @@ class NiVF(Persistent, BaseEstimator):
         reproduction -> demonstration (Eq. 3.22). If none does, the draw with the lowest
         sum of both is kept.
         """
-        from mplearn.stable._measures import finite_reproductions, trajectory_error
         best, scores = None, []
         for seed in rng.integers(2**63 - 1, size=n_draws):
             draw = clone(self).set_params(n_draws=1, verify=False)
-            draw._fit_draw(demos, np.random.default_rng(seed))
+            fit_draw(draw, demos, np.random.default_rng(seed))
             paths = finite_reproductions(draw._control, demos, tolerance=self.radius)
             forward, reverse = np.inf, np.inf
             if paths is not None:
@@ -425,227 +383,6 @@ class NiVF(Persistent, BaseEstimator):
                 break
         self.__dict__.update({k: v for k, v in vars(best[1]).items() if k.endswith("_")})
         self.sampling_ = {**self.sampling_, "draws": scores}
-
-    def _fit_draw(self, demos, rng) -> None:
-        """One initialisation: candidate, hidden layer and constrained read-out (no verification)."""
-        d = demos[0].n_dims
-        self.n_dims_ = d
-        self.target_ = np.mean([demo.goal for demo in demos], axis=0)
-        X = np.vstack([demo.x for demo in demos]) - self.target_
-        V = np.vstack([demo.v for demo in demos])
-        if self.workspace is None:
-            box = workspace_box(X, self.workspace_margin, include=np.zeros(d))
-        else:
-            low, high = (np.asarray(b, dtype=float) for b in self.workspace)
-            if low.shape != (d,) or high.shape != (d,):
-                raise MplearnValueError(f"workspace must be (low, high) with {d} coordinates each")
-            box = Box(low - self.target_, high - self.target_)
-            if not box.contains(np.zeros((1, d)))[0]:
-                raise MplearnValueError("workspace must contain the target (the mean demo end point)")
-        self.box_ = box
-        self.workspace_ = Box(box.low + self.target_, box.high + self.target_)
-        speeds = np.linalg.norm(V, axis=1)
-        self.speed_scale_ = float(np.median(speeds[speeds > 0])) if np.any(speeds > 0) else 1.0
-        self.sim_dt_, self.sim_steps_ = simulation_settings(demos)
-
-        self.lyapunov_, self.lyapunov_info_ = self._candidate(X, V, box, rng)
-        # a learner reports M (Eq. 3.17) of the candidate it returns, computed by `violation`
-        # on these samples; a fixed candidate or L_q reports nothing
-        learned = self.lyapunov_info_.get("violation")
-        self.violation_ = violation(self.lyapunov_, X, V) if learned is None else float(learned)
-
-        scaling = self.input_scaling
-        if scaling is None:
-            scaling = 2.0 if isinstance(lyapunov_learner(self.lyapunov), ELMCandidate) else 1.0
-        self.layer_ = draw_hidden_layer(d, self.n_hidden, input_scaling=scaling,
-                                        slope=self.slope, bias_range=self.bias_range,
-                                        input_low=box.low, input_high=box.high, random_state=rng)
-        self.epsilon_ = _default_epsilon(d, flat_up_to_3d(X)) if self.epsilon is None else float(self.epsilon)
-        readout = WhitenedReadout(self.layer_.states(X), V / self.speed_scale_, self.epsilon_,
-                                  solver=self.solver)
-        if self.fixed_point:
-            h0 = self.layer_.states(np.zeros((1, d)))
-            readout.set_equalities(output_constraint_rows(np.repeat(h0, d, axis=0), np.eye(d)),
-                                   np.zeros(d))
-        types = self._constraint_types()
-        counts = {t.name: 0 for t in types}
-        points = {t.name: [] for t in types}
-        rounds, refined, scan = 0, 0, None
-        for pass_index in range(_PASSES):
-            # Alg. 3.1; then close gaps on a grid and at stuck rollouts, and sample again,
-            # since every re-solve may open new gaps elsewhere.
-            try:
-                result = sample_constraints(readout, types, n_candidates=self.n_candidates, p=self.p,
-                                            max_rounds=self.max_rounds, random_state=rng,
-                                            point_of=lambda c, i: c[0][i],
-                                            batch=self.constraints_per_round)
-            except QPSolverError:
-                if pass_index == 0:
-                    raise
-                # a refinement made the QP infeasible (LASA Line, seed 1): keep the last pass
-                break
-            rounds += result.rounds
-            for name in counts:
-                points[name].append(result.points[name].reshape(-1, d))
-            added = 0
-            if result.converged and self.refine_rounds and pass_index < _PASSES - 1:
-                scan = self._refine_scan() if scan is None else scan
-                added = self._refine(readout, result, scan)
-                added += self._repair(readout, result)
-            for name in counts:
-                counts[name] += result.counts.get(name, 0)
-            refined += added
-            if added == 0 or not result.converged:
-                break  # the last pass is Alg. 3.1 alone, so `converged` is its criterion
-        self.coef_ = result.W * self.speed_scale_
-        self.constraint_points_ = {name: np.vstack(pts) + self.target_ for name, pts in points.items()}
-        self.n_constraints_ = {"lyapunov": counts.get("lyapunov", 0), "border": counts.get("border", 0)}
-        if self.lyapunov_info_.get("n_positive") is not None:
-            self.n_constraints_.update(candidate_positive=self.lyapunov_info_["n_positive"],
-                                       candidate_decrease=self.lyapunov_info_["n_decrease"])
-        self.sampling_ = {"rounds": rounds, "passes": pass_index + 1, "converged": result.converged,
-                          "message": result.message, "fulfilled": result.fulfilled,
-                          "grid_refinements": refined}
-
-    def _constraint_types(self):
-        layer, box, candidate = self.layer_, self.box_, self.lyapunov_
-        ramp = 0.05 * 0.5 * float(np.linalg.norm(box.span))
-        margin = float(self.lyapunov_margin)
-        region = self.constraint_region
-        target = self.target_
-
-        def draw_interior(rng, n):
-            if region is None:
-                u = box.sample_interior(rng, n)
-            else:
-                kept, total = [], 0
-                for _ in range(100):
-                    batch = box.sample_interior(rng, n)
-                    batch = batch[np.asarray(region(batch + target), dtype=bool)]
-                    kept.append(batch)
-                    total += len(batch)
-                    if total >= n:
-                        break
-                u = np.vstack(kept)[:n]
-                if len(u) == 0:
-                    raise MplearnValueError("constraint_region holds no point of the workspace")
-            return u, layer.states(u), candidate.gradient(u)
-
-        def lyapunov_score(W, c):
-            u, h, grad = c
-            return np.sum(grad * (h @ W), axis=1)
-
-        def lyapunov_rows(c, i):
-            u, h, grad = c
-            bound = margin * np.linalg.norm(grad[i]) * min(np.linalg.norm(u[i]) / ramp, 1.0)
-            return output_constraint_rows(h[i:i + 1], grad[i:i + 1]), [-bound]
-
-        types = [ConstraintType("lyapunov", draw_interior, lyapunov_score, lyapunov_rows)]
-        if self.border:
-            def draw_border(rng, n):
-                u, normals = box.sample_border(rng, n)
-                return u, layer.states(u), normals
-
-            def border_rows(c, i):
-                u, h, normals = c
-                return output_constraint_rows(h[i:i + 1], normals[i:i + 1]), [-1e-3]
-
-            types.append(ConstraintType("border", draw_border, lyapunov_score, border_rows,
-                                        strict=False))
-        return types
-
-    def _refine_scan(self) -> tuple:
-        """The refinement's scan points and what :meth:`_refine` reads there, per draw.
-
-        Returns ``(grid, H, G), (border, Hb, normals)``: the interior grid (``REFINE_GRID``
-        points per dimension, deliberately not the verification grid; inputs relative
-        to the target) with its hidden states and candidate gradients, and the border
-        grid with its hidden states and outward normals. Neither the hidden layer nor
-        the candidate changes between passes, so one scan serves all of them.
-        """
-        d, box = self.n_dims_, self.box_
-        n_grid = _REFINE_GRID.get(d, 9)
-        grid = box.grid(n_grid)
-        grid = grid[np.linalg.norm(grid, axis=1) > 1e-9]
-        if self.constraint_region is not None:
-            grid = grid[np.asarray(self.constraint_region(grid + self.target_), dtype=bool)]
-        border, normals = box.border_grid(n_grid)
-        return ((grid, self.layer_.states(grid), self.lyapunov_.gradient(grid)),
-                (border, self.layer_.states(border), normals))
-
-    def _refine(self, readout, result, scan) -> int:
-        """Close the gaps that sampling left on a regular grid (after Alg. 3.1).
-
-        The interior points of ``scan`` (:meth:`_refine_scan`) are checked for
-        ``dL/dt >= 0`` and its border points for ``n^T v > 0``; the ``refine_batch``
-        worst points of each kind join the constraints and the QP is re-solved, for at
-        most ``refine_rounds`` rounds. Returns the number of points added (also counted
-        in ``n_constraints_``).
-        """
-        (grid, H, G), (border, Hb, normals) = scan
-        rows = [t.rows for t in self._constraint_types()]
-        added = 0
-        for _ in range(int(self.refine_rounds)):
-            new = 0
-            score = np.sum(G * (H @ result.W), axis=1)
-            for i in np.argsort(score)[::-1][:self.refine_batch]:
-                if score[i] < 0:
-                    break
-                readout.add_inequalities(*rows[0]((grid, H, G), i))
-                result.counts["lyapunov"] += 1
-                new += 1
-            if self.border:
-                flux = np.sum(normals * (Hb @ result.W), axis=1)
-                for i in np.argsort(flux)[::-1][:self.refine_batch]:
-                    if flux[i] <= 0:
-                        break
-                    readout.add_inequalities(*rows[1]((border, Hb, normals), i))
-                    result.counts["border"] += 1
-                    new += 1
-            if new == 0:
-                break
-            try:
-                result.W = readout.solve()
-            except QPSolverError:
-                break
-            added += new
-        return added
-
-    def _repair(self, readout, result) -> int:
-        """Counterexample-guided repair: constrain where random rollouts get stuck.
-
-        A spurious attractor or cycle can hide between sampled and grid points (``v = 0``
-        where ``grad L != 0``, so ``dL/dt = 0``). Rollouts from ``n_starts`` random
-        starts (seeds 1, 2, ...; the final check uses seed 0) that end farther than
-        ``radius`` from the target give their end points as new Lyapunov constraints;
-        at most ``refine_rounds`` rounds. Returns the number of points added.
-        """
-        from mplearn.stable._verify import convergence_share
-        rows = self._constraint_types()[0].rows
-        scale = self.speed_scale_
-        added = 0
-        for attempt in range(int(self.refine_rounds)):
-            field = ELMControl(self.layer_, result.W * scale, self.box_, self.target_)
-            share, distances, ends = convergence_share(
-                field, self.workspace_, self.target_, dt=self.sim_dt_, n_steps=self.sim_steps_,
-                n_starts=self.n_starts, radius=self.radius, random_state=attempt + 1,
-                return_ends=True)
-            stuck = (distances >= self.radius) & np.isfinite(distances)
-            if not stuck.any():
-                break
-            u = self.box_.project(ends[stuck] - self.target_)
-            _, unique = np.unique(np.round(u / (1e-3 * self.box_.span), 0), axis=0, return_index=True)
-            u = u[np.sort(unique)][:self.refine_batch]
-            candidates = (u, self.layer_.states(u), self.lyapunov_.gradient(u))
-            for i in range(len(u)):
-                readout.add_inequalities(*rows(candidates, i))
-                result.counts["lyapunov"] += 1
-            try:
-                result.W = readout.solve()
-            except QPSolverError:
-                break
-            added += len(u)
-        return added
 
     def _problems(self) -> list[str]:
         """Why the fitted field misses its stability target (empty if it does not)."""
@@ -759,140 +496,11 @@ class NiVF(Persistent, BaseEstimator):
 
     # -------------------------------------------------------------- persistence
     def _to_document(self) -> tuple[dict, dict]:
-        """The versioned model format (JSON metadata + arrays, no pickle)."""
+        """The versioned model format (:func:`~mplearn.stable._nivf_file.nivf_document`)."""
         self._check_fitted()
-        learner = lyapunov_learner(self.lyapunov)
-        if self.constraint_region is not None or isinstance(learner, FixedCandidate):
-            warnings.warn("constraint_region and fixed candidates are not saved; the "
-                          "loaded model keeps the learned field and candidate", RuntimeWarning,
-                          stacklevel=2)
-        params = self.get_params(deep=False)
-        del params["constraint_region"]
-        params["lyapunov"] = learner.kind if learner.kind in LYAPUNOV_CANDIDATES else self.lyapunov_.kind
-        for key in ("slope", "bias_range"):
-            params[key] = np.asarray(params[key], dtype=float).tolist()
-        if self.workspace is not None:
-            params["workspace"] = [np.asarray(bound, dtype=float).tolist() for bound in self.workspace]
-        params["random_state"] = self.random_state if isinstance(self.random_state, int) else None
-        params["outlier_ratio"] = float(self.outlier_ratio or 0.0)  # None (off) is saved as 0 (off)
-        candidate_params = learner.get_params() if not isinstance(learner, FixedCandidate) else {}
-        meta = {"params": params, "candidate": self.lyapunov_.kind, "candidate_params": candidate_params,
-                "stats": {"violation": self.violation_, "n_constraints": self.n_constraints_,
-                          "sampling": self.sampling_, "train_seconds": self.train_seconds_,
-                          "verification": self.verification_, "stable": self.stable_,
-                          "speed_scale": self.speed_scale_, "sim_dt": self.sim_dt_,
-                          "sim_steps": self.sim_steps_, "epsilon": self.epsilon_,
-                          "lyapunov_info": _jsonable(self.lyapunov_info_)}}
-        arrays = {**{f"field_{k}": v for k, v in self.layer_.to_arrays().items()},
-                  "coef": self.coef_, "target": self.target_, "box_low": self.box_.low,
-                  "box_high": self.box_.high, **self.lyapunov_.to_arrays()}
-        return meta, arrays
+        return nivf_document(self)
 
     @classmethod
     def _from_document(cls, meta: dict, arrays: dict) -> NiVF:
-        """A model written by :meth:`save`; a corrupt or foreign file raises ValueError.
-
-        Every array's shape and every metadata value's type and range are checked before
-        use (hyperparameters of their defaults' types, ``sim_dt > 0``, ``sim_steps`` within
-        the limit ``STEPS``, the hidden layer within ``N_HIDDEN``).
-        """
-        params, learner = _candidate_params(meta)
-        params = {**check_params(cls, params), "lyapunov": learner}
-        for key in ("bias_range", "slope"):
-            if isinstance(params.get(key), list):
-                params[key] = tuple(params[key]) if key == "bias_range" else np.asarray(params[key], dtype=float)
-        model = cls(**params)
-        model.layer_ = HiddenLayer.from_arrays({k[len("field_"):]: v for k, v in arrays.items()
-                                                if k.startswith("field_")})
-        d = check_limit("DIMS", model.layer_.n_inputs, "the number of dimensions")
-        check_limit("N_HIDDEN", model.layer_.n_hidden, "the number of hidden neurons")
-        if model.layer_.n_hidden != model.n_hidden:
-            raise MplearnValueError(f"the hidden layer has {model.layer_.n_hidden} neurons, n_hidden says {model.n_hidden}")
-        model.n_dims_ = d
-        model.coef_ = array_entry(arrays, "coef", (model.layer_.n_hidden, d))
-        model.target_ = array_entry(arrays, "target", (d,))
-        model.box_ = Box(array_entry(arrays, "box_low", (d,)), array_entry(arrays, "box_high", (d,)))
-        model.workspace_ = Box(model.box_.low + model.target_, model.box_.high + model.target_)
-        if model.workspace is not None:
-            workspace = np.asarray(model.workspace, dtype=float)
-            if workspace.shape != (2, d):
-                raise MplearnValueError(f"parameter 'workspace' must be [low, high] with {d} coordinates each")
-            model.workspace = (workspace[0], workspace[1])
-        if meta.get("candidate") == "elm":
-            model.lyapunov_ = ELMLyapunov.from_arrays(arrays)
-            if model.lyapunov_.layer.n_inputs != d:
-                raise MplearnValueError(f"the Lyapunov network has {model.lyapunov_.layer.n_inputs} inputs, expected {d}")
-            check_limit("N_HIDDEN", model.lyapunov_.layer.n_hidden, "the Lyapunov network's hidden neurons")
-        elif meta.get("candidate") in ("quadratic", "pquadratic"):
-            model.lyapunov_ = QuadraticLyapunov(array_entry(arrays, "lyapunov_matrix", (d, d)))
-        else:
-            raise MplearnValueError(f"unknown Lyapunov candidate {meta.get('candidate')!r}")
-        stats = meta["stats"]
-        model.violation_ = meta_number(stats, "violation", 0)
-        model.n_constraints_ = {key: meta_number(stats["n_constraints"], key, 0, integer=True)
-                                for key in ("lyapunov", "border")}
-        for key in ("sampling", "verification"):
-            if not isinstance(stats.get(key), dict):
-                raise MplearnValueError(f"metadata {key!r} must be a JSON object")
-        model.sampling_, model.verification_ = dict(stats["sampling"]), dict(stats["verification"])
-        model.train_seconds_ = meta_number(stats, "train_seconds", 0)
-        if not isinstance(stats.get("stable"), bool):
-            raise MplearnValueError(f"metadata 'stable' must be true or false, got {stats.get('stable')!r}")
-        model.stable_ = stats["stable"]
-        model.speed_scale_ = meta_number(stats, "speed_scale", positive=True)
-        model.sim_dt_ = meta_number(stats, "sim_dt", positive=True)
-        model.sim_steps_ = meta_number(stats, "sim_steps", 1, limit("STEPS"), integer=True)
-        if "epsilon" in stats:
-            model.epsilon_ = meta_number(stats, "epsilon", positive=True)
-        else:  # a file from before epsilon_ was saved, and before the default knew flat demos
-            model.epsilon_ = _default_epsilon(d) if model.epsilon is None else float(model.epsilon)
-        model.lyapunov_info_ = dict(stats.get("lyapunov_info", {}))
-        model.constraint_points_ = {}
-        return model
-
-
-#: hyperparameters of the candidate that files before the candidate learners kept on NiVF
-_LEGACY_CANDIDATE = {"alpha": (PQuadraticCandidate, "alpha"),
-                     "lyapunov_hidden": (ELMCandidate, "n_hidden"),
-                     "lyapunov_epsilon": (ELMCandidate, "epsilon"),
-                     "lyapunov_input_scaling": (ELMCandidate, "input_scaling")}
-
-
-def _candidate_params(meta: dict) -> tuple[dict, object]:
-    """NiVF's parameters from a model file, and its candidate learner with the saved parameters.
-
-    Reads ``candidate_params`` and, from older files, the candidate's parameters kept
-    on NiVF (``alpha``, ``lyapunov_hidden``, ...).
-    """
-    if not isinstance(meta.get("params"), dict):
-        raise MplearnValueError("metadata 'params' must be a JSON object")
-    params = dict(meta["params"])
-    legacy = {}
-    for old, (owner, new) in _LEGACY_CANDIDATE.items():
-        if old in params:        # checked by its learner's defaults, kept if it is this file's learner
-            legacy[owner, new] = check_params(owner, {new: params.pop(old)})[new]
-    name = params.get("lyapunov", "pquadratic")
-    if not isinstance(name, str) or name not in LYAPUNOV_CANDIDATES:
-        raise MplearnValueError(f"parameter 'lyapunov' must be one of {tuple(LYAPUNOV_CANDIDATES)}, got {name!r}")
-    learner = LYAPUNOV_CANDIDATES[name]
-    saved = meta.get("candidate_params", {})
-    if not isinstance(saved, dict):
-        raise MplearnValueError("metadata 'candidate_params' must be a JSON object")
-    known = {new: value for (owner, new), value in legacy.items() if owner is learner}
-    if learner is ELMCandidate and "n_members" not in saved:
-        known["n_members"] = 1  # a file from before the ensemble default holds one network
-    return params, learner(**check_params(learner, {**known, **saved}))
-
-
-def _jsonable(info: dict) -> dict:
-    out = {}
-    for key, value in info.items():
-        if isinstance(value, (bool, int, float, str)) or value is None:
-            out[key] = value
-        elif isinstance(value, dict):
-            out[key] = _jsonable(value)
-        elif isinstance(value, (list, tuple, np.ndarray)):
-            out[key] = np.asarray(value, dtype=float).tolist()
-        else:
-            out[key] = float(value)
-    return out
+        """A model written by :meth:`save` (:func:`~mplearn.stable._nivf_file.nivf_from_document`)."""
+        return nivf_from_document(cls, meta, arrays)
