@@ -120,16 +120,16 @@ def _count_roll_outs(counts: dict) -> None:
 
 
 def job_nivf(spec):
-    from mplearn.stable import NiVF, _sampling
+    from mplearn.stable import NiVF, _readout
     demos = _demos(spec)
     last, counts = {}, {"point_steps": 0}
-    solve = _sampling.WhitenedReadout.solve
+    solve = _readout.WhitenedReadout.solve
 
     def keep(readout):
         last["readout"] = readout
         return solve(readout)
 
-    _sampling.WhitenedReadout.solve = keep
+    _readout.WhitenedReadout.solve = keep
     if spec.get("bound"):
         _count_roll_outs(counts)
     model = NiVF(spec.get("lyapunov", "pquadratic"), n_candidates=spec.get("n_candidates", 5000),

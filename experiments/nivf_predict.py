@@ -31,8 +31,8 @@ import numpy as np
 from _results import write
 from mplearn.data import LASA_SINGLE_SHAPES, load
 from mplearn.stable import NiVF
-from mplearn.stable._sampling import Box
 from mplearn.stable._verify import convergence_share
+from mplearn.stable._workspace import Box
 
 CANDIDATES = {"L_P": "pquadratic", "L_ELM": "elm"}
 START_SEED = 1000           # the fit's own verification uses seeds 0-10

@@ -21,17 +21,10 @@ from mplearn.stable._measures import (
                                         velocity_error,
 )
 from mplearn.stable._nivf import LYAPUNOV_CANDIDATES, NiVF, UnstableModelError
-from mplearn.stable._sampling import (
-                                        Box,
-                                        ConstraintType,
-                                        SamplingResult,
-                                        WhitenedReadout,
-                                        lies_flat,
-                                        relative_spread,
-                                        sample_constraints,
-                                        workspace_box,
-)
+from mplearn.stable._readout import WhitenedReadout
+from mplearn.stable._sampling import ConstraintType, SamplingResult, sample_constraints
 from mplearn.stable._verify import convergence_share, verify_field
+from mplearn.stable._workspace import Box, lies_flat, relative_spread, workspace_box
 
 __all__ = ["Box", "ConstraintType", "ELMCandidate", "ELMLyapunov", "FixedCandidate",
            "LYAPUNOV_CANDIDATES", "NiVF", "PQuadraticCandidate", "QuadraticCandidate",

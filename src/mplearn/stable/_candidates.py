@@ -30,7 +30,7 @@ from mplearn.stable._lyapunov import (
     learn_elm_lyapunov,
     violation,
 )
-from mplearn.stable._sampling import Box, lies_flat
+from mplearn.stable._workspace import Box, lies_flat
 
 __all__ = ["QuadraticCandidate", "PQuadraticCandidate", "ELMCandidate", "FixedCandidate",
            "LYAPUNOV_CANDIDATES", "lyapunov_learner"]

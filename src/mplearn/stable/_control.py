@@ -20,7 +20,7 @@ from mplearn._errors import MplearnValueError
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, VectorField
 from mplearn.stable._measures import integrate
-from mplearn.stable._sampling import Box
+from mplearn.stable._workspace import Box
 
 if TYPE_CHECKING:
     from mplearn.stable._nivf import NiVF

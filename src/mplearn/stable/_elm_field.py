@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from mplearn.elm._hidden import HiddenLayer, _logistic_of_negated
-from mplearn.stable._sampling import Box
+from mplearn.stable._workspace import Box
 
 __all__ = ["ELMControl"]
 

@@ -28,7 +28,9 @@ from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.elm import HiddenLayer, draw_hidden_layer
 from mplearn.elm._hidden import _logistic_of_negated
-from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints
+from mplearn.stable._readout import WhitenedReadout
+from mplearn.stable._sampling import ConstraintType, sample_constraints
+from mplearn.stable._workspace import Box
 
 __all__ = ["ELMLyapunov", "QuadraticLyapunov", "fit_pquadratic", "learn_elm_lyapunov",
            "violation"]

@@ -14,8 +14,8 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.metrics import rmse, trajectory_error
-from mplearn.stable._sampling import Box
 from mplearn.stable._verify import convergence_share
+from mplearn.stable._workspace import Box
 from mplearn.trajectory import Trajectory, as_trajectories
 
 #: demonstrations as the measures take them

@@ -26,7 +26,7 @@ from mplearn.stable._candidates import (
 )
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov
 from mplearn.stable._nivf_passes import default_epsilon
-from mplearn.stable._sampling import Box
+from mplearn.stable._workspace import Box
 
 if TYPE_CHECKING:
     from mplearn.stable._nivf import NiVF

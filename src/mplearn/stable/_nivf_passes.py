@@ -21,8 +21,10 @@ from mplearn.stable._candidates import ELMCandidate, flat_up_to_3d, lyapunov_lea
 from mplearn.stable._elm_field import ELMControl
 from mplearn.stable._lyapunov import violation
 from mplearn.stable._measures import simulation_settings
-from mplearn.stable._sampling import Box, ConstraintType, WhitenedReadout, sample_constraints, workspace_box
+from mplearn.stable._readout import WhitenedReadout
+from mplearn.stable._sampling import ConstraintType, sample_constraints
 from mplearn.stable._verify import convergence_share
+from mplearn.stable._workspace import Box, workspace_box
 
 __all__ = ["FLAT_EPSILON", "candidate", "constraint_types", "default_epsilon", "fit_draw", "refine", "refine_scan",
            "repair"]

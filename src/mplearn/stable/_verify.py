@@ -16,7 +16,7 @@ import numpy as np
 
 from mplearn._blocks import for_each_block
 from mplearn._typing import ArrayLike, Seed, VectorField
-from mplearn.stable._sampling import Box
+from mplearn.stable._workspace import Box
 
 if TYPE_CHECKING:
     from mplearn.stable._nivf import NiVF
