@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Protocol, Union
+from typing import Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-if TYPE_CHECKING:
-    from mplearn.bootstrap import BootstrapLibrary
-    from mplearn.decompose import PrimitiveLibrary
-
-__all__ = ["ArrayLike", "FloatArray", "LibrarySpec", "LyapunovFunction", "PathLike", "Seed", "VectorField"]
+__all__ = ["ArrayLike", "FloatArray", "LyapunovFunction", "PathLike", "Seed", "VectorField"]
 
 #: a file path as ``open`` takes it
 PathLike = Union[str, "os.PathLike[str]"]
@@ -24,9 +20,6 @@ VectorField = Callable[[np.ndarray], ArrayLike]
 #: what seeds the random draws of an estimator (``random_state``): an integer, a numpy
 #: Generator (drawn from), or None (fresh entropy)
 Seed = int | np.integer | np.random.Generator | None
-#: a primitive library as :func:`mplearn.decompose.load_library` takes it: a built-in
-#: name ("mjm7", "mjm51", "elm"), a saved library file, or a library object
-LibrarySpec = Union[str, "os.PathLike[str]", "PrimitiveLibrary", "BootstrapLibrary"]
 
 
 class LyapunovFunction(Protocol):

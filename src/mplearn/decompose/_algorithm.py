@@ -90,7 +90,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator
-from mplearn._typing import ArrayLike, LibrarySpec
+from mplearn._typing import ArrayLike
 from mplearn.decompose._criteria import (
     CRITERIA,
     _complex,
@@ -103,7 +103,7 @@ from mplearn.decompose._criteria import (
     place,
     pmse,
 )
-from mplearn.decompose._library import PrimitiveLibrary, _as_path, check_precision, load_library
+from mplearn.decompose._library import LibrarySpec, PrimitiveLibrary, _as_path, check_precision, load_library
 from mplearn.decompose._optimal import optimal_segmentation
 from mplearn.trajectory import Trajectory, arc_length_path, cumulative_arc_length
 

@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mplearn._errors import MplearnValueError
-from mplearn._typing import ArrayLike, LibrarySpec
+from mplearn._typing import ArrayLike
 from mplearn.decompose._algorithm import Decomposer
-from mplearn.decompose._library import load_library
+from mplearn.decompose._library import LibrarySpec, load_library
 from mplearn.metrics import decomposition_error
 
 if TYPE_CHECKING:

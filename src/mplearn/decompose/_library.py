@@ -34,14 +34,16 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Protocol, Union
 
 import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._persist import Persistent
-from mplearn._typing import ArrayLike, LibrarySpec
+from mplearn._typing import ArrayLike
 from mplearn.trajectory import arc_length_path, path_length
 
 __all__ = ["Primitive", "PrimitiveLibrary", "normalize_path", "minimum_jerk_curve",
@@ -493,6 +495,19 @@ def builtin_library(name: str) -> PrimitiveLibrary:
     if name not in makers:
         raise MplearnValueError(f"unknown library {name!r}; built-in libraries: {', '.join(BUILTIN_LIBRARIES)}")
     return makers[name]()
+
+
+class LibrarySnapshot(Protocol):
+    """A learned library that decomposes as the primitive library of its present state
+    (:class:`mplearn.bootstrap.BootstrapLibrary`)."""
+
+    def snapshot(self) -> PrimitiveLibrary:
+        """Its paths, precision and per-primitive state as a :class:`PrimitiveLibrary`."""
+
+
+#: a primitive library as :func:`load_library` takes it: a built-in name ("mjm7", "mjm51",
+#: "elm"), a saved library file, a library object or a learned library
+LibrarySpec = Union[str, "os.PathLike[str]", PrimitiveLibrary, LibrarySnapshot]
 
 
 def load_library(spec: LibrarySpec) -> PrimitiveLibrary:
