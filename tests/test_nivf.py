@@ -403,7 +403,7 @@ def test_nivf_in_three_dimensions():
 
 
 def test_predict_is_the_guaranteed_field_and_raw_is_one_keyword_away(sshape_model):
-    from mplearn.stable._measures import integrate
+    from mplearn.stable._measures import integrate_field
     model = sshape_model
     inside = model.workspace_.sample_interior(np.random.default_rng(3), 50)
     assert np.array_equal(model.predict(inside), model.predict(inside, raw=True))   # the same field in Omega
@@ -415,7 +415,7 @@ def test_predict_is_the_guaranteed_field_and_raw_is_one_keyword_away(sshape_mode
     rng = np.random.default_rng(4)
     span = model.workspace_.high - model.workspace_.low
     starts = model.target_ + rng.uniform(-3, 3, (40, 2)) * span
-    ends = integrate(model.predict, starts, dt=0.01, n_steps=20_000)[-1]
+    ends = integrate_field(model.predict, starts, dt=0.01, n_steps=20_000)[-1]
     assert np.max(np.linalg.norm(ends - model.target_, axis=1)) < 1.0
 
 

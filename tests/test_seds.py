@@ -8,7 +8,14 @@ import pytest
 from mplearn import Trajectory
 from mplearn.baselines import SEDS, SEDSParameters, seds_objective
 from mplearn.data import load
-from mplearn.stable import evaluate_field, integrate, stability_ratio, trajectory_error, velocity_error, workspace_box
+from mplearn.stable import (
+    evaluate_field,
+    integrate_field,
+    stability_ratio,
+    trajectory_error,
+    velocity_error,
+    workspace_box,
+)
 
 
 def workspace(demos):
@@ -161,7 +168,7 @@ def test_random_starts_all_converge_and_accuracy_beats_a_linear_system(angle_mod
     c = -np.sum(X * V) / np.sum(X * X)
     assert c > 0
     starts = np.array([demo.start for demo in angle])
-    reproduce = lambda field: list(np.swapaxes(integrate(field, starts, 0.003, 2000), 0, 1))
+    reproduce = lambda field: list(np.swapaxes(integrate_field(field, starts, 0.003, 2000), 0, 1))
     e_traj, e_traj_linear = (trajectory_error(reproduce(f), angle)
                              for f in (angle_model.predict, lambda x: -c * x))
     assert e_traj < 0.04 and e_traj < 0.5 * e_traj_linear

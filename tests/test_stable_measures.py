@@ -4,7 +4,7 @@ import pytest
 from mplearn import Trajectory
 from mplearn.data import load
 from mplearn.stable import (
-    integrate,
+    integrate_field,
     lyapunov_violation,
     stability_ratio,
     training_rmse,
@@ -80,13 +80,13 @@ def test_stability_ratio_of_a_stable_and_an_unstable_field():
 
 
 def test_integration_stop_rule_freezes_slow_runs():
-    path = integrate(lambda x: -x, [[1.0, 0.0], [100.0, 0.0]], dt=0.5, n_steps=40, tolerance=0.1,
+    path = integrate_field(lambda x: -x, [[1.0, 0.0], [100.0, 0.0]], dt=0.5, n_steps=40, tolerance=0.1,
                      min_steps=5)
     assert np.allclose(path[-1], path[-2])
     # x halves each step; a run stops on the step its speed |x| drops below 0.1
     end = np.linalg.norm(path[-1], axis=1)
     assert np.all((end >= 0.025) & (end < 0.05))
-    free = integrate(lambda x: -x, [[1.0, 0.0], [100.0, 0.0]], dt=0.5, n_steps=40)
+    free = integrate_field(lambda x: -x, [[1.0, 0.0], [100.0, 0.0]], dt=0.5, n_steps=40)
     assert np.all(np.linalg.norm(free[-1], axis=1) < 1e-9)
 
 

@@ -18,8 +18,8 @@ from mplearn.decompose._algorithm import (
                                           compose_primitives,
                                           decompose,
                                           drawing_size,
+                                          join_primitives,
                                           perceive,
-                                          reproduce,
                                           validate_path,
 )
 from mplearn.decompose._compare import compare_libraries, library_name
@@ -61,4 +61,4 @@ __all__ = ["BUILTIN_LIBRARIES", "COUNTERS", "CRITERIA", "MAX_PRECISION", "check_
            "criterion_cost", "criterion_values", "decompose", "drawing_size", "elm_library",
            "exits_reach", "intersects", "load_library", "minimum_jerk_curve", "mjm7", "mjm51",
            "mpe", "normal_offsets", "normalize_path", "optimal_segmentation", "parallelism", "perceive", "place", "placed_pmse",
-           "plot_decomposition", "plot_library", "plot_library_cells", "pmse", "reproduce", "segment_costs", "validate_path"]
+           "plot_decomposition", "plot_library", "plot_library_cells", "pmse", "join_primitives", "segment_costs", "validate_path"]

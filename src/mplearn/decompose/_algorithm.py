@@ -237,7 +237,7 @@ class Decomposition:
         -------
         ndarray, shape (n_segments * (n_points - 1) + 1, 2)
         """
-        return reproduce(self.library, [s.primitive for s in self.segments],
+        return join_primitives(self.library, [s.primitive for s in self.segments],
                          [s.start for s in self.segments], [s.end for s in self.segments],
                          n_points)
 
@@ -249,7 +249,7 @@ class Decomposition:
                 "library": self.library.name, "converged": self.converged, **self.settings}
 
 
-def reproduce(library: PrimitiveLibrary, ids: Sequence[str], starts: ArrayLike, ends: ArrayLike,
+def join_primitives(library: PrimitiveLibrary, ids: Sequence[str], starts: ArrayLike, ends: ArrayLike,
               n_points: int = 50) -> np.ndarray:
     """Join primitives ``ids`` placed from ``starts[i]`` to ``ends[i]`` into one path."""
     paths = library.stacked(n_points)
@@ -684,4 +684,4 @@ def compose_primitives(library: LibrarySpec, ids: Sequence[str], scales: ArrayLi
         raise MplearnValueError(f"scales must be positive, got {scales}")
     steps = scales[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
     corners = np.vstack([np.zeros(2), np.cumsum(steps, axis=0)]) + np.asarray(start, dtype=float)
-    return reproduce(library, list(ids), corners[:-1], corners[1:], n_points), corners
+    return join_primitives(library, list(ids), corners[:-1], corners[1:], n_points), corners

@@ -150,14 +150,14 @@ class ReachingSkill(BaseEstimator):
         converged : ndarray of bool, shape (n_starts,)
             Whether each random run ends within ``radius`` of the target.
         """
-        from mplearn.stable import Box, integrate, reproduce
+        from mplearn.stable import Box, integrate_field, reproduce
         check_fitted(self, "model_", "fit(demos)")
         model = self.model_
         with np.errstate(all="ignore"):
             demo_runs = reproduce(model.control, self.demos_, tolerance=self.radius)
             box = Box(*(np.asarray(b, dtype=float) + model.target_ for b in self.starts))
             starts = box.sample_interior(np.random.default_rng(self.random_state), self.n_starts)
-            paths = integrate(model.control, starts, model.sim_dt_, model.sim_steps_)
+            paths = integrate_field(model.control, starts, model.sim_dt_, model.sim_steps_)
         distance = np.linalg.norm(paths - model.target_, axis=2)
         converged = np.isfinite(distance[-1]) & (distance[-1] <= self.radius)
         runs = []

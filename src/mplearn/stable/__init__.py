@@ -11,7 +11,7 @@ from mplearn.stable._control import Rollout, controlled_velocity, rollout
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov, fit_pquadratic, learn_elm_lyapunov, violation
 from mplearn.stable._measures import (
                                         evaluate_field,
-                                        integrate,
+                                        integrate_field,
                                         lyapunov_violation,
                                         reproduce,
                                         simulation_settings,
@@ -30,7 +30,7 @@ __all__ = ["Box", "ConstraintType", "ELMCandidate", "ELMLyapunov", "FixedCandida
            "LYAPUNOV_CANDIDATES", "NiVF", "PQuadraticCandidate", "QuadraticCandidate",
            "QuadraticLyapunov", "Rollout", "SamplingResult", "UnstableModelError",
            "WhitenedReadout", "controlled_velocity", "convergence_share", "evaluate_field",
-           "fit_pquadratic", "integrate", "learn_elm_lyapunov", "lies_flat", "lyapunov_learner", "lyapunov_violation",
+           "fit_pquadratic", "integrate_field", "learn_elm_lyapunov", "lies_flat", "lyapunov_learner", "lyapunov_violation",
            "relative_spread", "reproduce", "rollout", "sample_constraints", "simulation_settings", "stability_ratio",
            "training_rmse", "trajectory_error", "velocity_error", "verify_field", "violation",
            "workspace_box"]

@@ -19,7 +19,7 @@ import numpy as np
 from mplearn._errors import MplearnValueError
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, VectorField
-from mplearn.stable._measures import integrate
+from mplearn.stable._measures import integrate_field
 from mplearn.stable._workspace import Box
 
 if TYPE_CHECKING:
@@ -74,7 +74,7 @@ def rollout(model: NiVF, starts: ArrayLike, dt: float, n_steps: int, *, goal: Ar
     ndarray, shape (n_steps + 1, n_starts, d)
         Stopped runs repeat their last position.
     """
-    return integrate(lambda x: model.control(x, goal), starts, dt, n_steps,
+    return integrate_field(lambda x: model.control(x, goal), starts, dt, n_steps,
                      tolerance=tolerance, min_steps=min_steps)
 
 

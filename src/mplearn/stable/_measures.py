@@ -21,7 +21,7 @@ from mplearn.trajectory import Trajectory, as_trajectories
 #: demonstrations as the measures take them
 Demos = Trajectory | Sequence[Trajectory]
 
-__all__ = ["evaluate_field", "integrate", "lyapunov_violation", "reproduce", "simulation_settings",
+__all__ = ["evaluate_field", "integrate_field", "lyapunov_violation", "reproduce", "simulation_settings",
            "stability_ratio", "trajectory_error", "velocity_error", "training_rmse"]
 
 
@@ -30,8 +30,8 @@ def _stack(demos) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([demo.x for demo in demos]), np.vstack([demo.v for demo in demos])
 
 
-def integrate(field: VectorField, starts: ArrayLike, dt: float, n_steps: int, tolerance: float = 0.0,
-              min_steps: int = 0) -> np.ndarray:
+def integrate_field(field: VectorField, starts: ArrayLike, dt: float, n_steps: int, tolerance: float = 0.0,
+                    min_steps: int = 0) -> np.ndarray:
     """Euler integration ``x(t+1) = x(t) + dt v(x(t))`` (Eq. 3.3) of a batch of starts.
 
     Parameters
@@ -118,7 +118,7 @@ def stability_ratio(field: VectorField, low: ArrayLike, high: ArrayLike, dt: flo
         raise MplearnValueError(f"the box needs low < high in every dimension, got {low} and {high}")
     target = np.zeros_like(low) if target is None else np.asarray(target, dtype=float)
     starts = np.random.default_rng(random_state).uniform(low, high, size=(int(n_starts), len(low)))
-    ends = integrate(field, starts, dt, n_steps)[-1]
+    ends = integrate_field(field, starts, dt, n_steps)[-1]
     distances = np.linalg.norm(ends - target, axis=1)
     distances = np.where(np.isfinite(distances), distances, np.inf)
     return float(np.mean(distances < radius)), distances
@@ -170,8 +170,8 @@ def reproduce(field: VectorField, demos: Sequence[Trajectory], *, tolerance: flo
     dt = float(np.median(np.concatenate([np.diff(demo.t) for demo in demos])))
     n_steps = int(np.ceil(max_factor * max(demo.n_steps for demo in demos)))
     with np.errstate(over="ignore", invalid="ignore"):
-        path = integrate(field, np.vstack([demo.x[0] for demo in demos]), dt, n_steps,
-                         tolerance=tolerance, min_steps=min_steps)
+        path = integrate_field(field, np.vstack([demo.x[0] for demo in demos]), dt, n_steps,
+                               tolerance=tolerance, min_steps=min_steps)
     paths = []
     for index in range(len(demos)):
         run = path[:, index]
