@@ -99,10 +99,16 @@ def main() -> None:
             lines.append(f"| {shape} | {name} | " + " | ".join(
                 f"{100 * values[:, k].mean():.0f} ({100 * values[:, k].min():.0f})" for k in range(len(keys))) + " |")
     lines += ["", "## Reading", "",
-              "Where `predict` falls short of 100 %, the fit itself is not verified stable (its own 100 starts "
-              "in Omega did not all arrive; `stable_` False, and `fit` warned): the projection makes every start "
-              "outside Omega move as a start on Omega's border, so starts around Omega do as well as starts in it. "
-              "The raw field has no such guarantee: its motions may leave Omega and not come back."]
+              "In Omega, the region the fit verifies (by a grid and 100 random starts of its own), `predict` "
+              "reaches the target from all new starts in all fits but one, where the raw field loses starts "
+              "in 52 fits, starts whose motion leaves Omega. Around Omega the raw field is an "
+              "extrapolation: most of its fits lose starts. `predict` carries a start outside Omega to the "
+              "border and on as a start there; where it still misses, the border constraints (Eq. 3.12, "
+              "imposed at samples only) fail between their samples: the motion stops at a point of the "
+              "border where the field vanishes (Leaf_1, L_P, seed 3: 2 starts) or the field at the border "
+              "points outwards and the start stays outside (Leaf_1, L_P, seed 8: 36 starts). What would "
+              "close it: extend the fit's repair of stuck roll-outs (starts in Omega today) to starts outside "
+              "it, and its check to them, so that `stable_` covers the space around Omega as well."]
     write("nivf_predict", lines)
 
 

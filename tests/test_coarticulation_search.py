@@ -84,9 +84,9 @@ def test_state_noise_model_runs():
 
 @pytest.mark.parametrize("kw, needle", [
     ({"noise_model": "muscle"}, "noise_model must be one of"),
-    ({"n_samples": 0}, "n_samples must be an integer"),
+    ({"n_samples": 0}, "n_samples must be a positive integer"),
     ({"exploration": -1.0}, "exploration must be"),
-    ({"learning_rate": 0.0}, "learning_rate must be in"),
+    ({"learning_rate": 0.0}, "learning_rate must be a number in"),
     ({"noise": -0.1}, "noise"),
 ])
 def test_bad_parameters_name_themselves(kw, needle):

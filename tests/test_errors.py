@@ -20,7 +20,7 @@ def test_each_error_is_also_the_builtin_a_caller_would_catch():
     assert issubclass(mplearn.MissingExtraError, ImportError)
     with pytest.raises(ValueError, match="n_basis"):
         from mplearn.dmp import DMP
-        DMP(n_basis=1)._validate()
+        DMP(n_basis=1).validate_params()
 
 
 def test_every_check_in_src_raises_an_mplearn_error():

@@ -134,7 +134,7 @@ def test_nested_candidate_parameters_and_string_shortcuts():
     assert copy.lyapunov.n_hidden == 20 and model.lyapunov.n_hidden == 30
     assert NiVF("elm").get_params()["lyapunov"] == "elm"
     with pytest.raises(ValueError, match="lyapunov must be one of"):
-        NiVF("cubic")._validate()
+        NiVF("cubic").validate_params()
 
 
 def _round_trips(model):

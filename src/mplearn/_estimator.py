@@ -1,6 +1,7 @@
 """The estimator contract every mplearn model follows: scikit-learn's.
 
-Each estimator derives from :class:`sklearn.base.BaseEstimator`, so its parameters are
+Each estimator derives from :class:`BaseEstimator` (scikit-learn's, with one way to check
+hyperparameters, :meth:`BaseEstimator.validate_params`), so its parameters are
 the keyword arguments of ``__init__`` (``get_params``, ``set_params`` and
 :func:`sklearn.base.clone` work, sub-estimators included), ``__init__`` only stores
 them, ``fit`` learns attributes with a trailing underscore and returns ``self``, and
@@ -18,13 +19,43 @@ roll-outs, calls that :meth:`~mplearn.coarticulation.Coarticulation.refine`.
 from __future__ import annotations
 
 import numbers
+from typing import ClassVar
 
 import numpy as np
-from sklearn.base import BaseEstimator, clone
+from sklearn.base import BaseEstimator as _SklearnEstimator
+from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted
 
+from mplearn._params import validate
+
 __all__ = ["BaseEstimator", "NotFittedError", "check_fitted", "clone", "is_real"]
+
+
+class BaseEstimator(_SklearnEstimator):
+    """scikit-learn's estimator with one way to check its hyperparameters.
+
+    A subclass declares what each parameter accepts in ``_parameter_constraints``
+    (:mod:`mplearn._params`) and the relations between parameters in
+    ``_check_relations``; :meth:`validate_params` checks both, and ``fit`` calls it first.
+    """
+
+    _parameter_constraints: ClassVar[dict[str, list]] = {}
+
+    def validate_params(self):
+        """Check the hyperparameters without fitting; returns ``self``.
+
+        Raises
+        ------
+        MplearnValueError
+            Naming the first parameter out of its range or at odds with another.
+        """
+        validate(self, self._parameter_constraints)
+        self._check_relations()
+        return self
+
+    def _check_relations(self) -> None:
+        """Checks that involve several parameters (or a sub-estimator); none by default."""
 
 
 def check_fitted(estimator, attributes, call: str = "fit") -> None:

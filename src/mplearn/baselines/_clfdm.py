@@ -54,6 +54,7 @@ from scipy.optimize import minimize
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._params import POSITIVE, Interval
 from mplearn._threads import single_thread
 from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.baselines._gmr import gmr_field, precision_cholesky
@@ -146,18 +147,14 @@ class CLFDM(BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------------ checks
-    def _check_params(self):
-        for name, low in (("n_asymmetric", 0), ("n_components", 1), ("subsample", 1), ("max_iter", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise MplearnValueError(f"{name} must be an integer >= {low}, got {value!r}")
-        for name in ("w", "rho0", "kappa0", "epsilon", "bound"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
-                    or not np.isfinite(value) or value <= 0:
-                raise MplearnValueError(f"{name} must be a positive finite number, got {value!r}")
-        if self.w >= 1:
-            raise MplearnValueError(f"w must be in (0, 1), got {self.w!r}")
+    _parameter_constraints = {
+        "n_asymmetric": [Interval(int, 0, None)], "n_components": [Interval(int, 1, None)],
+        "subsample": [Interval(int, 1, None)], "max_iter": [Interval(int, 1, None)],
+        "w": [Interval(float, 0, 1, closed="neither")],
+        **{name: [POSITIVE] for name in ("rho0", "kappa0", "epsilon", "bound")},
+    }
+
+    def _check_relations(self) -> None:
         if self.dynamics is not None and not callable(self.dynamics):
             raise MplearnTypeError("dynamics must be a callable (n, d) -> (n, d) or None")
 
@@ -174,7 +171,7 @@ class CLFDM(BaseEstimator):
         -------
         self
         """
-        self._check_params()
+        self.validate_params()
         demos = as_trajectories(demos, name="demos")
         k = int(self.subsample)
         X = np.vstack([demo.x[::k] - demo.goal for demo in demos])

@@ -99,6 +99,7 @@ from scipy.optimize import minimize
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._params import POSITIVE, Interval, Options
 from mplearn._persist import Persistent
 from mplearn._threads import single_thread
 from mplearn._typing import ArrayLike, Seed
@@ -480,20 +481,11 @@ class SEDS(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
-    def _check_params(self):
-        def positive_int(name):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise MplearnValueError(f"{name} must be a positive integer, got {value!r}")
-        for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts"):
-            positive_int(name)
-        for name, choices in (("objective", _OBJECTIVES), ("init", _INITS), ("select", _SELECT)):
-            if getattr(self, name) not in choices:
-                raise MplearnValueError(f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
-        for name in ("epsilon", "tol"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float, np.floating)) or not np.isfinite(value) or value <= 0:
-                raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
+    _parameter_constraints = {
+        **{name: [Interval(int, 1, None)] for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts")},
+        "objective": [Options(*_OBJECTIVES)], "init": [Options(*_INITS)], "select": [Options(*_SELECT)],
+        "epsilon": [POSITIVE], "tol": [POSITIVE],
+    }
 
     def fit(self, X: Sequence[Trajectory] | ArrayLike, V: ArrayLike | None = None) -> SEDS:
         """Learn the mixture from demonstrations.
@@ -511,7 +503,7 @@ class SEDS(Persistent, BaseEstimator):
         self
         """
         from sklearn.mixture import GaussianMixture  # noqa: F401  (imported before the clock starts)
-        self._check_params()
+        self.validate_params()
         start = time.perf_counter()
         # the problem is tiny: thread pools (OpenMP in k-means, BLAS) only add overhead,
         # and spin badly on a loaded machine (k-means: 0.4 s instead of 0.01 s)

@@ -33,6 +33,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._params import RANGE, Check, Interval
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.baselines._gmr import _logsumexp, log_gaussian, precision_cholesky
@@ -42,6 +43,10 @@ if TYPE_CHECKING:
     from mplearn.trajectory import Trajectory
 
 __all__ = ["TPGMM"]
+
+
+def _stiffness_range(value) -> bool:
+    return RANGE.accepts(value) and value[0] > 0
 
 
 class TPGMM(BaseEstimator):
@@ -99,15 +104,16 @@ class TPGMM(BaseEstimator):
                 frames[j].append(np.column_stack([s, x - origin]))
         return np.array([np.vstack(f) for f in frames])
 
+    _parameter_constraints = {
+        "n_components": [Interval(int, 1, None)],
+        "stiffness": [Check(_stiffness_range, "(k_min, k_max) with 0 < k_min <= k_max")],
+    }
+
     @single_threaded
     def fit(self, demos: Trajectory | Sequence[Trajectory]) -> TPGMM:
         """EM on the demonstrations seen from their start and goal frames."""
+        self.validate_params()
         K = self.n_components
-        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
-            raise MplearnValueError(f"n_components must be an integer >= 1, got {K!r}")
-        low, high = self.stiffness
-        if not 0 < low <= high:
-            raise MplearnValueError(f"stiffness must be (k_min, k_max) with 0 < k_min <= k_max, got {self.stiffness}")
         demos = as_trajectories(demos)
         xi = self._frame_data(demos)                                  # (P, n, D)
         P, n, D = xi.shape

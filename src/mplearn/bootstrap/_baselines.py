@@ -94,7 +94,7 @@ def _setup(X, size, model, random_state):
     if size is not None and (isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 2):
         raise MplearnValueError(f"size must be an integer >= 2 or None, got {size!r}")
     model = Bootstrapper() if model is None else model
-    model._check_params()
+    model.validate_params()
     return model, as_paths(X), np.random.default_rng(random_state)
 
 

@@ -69,6 +69,7 @@ import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted, is_real
+from mplearn._params import POSITIVE, POSITIVE_SEQUENCE, Interval, Options
 from mplearn._typing import ArrayLike
 from mplearn.bootstrap._chunks import CHUNK_SOURCES, generate_chunks
 from mplearn.bootstrap._dmp import dmp_path, train
@@ -306,44 +307,24 @@ class Bootstrapper(BaseEstimator):
         self.polish_scaling = polish_scaling
         self.random_state = random_state
 
-    def _check_params(self) -> None:
-        def integer(name, low):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise MplearnValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    _parameter_constraints = {
+        "iterations": [Interval(int, 0, None)], "life": [Interval(int, 1, None)],
+        "n_hidden": [Interval(int, 2, None)], "n_steps": [Interval(int, 10, None)],
+        "n_points": [Interval(int, 10, None)], "polish_rounds": [Interval(int, 0, None)],
+        "n_primitives": [Interval(int, 2, None)], "patience": [Interval(int, 1, None), None],
+        "strategy": [Options(*STRATEGIES)],
+        "budget": [POSITIVE_SEQUENCE],
+        "regularization": [POSITIVE], "input_scaling": [POSITIVE], "bias_scaling": [POSITIVE],
+        "stiffness": [POSITIVE], "polish_scaling": [POSITIVE],
+        "theta": [Interval(float, 0, 1, closed="neither")],
+        "fit_target": [Options(*FIT_TARGETS)], "chunks": [Options(*CHUNK_SOURCES)],
+    }
 
-        def positive(name):
-            value = getattr(self, name)
-            if not is_real(value) or not np.isfinite(value) or value <= 0:
-                raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
-
-        integer("iterations", 0)
-        integer("life", 1)
-        integer("n_hidden", 2)
-        integer("n_steps", 10)
-        integer("n_points", 10)
-        integer("polish_rounds", 0)
-        integer("n_primitives", 2)
-        if self.patience is not None:
-            integer("patience", 1)
-        if self.strategy not in STRATEGIES:
-            raise MplearnValueError(f"strategy must be one of {STRATEGIES}, got {self.strategy!r}")
-        budget = self.budget
-        if (isinstance(budget, (str, bytes)) or not hasattr(budget, "__len__") or len(budget) == 0
-                or not all(is_real(b) and np.isfinite(b) and b > 0 for b in budget)):
-            raise MplearnValueError(f"budget must be a non-empty sequence of positive numbers, got {budget!r}")
-        for name in ("regularization", "input_scaling", "bias_scaling", "stiffness", "polish_scaling"):
-            positive(name)
-        if not is_real(self.theta) or not 0.0 < self.theta < 1.0:
-            raise MplearnValueError(f"theta must lie in (0, 1), got {self.theta!r}")
-        if self.fit_target not in FIT_TARGETS:
-            raise MplearnValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
-        if self.chunks not in CHUNK_SOURCES:
-            raise MplearnValueError(f"chunks must be one of {CHUNK_SOURCES}, got {self.chunks!r}")
+    def _check_relations(self) -> None:
         if self.decomposer is not None and not isinstance(self.decomposer, Decomposer):
             raise MplearnTypeError(f"decomposer must be a mplearn.decompose.Decomposer or None, "
                                    f"got {type(self.decomposer).__name__}")
-        self.decomposer_for(PrimitiveLibrary())._check_params()   # its settings, before any work
+        self.decomposer_for(PrimitiveLibrary()).validate_params()   # its settings, before any work
 
     def _decomposer(self) -> Decomposer:
         return margin_decomposer() if self.decomposer is None else self.decomposer
@@ -399,7 +380,7 @@ class Bootstrapper(BaseEstimator):
         -------
         self
         """
-        self._check_params()
+        self.validate_params()
         paths = as_paths(X)
         if scheduler is None:
             return self._fit(paths, library, callback, None)

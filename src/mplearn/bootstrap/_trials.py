@@ -56,7 +56,7 @@ def run_trials(X: Trajectory | ArrayLike | Sequence[Trajectory | ArrayLike], see
     if not seeds:
         raise MplearnValueError("seeds must not be empty")
     from mplearn.bootstrap._cycle import Bootstrapper, as_paths
-    Bootstrapper(iterations, **params)._check_params()
+    Bootstrapper(iterations, **params).validate_params()
     as_paths(X)
     done = on_done or (lambda result: None)
     if scheduler is not None:

@@ -93,7 +93,7 @@ def bootstrap(
              "decomposer": None if error_margin is None else margin_decomposer(error_margin)}
     params: dict[str, Any] = {**CYCLES[cycle or "compact"], **{k: v for k, v in given.items() if v is not None}}
     model = Bootstrapper(iterations, **params)
-    model._check_params()
+    model.validate_params()
     started = time.perf_counter()
     seeds = [seed + i for i in range(trials)]
     with progress(quiet) as bar:

@@ -80,7 +80,7 @@ def coarticulate(
     else:
         model = ExpectedCostRefinement(encoding, n_epochs=epochs, n_rollouts=rollouts, n_samples=samples,
                                        noise=noise, settle=settle, random_state=seed)
-    model._validate()  # bad options fail before any work
+    model.validate_params()  # bad options fail before any work
     _run(model, points, epochs, quiet)
     last = model.history_[-1]
     document = {"r2_min_jerk": last["r2_min_jerk"], "target_distance": last["target_distance"],

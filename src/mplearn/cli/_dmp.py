@@ -39,7 +39,7 @@ def _fit(uri: str, system: str, forcing: str, n_basis, seed: int):
     from mplearn.dmp import shape_extent
     demos = load(uri)
     model = DMP(system, forcing, n_basis=n_basis, random_state=seed)
-    model._validate()  # bad options fail before any work
+    model.validate_params()  # bad options fail before any work
     start = time.perf_counter()
     model.fit(demos)
     seconds = time.perf_counter() - start

@@ -22,6 +22,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._params import POSITIVE, Interval, Options
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.coarticulation._encoding import ENCODINGS, REGULARISATION, make_encoding
@@ -277,20 +278,15 @@ class Coarticulation(BaseEstimator):
         self.epsilon = epsilon
         self.random_state = random_state
 
-    def _validate(self) -> None:
-        if self.encoding not in ENCODINGS:
-            raise MplearnValueError(f"encoding must be one of {ENCODINGS}, got {self.encoding!r}")
-        if self.harvest not in HARVESTS:
-            raise MplearnValueError(f"harvest must be one of {HARVESTS}, got {self.harvest!r}")
-        for name, low in (("n_epochs", 1), ("n_rollouts", 1), ("n_steps", 5), ("n_features", 2)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise MplearnValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    _parameter_constraints = {
+        "encoding": [Options(*ENCODINGS)], "harvest": [Options(*HARVESTS)],
+        "n_epochs": [Interval(int, 1, None)], "n_rollouts": [Interval(int, 1, None)],
+        "n_steps": [Interval(int, 5, None)], "n_features": [Interval(int, 2, None)],
+        "stiffness": [POSITIVE], "duration": [POSITIVE], "epsilon": [POSITIVE],
+    }
+
+    def _check_relations(self) -> None:
         _check_sigma(self.noise)
-        for name in ("stiffness", "duration", "epsilon"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value <= 0:
-                raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
 
     # ----------------------------------------------------------------- fitting
     @single_threaded
@@ -309,7 +305,7 @@ class Coarticulation(BaseEstimator):
         -------
         self
         """
-        self._validate()
+        self.validate_params()
         points = _points(points)
         if times is None:
             times = np.linspace(0.0, self.duration, len(points))

@@ -57,6 +57,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import check_fitted
+from mplearn._params import Interval, Options
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.coarticulation._cma import Exploration
@@ -210,21 +211,13 @@ class ExpectedCostRefinement(Coarticulation):
         self.learning_rate = learning_rate
         self.settle = settle
 
-    def _validate(self) -> None:
-        super()._validate()
-        if self.noise_model not in NOISE_MODELS:
-            raise MplearnValueError(f"noise_model must be one of {NOISE_MODELS}, got {self.noise_model!r}")
-        if isinstance(self.n_samples, bool) or not isinstance(self.n_samples, (int, np.integer)) \
-                or self.n_samples < 1:
-            raise MplearnValueError(f"n_samples must be an integer >= 1, got {self.n_samples!r}")
-        for name in ("exploration", "min_exploration", "settle"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) \
-                    or not 0 <= value <= _MAX_SETTING:
-                raise MplearnValueError(f"{name} must be a number from 0 to {_MAX_SETTING:g}, got {value!r}")
-        if isinstance(self.learning_rate, bool) or not np.isscalar(self.learning_rate) \
-                or not 0 < self.learning_rate <= 1:
-            raise MplearnValueError(f"learning_rate must be in (0, 1], got {self.learning_rate!r}")
+    _parameter_constraints = {
+        **Coarticulation._parameter_constraints,
+        "noise_model": [Options(*NOISE_MODELS)], "n_samples": [Interval(int, 1, None)],
+        "exploration": [Interval(float, 0, _MAX_SETTING)], "min_exploration": [Interval(float, 0, _MAX_SETTING)],
+        "settle": [Interval(float, 0, _MAX_SETTING)],
+        "learning_rate": [Interval(float, 0, 1, closed="right")],
+    }
 
     def _prepare(self) -> None:
         """Search basis and distribution for the states drawn by ``fit``; pin the onset.

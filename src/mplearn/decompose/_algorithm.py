@@ -90,6 +90,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator
+from mplearn._params import POSITIVE, Interval, Options
 from mplearn._typing import ArrayLike
 from mplearn.decompose._criteria import (
     CRITERIA,
@@ -503,29 +504,21 @@ class Decomposer(BaseEstimator):
         self.max_iterations = max_iterations
         self.record_history = record_history
 
-    def _check_params(self):
-        if self.criterion not in CRITERIA:
-            raise MplearnValueError(f"criterion must be one of {', '.join(CRITERIA)}, got {self.criterion!r}")
-        for name, low in (("reach", 0), ("n_points", 3), ("min_steps", 1), ("max_iterations", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or int(value) != value or value < low:
-                raise MplearnValueError(f"{name} must be an integer >= {low}, got {value!r}")
-        if self.resolution is not None and (int(self.resolution) != self.resolution
-                                            or self.resolution < 10):
-            raise MplearnValueError(f"resolution must be an integer >= 10, got {self.resolution!r}")
-        if self.via_points is not None:
-            value = self.via_points
-            if isinstance(value, bool) or not np.isscalar(value) or int(value) != value or value < 0:
-                raise MplearnValueError(f"via_points must be an integer >= 0, got {value!r}")
-            if self.criterion != "pmse" or self.max_error is not None:
-                raise MplearnValueError("via_points minimises the PMSE: it needs criterion='pmse' "
-                                        "and no max_error")
+    _parameter_constraints = {
+        "criterion": [Options(*CRITERIA)],
+        "reach": [Interval(int, 0, None)], "n_points": [Interval(int, 3, None)],
+        "min_steps": [Interval(int, 1, None)], "max_iterations": [Interval(int, 0, None)],
+        "resolution": [Interval(int, 10, None), None],
+        "via_points": [Interval(int, 0, None), None],
+        "max_error": [POSITIVE, None], "drawing_area": [POSITIVE, None],
+        "deviation": [POSITIVE, None], "min_chord": [Interval(float, 0, None)],
+    }
+
+    def _check_relations(self) -> None:
+        if self.via_points is not None and (self.criterion != "pmse" or self.max_error is not None):
+            raise MplearnValueError("via_points minimises the PMSE: it needs criterion='pmse' and no max_error")
         if self.precision is not None:
             check_precision(self.precision)
-        for name in ("max_error", "drawing_area"):
-            value = getattr(self, name)
-            if value is not None and (not np.isscalar(value) or not np.isfinite(value) or value <= 0):
-                raise MplearnValueError(f"{name} must be a positive number, got {value!r}")
 
     def settings(self, library: LibrarySpec | None = None) -> dict:
         """The settings a decomposition with ``library`` runs under (JSON-able).
@@ -555,7 +548,7 @@ class Decomposer(BaseEstimator):
         -------
         self
         """
-        self._check_params()
+        self.validate_params()
         x = validate_path(X)
         library = load_library(self.library)
         if len(library) == 0:

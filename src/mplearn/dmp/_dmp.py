@@ -34,17 +34,18 @@ from typing import cast
 import numpy as np
 
 from mplearn._errors import MplearnValueError
-from mplearn._estimator import BaseEstimator, check_fitted, is_real
+from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._limits import check_limit, limit
+from mplearn._params import POSITIVE, Interval, Options
 from mplearn._persist import Persistent, array_entry, check_params, meta_number
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
-from mplearn.dmp._canonical import DEFAULT_ALPHA_S, check_canonical, phase
-from mplearn.dmp._checks import _positive, _vector
+from mplearn.dmp._canonical import CANONICAL_SYSTEMS, DEFAULT_ALPHA_S, check_canonical, phase
+from mplearn.dmp._checks import _vector
 from mplearn.dmp._forcing import ELMFeatures, GaussianBasis, _per_start, gaussian_basis
 from mplearn.dmp._rollout import DMPRollout
 from mplearn.dmp._spatial import similarity_transform
-from mplearn.dmp._transformation import check_system, forcing_residual, integrate, system_gains
+from mplearn.dmp._transformation import SYSTEMS, check_system, forcing_residual, integrate, system_gains
 from mplearn.elm import OnlineReadout, ridge_readout
 from mplearn.metrics import rmse
 from mplearn.trajectory import Trajectory, as_trajectories
@@ -289,30 +290,25 @@ class DMP(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------ parameters
-    def _validate(self) -> None:
-        check_system(self.system)
-        if self.forcing not in FORCINGS:
-            raise MplearnValueError(f"forcing must be one of {FORCINGS}, got {self.forcing!r}")
-        if self.regression not in REGRESSIONS:
-            raise MplearnValueError(f"regression must be one of {REGRESSIONS}, got {self.regression!r}")
+    _parameter_constraints = {
+        "system": [Options(*SYSTEMS)],
+        "forcing": [Options(*FORCINGS)],
+        "regression": [Options(*REGRESSIONS)],
+        "fit_target": [Options(*FIT_TARGETS)],
+        "fit_settle": [Interval(float, 0, None)],
+        "spatial_transform": [Options(*SPATIAL)],
+        "n_basis": [Interval(int, 2, None), None],
+        "start_scale": [POSITIVE, None],
+        "alpha_s": [POSITIVE],
+        "epsilon": [POSITIVE, None],
+        "canonical": [Options(*CANONICAL_SYSTEMS), None],
+    }
+
+    def _check_relations(self) -> None:
         if self.regression == "lwr" and self.forcing != "gbf":
             raise MplearnValueError("regression='lwr' needs forcing='gbf' (LWR is local to each Gaussian)")
-        if self.fit_target not in FIT_TARGETS:
-            raise MplearnValueError(f"fit_target must be one of {FIT_TARGETS}, got {self.fit_target!r}")
         if self.fit_target == "trajectory" and self.regression != "ridge":
             raise MplearnValueError("fit_target='trajectory' needs regression='ridge' (LWR fits the forcing term)")
-        if not is_real(self.fit_settle) or not (np.isfinite(self.fit_settle) and self.fit_settle >= 0):
-            raise MplearnValueError(f"fit_settle must be a finite number >= 0, got {self.fit_settle!r}")
-        if self.spatial_transform not in SPATIAL:
-            raise MplearnValueError(f"spatial_transform must be one of {SPATIAL}, got {self.spatial_transform!r}")
-        n_basis = self._n_basis()
-        if isinstance(n_basis, bool) or int(n_basis) != n_basis or n_basis < 2:
-            raise MplearnValueError(f"n_basis must be an integer >= 2, got {self.n_basis}")
-        if self.start_scale is not None:
-            _positive("start_scale", self.start_scale)
-        check_canonical(self._canonical())
-        _positive("alpha_s", self.alpha_s)
-        _positive("epsilon", self._epsilon())
 
     def _n_basis(self) -> int:
         return 50 if self.n_basis is None else self.n_basis
@@ -351,7 +347,7 @@ class DMP(Persistent, BaseEstimator):
         ``h(s) - h(0)``, which makes ``f(0) = 0`` exactly and the goal the attractor (the
         demonstrations' targets are zero there anyway). Ijspeert's term carries ``s``.
         """
-        self._validate()
+        self.validate_params()
         demos = as_trajectories(demos)
         self.n_dims_ = demos[0].n_dims
         self.canonical_ = self._canonical()
@@ -637,7 +633,7 @@ class DMP(Persistent, BaseEstimator):
         if "bias_range" in params:
             params["bias_range"] = tuple(params["bias_range"])
         model = cls(**params)
-        model._validate()
+        model.validate_params()
         d = meta_number(fitted, "n_dims", 1, limit("DIMS"), integer=True)
         check_canonical(fitted.get("canonical"))
         features = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("features.")}

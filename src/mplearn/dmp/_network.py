@@ -77,6 +77,7 @@ import numpy as np
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, NotFittedError, check_fitted
+from mplearn._params import POSITIVE, RANGE, Interval, Options
 from mplearn._persist import Persistent
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike
@@ -154,20 +155,14 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # -------------------------------------------------------------- hidden layer
-    def _validate(self) -> None:
-        if isinstance(self.n_hidden, bool) or int(self.n_hidden) != self.n_hidden or self.n_hidden < 1:
-            raise MplearnValueError(f"n_hidden must be a positive integer, got {self.n_hidden}")
-        for name in ("stiffness", "epsilon_mp", "epsilon_seq", "input_scaling"):
-            _positive(name, getattr(self, name))
-        if self.start_scale is not None:
-            _positive("start_scale", self.start_scale)
-        if self.fit_target not in ("forcing", "trajectory"):
-            raise MplearnValueError(f"fit_target must be 'forcing' or 'trajectory', got {self.fit_target!r}")
-        if not (np.isfinite(self.blend_smoothing) and self.blend_smoothing >= 0):
-            raise MplearnValueError(f"blend_smoothing must be finite and >= 0, got {self.blend_smoothing}")
-        low, high = self.bias_range
-        if not (np.isfinite(low) and np.isfinite(high) and low <= high):
-            raise MplearnValueError(f"bias_range must be (low, high) with low <= high, got {self.bias_range}")
+    _parameter_constraints = {
+        "n_hidden": [Interval(int, 1, None)],
+        "stiffness": [POSITIVE], "epsilon_mp": [POSITIVE], "epsilon_seq": [POSITIVE], "input_scaling": [POSITIVE],
+        "start_scale": [POSITIVE, None],
+        "fit_target": [Options("forcing", "trajectory")],
+        "blend_smoothing": [Interval(float, 0, None)],
+        "bias_range": [RANGE],
+    }
 
     def _column(self, index: int) -> np.ndarray:
         """The input column of address component ``index``, drawn from its own stream."""
@@ -175,7 +170,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         return rng.uniform(-self.input_scaling, self.input_scaling, size=int(self.n_hidden))
 
     def _initialise(self, n_dims: int, starts: np.ndarray) -> None:
-        self._validate()
+        self.validate_params()
         if self.random_state is None:
             self.seed_ = secrets.randbits(63)
         elif isinstance(self.random_state, (int, np.integer)):
@@ -634,7 +629,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
     def _from_document(cls, meta: dict, arrays: dict) -> PrimitiveNetwork:
         """A network written by :meth:`save`."""
         model = cls(**meta["params"])
-        model._validate()
+        model.validate_params()
         fitted = meta["fitted"]
         model.seed_ = int(meta["params"]["random_state"])
         model.n_dims_ = int(fitted["n_dims"])

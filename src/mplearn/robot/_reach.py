@@ -18,8 +18,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mplearn._errors import MplearnTypeError, MplearnValueError
+from mplearn._errors import MplearnTypeError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._params import Interval, Options
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.robot._icub import (
@@ -78,6 +79,8 @@ class ReachingSkill(BaseEstimator):
     fit_seconds_ : float
     """
 
+    _parameter_constraints = {"source": [Options(*_SOURCES)], "n_starts": [Interval(int, 1, None)]}
+
     def __init__(self, lyapunov: str = "elm", *, workspace: tuple[ArrayLike, ArrayLike] = THESIS_WORKSPACE,
                  starts: tuple[ArrayLike, ArrayLike] = REACHABLE_OMEGA,
                  source: str = "joints",
@@ -111,10 +114,7 @@ class ReachingSkill(BaseEstimator):
         demos = [demos] if isinstance(demos, KinestheticDemo) else list(demos)
         if not demos or not all(isinstance(d, KinestheticDemo) for d in demos):
             raise MplearnTypeError("demos must be KinestheticDemo recordings")
-        if self.source not in _SOURCES:
-            raise MplearnValueError(f"source must be one of {_SOURCES}, got {self.source!r}")
-        if isinstance(self.n_starts, bool) or not isinstance(self.n_starts, (int, np.integer)) or self.n_starts < 1:
-            raise MplearnValueError(f"n_starts must be a positive integer, got {self.n_starts!r}")
+        self.validate_params()
         self.robot_ = _default_robot(self.robot, rod=False)
         hands = [self.robot_.forward(self.robot_.check_joints(d.q, "demo.q")) if self.source == "joints"
                  else d.marker for d in demos]

@@ -22,6 +22,7 @@ import numpy as np
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, clone
 from mplearn._limits import limit
+from mplearn._params import Interval
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
 from mplearn.stable._lyapunov import (
     ELMLyapunov,
@@ -138,6 +139,8 @@ class ELMCandidate(BaseEstimator):
 
     kind = "elm"
 
+    _parameter_constraints = {"n_members": [Interval(int, 1, None)]}
+
     def __init__(self, n_hidden: int = 100, epsilon: float | None = None, input_scaling: float = 4.0,
                  targets: str = "direction", n_members: int = 3):
         self.n_hidden = n_hidden
@@ -157,9 +160,8 @@ class ELMCandidate(BaseEstimator):
             If ``n_members`` is not a positive integer, or ``n_members * n_hidden``
             exceeds the limit on a saved network's hidden neurons (``N_HIDDEN``).
         """
+        self.validate_params()
         K = self.n_members
-        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
-            raise MplearnValueError(f"n_members must be a positive integer, got {K!r}")
         if isinstance(self.n_hidden, (int, np.integer)) and K * self.n_hidden > limit("N_HIDDEN"):
             raise MplearnValueError(f"n_members * n_hidden = {K * self.n_hidden} exceeds the limit of "
                                     f"{limit('N_HIDDEN')} hidden neurons of a Lyapunov network")

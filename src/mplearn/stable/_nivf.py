@@ -39,6 +39,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted, clone
+from mplearn._params import POSITIVE, Interval, Options
 from mplearn._persist import Persistent
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, LyapunovFunction, Seed
@@ -279,30 +280,21 @@ class NiVF(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ----------------------------------------------------------------- fitting
-    def _validate(self):
-        learner = lyapunov_learner(self.lyapunov)
-        if self.on_unstable not in ("warn", "raise", "ignore"):
-            raise MplearnValueError(f"on_unstable must be 'warn', 'raise' or 'ignore', got {self.on_unstable!r}")
-        for name, value in (("epsilon", self.epsilon), ("lyapunov__epsilon", getattr(learner, "epsilon", None))):
-            if value is not None and (not np.isfinite(value) or value < MIN_RIDGE):
-                raise MplearnValueError(f"{name} must be a number of at least {MIN_RIDGE:g} (a smaller ridge is "
-                                        f"lost to rounding and only slows the solver), got {value}")
-        if not np.isfinite(self.lyapunov_margin) or self.lyapunov_margin < 0:
-            raise MplearnValueError(f"lyapunov_margin must be >= 0, got {self.lyapunov_margin}")
-        if not np.isfinite(self.radius) or self.radius <= 0:
-            raise MplearnValueError(f"radius must be > 0, got {self.radius}")
-        per_round = self.constraints_per_round
-        if isinstance(per_round, bool) or not isinstance(per_round, (int, np.integer)) or per_round < 1:
-            raise MplearnValueError(f"constraints_per_round must be a positive integer, got {per_round!r}")
-        if self.n_draws is not None and (isinstance(self.n_draws, bool)
-                                         or not isinstance(self.n_draws, (int, np.integer))
-                                         or self.n_draws < 1):
-            raise MplearnValueError(f"n_draws must be a positive integer or None, got {self.n_draws!r}")
-        ratio = self.outlier_ratio
-        if ratio is not None and (isinstance(ratio, bool) or not isinstance(ratio, (int, float, np.number))
-                                  or not ratio >= 0):
-            raise MplearnValueError(f"outlier_ratio must be a number >= 0 or None, got {ratio!r}")
-        return learner
+    _parameter_constraints = {
+        "on_unstable": [Options("warn", "raise", "ignore")],
+        "epsilon": [Interval(float, MIN_RIDGE, None), None],
+        "lyapunov_margin": [Interval(float, 0, None)],
+        "radius": [POSITIVE],
+        "constraints_per_round": [Interval(int, 1, None)],
+        "n_draws": [Interval(int, 1, None), None],
+        "outlier_ratio": [Interval(float, 0, None), None],
+    }
+
+    def _check_relations(self) -> None:
+        epsilon = getattr(lyapunov_learner(self.lyapunov), "epsilon", None)   # the candidate's own ridge
+        if epsilon is not None and not (np.isfinite(epsilon) and epsilon >= MIN_RIDGE):
+            raise MplearnValueError(f"lyapunov__epsilon must be a number of at least {MIN_RIDGE:g} (a smaller ridge "
+                                    f"is lost to rounding and only slows the solver), got {epsilon}")
 
     @single_threaded
     def fit(self, demos: Trajectory | Sequence[Trajectory]) -> NiVF:
@@ -318,7 +310,7 @@ class NiVF(Persistent, BaseEstimator):
         -------
         self
         """
-        self._validate()
+        self.validate_params()
         demos = as_trajectories(demos)
         _check_point_to_point(demos)
         started = time.perf_counter()
@@ -443,13 +435,16 @@ class NiVF(Persistent, BaseEstimator):
         its border to point inwards (Eq. 3.12), and ``stable_`` is True only when the
         verification (:func:`~mplearn.stable.verify_field`) found no violation on its
         grid over Omega and ``n_starts`` uniform random starts in Omega reached within
-        ``radius`` of the target. Integrating this (controlled) velocity, a start
-        outside Omega moves as the border point it projects to, so for a model with
-        ``stable_`` every start in the whole space converges as the verified starts in
-        Omega do. The raw field carries no guarantee outside Omega, and a motion that
-        leaves Omega under it may not come back: integrated from 100 random starts in
-        Omega, the raw field missed the target on up to 17 % of them (Khamesh) where
-        this velocity reached all (``docs/results/nivf_predict.md``).
+        ``radius`` of the target. That is the region covered: starts in Omega, checked
+        by samples. Outside Omega this velocity carries a start to the border point it
+        projects to, and from there on it moves as a start on the border, which
+        converges where the border constraints hold between their samples; they are not
+        verified. Measured on the 26 LASA shapes x 10 seeds (``docs/results/nivf_predict.md``),
+        from 100 new starts in Omega this velocity reached the target in 519 of 520 fits
+        (the raw field in 468), and from starts in a box three times as wide, most of them
+        outside Omega, in 467 of 520 fits (the raw field in 62): use it, and keep the
+        robot's starts in ``workspace_`` (or widen it, ``workspace_margin``) where every
+        start must arrive.
         """
         self._check_fitted()
         if raw:

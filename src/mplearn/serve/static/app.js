@@ -583,6 +583,7 @@ function follow(run) {
     const end = JSON.parse(e.data);
     await loadRuns();
     if (end.state !== "done") return status(`run ${run.id} ${end.state}: ${end.error || ""}`, end.state !== "cancelled");
+    if (run.collection_id !== state.collection) return status(`run ${run.id} done (in another collection)`);
     if (run.kind === "bootstrap") $("progress-text").textContent += " (the last; done)";
     await showRun({ ...run, ...end });
     status(`run ${run.id} done`);
