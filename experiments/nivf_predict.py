@@ -36,6 +36,21 @@ from mplearn.stable._workspace import Box
 
 CANDIDATES = {"L_P": "pquadratic", "L_ELM": "elm"}
 START_SEED = 1000           # the fit's own verification uses seeds 0-10
+# read from this run's tables and from a look at the fits that miss (Leaf_1, L_P, seeds 3 and 8)
+READING = (
+    "In Omega, the region the fit verifies (by a grid and 100 random starts of its own), `predict` reache"
+    "s the target from all new starts in all fits but one, where the raw field loses starts in 52 fits, s"
+    "tarts whose motion leaves Omega. Around Omega the raw field is an extrapolation: most of its fits lo"
+    "se starts. `predict` carries a start outside Omega to the border and on as a start there; where it s"
+    "till misses, the border did not bring the start home in time: at Leaf_1, L_P, seed 8, 36 starts beyo"
+    "nd the top-left corner move as the corner point, where the field is (0.013, -0.017) mm/s, the inward"
+    " speed the border constraint demands and no more (Eq. 3.12 as imposed: n^T v <= -0.001 of the median"
+    " demonstrated speed, here 16.7 mm/s), so they creep and had not arrived when the roll-out ended; at "
+    "seed 3 the field at (-18, -10.5), between the constraint's samples on the lower border, points outwa"
+    "rds by 0.01 mm/s and 2 starts stay there. What would close it: an inward speed at the border that is"
+    " a useful fraction of the demonstrated one, and the fit's repair of stuck roll-outs and its check ex"
+    "tended to starts outside Omega, so that `stable_` covers the space around it as well."
+)
 
 
 def shares(model, seed: int) -> dict:
@@ -98,17 +113,7 @@ def main() -> None:
             values = np.array([[rows[(shape, name, seed)][key] for key in keys] for seed in seeds])
             lines.append(f"| {shape} | {name} | " + " | ".join(
                 f"{100 * values[:, k].mean():.0f} ({100 * values[:, k].min():.0f})" for k in range(len(keys))) + " |")
-    lines += ["", "## Reading", "",
-              "In Omega, the region the fit verifies (by a grid and 100 random starts of its own), `predict` "
-              "reaches the target from all new starts in all fits but one, where the raw field loses starts "
-              "in 52 fits, starts whose motion leaves Omega. Around Omega the raw field is an "
-              "extrapolation: most of its fits lose starts. `predict` carries a start outside Omega to the "
-              "border and on as a start there; where it still misses, the border constraints (Eq. 3.12, "
-              "imposed at samples only) fail between their samples: the motion stops at a point of the "
-              "border where the field vanishes (Leaf_1, L_P, seed 3: 2 starts) or the field at the border "
-              "points outwards and the start stays outside (Leaf_1, L_P, seed 8: 36 starts). What would "
-              "close it: extend the fit's repair of stuck roll-outs (starts in Omega today) to starts outside "
-              "it, and its check to them, so that `stable_` covers the space around Omega as well."]
+    lines += ["", "## Reading", "", READING]
     write("nivf_predict", lines)
 
 

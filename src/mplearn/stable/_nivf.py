@@ -438,8 +438,9 @@ class NiVF(Persistent, BaseEstimator):
         ``radius`` of the target. That is the region covered: starts in Omega, checked
         by samples. Outside Omega this velocity carries a start to the border point it
         projects to, and from there on it moves as a start on the border, which
-        converges where the border constraints hold between their samples; they are not
-        verified. Measured on the 26 LASA shapes x 10 seeds (``docs/results/nivf_predict.md``),
+        converges where the border constraints hold between their samples (they are not
+        verified) and only as fast as they demand: an inward speed of 0.001 of the
+        median demonstrated speed. Measured on the 26 LASA shapes x 10 seeds (``docs/results/nivf_predict.md``),
         from 100 new starts in Omega this velocity reached the target in 519 of 520 fits
         (the raw field in 468), and from starts in a box three times as wide, most of them
         outside Omega, in 467 of 520 fits (the raw field in 62): use it, and keep the
