@@ -30,6 +30,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    "sphinx.ext.extlinks",
     "sphinx-mathjax-offline",
     "numpydoc",
     "sphinx_gallery.gen_gallery",
@@ -180,3 +181,6 @@ html_theme_options = {
 }
 html_context = {"default_mode": "light"}
 myst_heading_anchors = 3
+
+# :doi:`10.1109/TRO.2011.2159412` in docstrings and pages
+extlinks = {"doi": ("https://doi.org/%s", "doi:%s")}

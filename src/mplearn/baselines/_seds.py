@@ -460,6 +460,21 @@ class SEDS(Persistent, BaseEstimator):
     fit_seconds_ : float
         Wall time of :meth:`fit` (EM initialisation and optimisation; the one-time import of
         scikit-learn is not counted).
+
+    References
+    ----------
+    .. [1] S. M. Khansari-Zadeh, A. Billard. Learning stable nonlinear dynamical systems
+       with Gaussian mixture models. *IEEE Transactions on Robotics* 27(5), 943-957,
+       2011. :doi:`10.1109/TRO.2011.2159412`
+
+    Examples
+    --------
+    >>> from mplearn.data import load
+    >>> from mplearn.baselines import SEDS
+    >>> demos = load("lasa:Angle")
+    >>> model = SEDS(n_components=3, random_state=0).fit(demos)
+    >>> model.predict(demos[0].x[:2]).shape         # velocities, mm/s
+    (2, 2)
     """
 
     _KIND = _KIND

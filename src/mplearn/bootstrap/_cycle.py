@@ -277,6 +277,25 @@ class Bootstrapper(BaseEstimator):
         ``n_candidates``.
     result_ : BootstrapResult
         With the decomposition by the final (refined) library.
+
+    See Also
+    --------
+    mplearn.bootstrap.one_pass_library : the library without a cycle, its baseline.
+    mplearn.decompose.Decomposer : step (1) of every iteration.
+
+    References
+    ----------
+    .. [1] A. Lemme, R. F. Reinhart, J. J. Steil. Self-supervised bootstrapping of a
+       movement primitive library from complex trajectories. IEEE-RAS International
+       Conference on Humanoid Robots, 2014.
+
+    Examples
+    --------
+    >>> from mplearn.data import load
+    >>> from mplearn.bootstrap import Bootstrapper
+    >>> model = Bootstrapper(iterations=2, random_state=0).fit(load("words:ab"))
+    >>> bool(len(model.library_) > 1)               # grown from one straight primitive
+    True
     """
 
     def __init__(self, iterations: int = 100, *, strategy: str = "select", n_primitives: int = 100,

@@ -483,6 +483,31 @@ class Decomposer(BaseEstimator):
     Attributes
     ----------
     result_ : Decomposition
+
+    See Also
+    --------
+    mplearn.decompose.compare_libraries : several libraries under identical settings.
+    mplearn.bootstrap.Bootstrapper : learns a library by decomposing with it (Ch. 8).
+
+    References
+    ----------
+    .. [1] A. Soltoggio, A. Lemme. Movement primitives as a robotic tool to interpret
+       trajectories through learning-by-doing. *International Journal of Automation and
+       Computing* 10(5), 375-386, 2013. :doi:`10.1007/s11633-013-0734-9`
+    .. [2] R. Bellman. On the approximation of curves by line segments using dynamic
+       programming. *Communications of the ACM* 4(6), 284, 1961. :doi:`10.1145/366573.366611`
+       (the budget rule, ``via_points``)
+
+    Examples
+    --------
+    >>> from mplearn.data import load
+    >>> from mplearn.decompose import Decomposer
+    >>> hello = load("words:Hello")[0]
+    >>> result = Decomposer("mjm51").fit(hello).result_
+    >>> bool(result.n_segments > 10), result.n_via_points == result.n_segments - 1
+    (True, True)
+    >>> Decomposer("mjm51", via_points=12).fit(hello).result_.n_via_points <= 12
+    True
     """
 
     def __init__(self, library: LibrarySpec = "mjm51", criterion: str = "pmse", precision: float | None = None,

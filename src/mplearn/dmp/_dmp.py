@@ -150,7 +150,7 @@ def _lwr_solve(numerator, denominator) -> np.ndarray:
 
 
 class DMP(Persistent, BaseEstimator):
-    """Dynamic movement primitive with a Gaussian-basis or ELM forcing term.
+    r"""Dynamic movement primitive with a Gaussian-basis or ELM forcing term.
 
     Transformation system (``system``): Ijspeert et al. 2013, Eq. (2.3), or Park et
     al. 2008, Eq. (2.5) / (5.1); canonical system linear (Eq. 5.2) or exponential
@@ -258,6 +258,42 @@ class DMP(Persistent, BaseEstimator):
         The bandwidth of :meth:`blend_weights`.
     stiffness_, damping_ : float
         ``K`` and ``D`` of the transformation system.
+
+    See Also
+    --------
+    mplearn.dmp.PrimitiveNetwork : many primitives and their sequence in one network (Ch. 5).
+
+    Notes
+    -----
+    The transformation system of Park et al. (``system="park"``, Eq. 5.1),
+
+    .. math::
+
+       \tau^2 \ddot{u} = K (g - u) - D \tau \dot{u} - K (g - u_0) s + K f(s),
+
+    with the phase :math:`s` of the canonical system and the forcing term
+    :math:`f(s) = W^\top h(s)` (ELM features, Sec. 5.2, or Gaussian basis functions).
+
+    References
+    ----------
+    .. [1] A. J. Ijspeert, J. Nakanishi, H. Hoffmann, P. Pastor, S. Schaal. Dynamical
+       movement primitives: learning attractor models for motor behaviors. *Neural
+       Computation* 25(2), 328-373, 2013. :doi:`10.1162/NECO_a_00393`
+    .. [2] D.-H. Park, H. Hoffmann, P. Pastor, S. Schaal. Movement reproduction and
+       obstacle avoidance with dynamic movement primitives and potential fields.
+       IEEE-RAS Humanoids, 91-98, 2008. :doi:`10.1109/ICHR.2008.4755937`
+
+    Examples
+    --------
+    >>> from mplearn.data import load
+    >>> from mplearn.dmp import DMP
+    >>> hello = load("words:Hello")                 # one pen path, mm
+    >>> model = DMP(random_state=0).fit(hello)
+    >>> bool(model.rmse(hello) < 2.0)               # reproduction RMSE, mm
+    True
+    >>> t, u = model.open_loop(start=hello[0].start + [5.0, 0.0], goal=hello[0].goal)
+    >>> u.shape[1]                                  # positions from the new start, mm
+    2
     """
 
     _KIND = "DMP"

@@ -103,7 +103,7 @@ def _check_point_to_point(demos) -> None:
 
 
 class NiVF(Persistent, BaseEstimator):
-    """Neurally imprinted stable vector field for point-to-point motions (Ch. 3).
+    r"""Neurally imprinted stable vector field for point-to-point motions (Ch. 3).
 
     Parameters
     ----------
@@ -238,6 +238,49 @@ class NiVF(Persistent, BaseEstimator):
     verification_ : dict
         See :func:`~mplearn.stable.verify_field`.
     stable_ : bool
+
+    See Also
+    --------
+    mplearn.baselines.SEDS : stable by construction (a GMM with constraints), the thesis's comparison.
+    mplearn.stable.Rollout : step-by-step motion with Alg. 4.3's stop rule.
+
+    Notes
+    -----
+    The read-out solves the quadratic program of Eq. (3.10),
+
+    .. math::
+
+       \min_W \; \lVert H W - V \rVert^2 + \varepsilon \lVert W \rVert^2
+
+    subject to
+
+    .. math::
+
+       \nabla L(u)^\top W^\top h(u) < 0 \quad (u \in U_1), \qquad
+       n(u)^\top W^\top h(u) \le 0 \quad (u \in U_2),
+
+    with the Lyapunov constraints (Eq. 3.8) at the points :math:`U_1` that Alg. 3.1
+    samples in the workspace and the workspace constraints (Eq. 3.12) at points
+    :math:`U_2` of its border.
+
+    References
+    ----------
+    .. [1] A. Lemme, K. Neumann, R. F. Reinhart, J. J. Steil. Neural learning of vector
+       fields for encoding stable dynamical systems. *Neurocomputing* 141, 3-14, 2014.
+    .. [2] K. Neumann, M. Rolf, J. J. Steil. Reliable integration of continuous
+       constraints into extreme learning machines. *Int. J. of Uncertainty, Fuzziness and
+       Knowledge-Based Systems* 21 (Suppl. 2), 35-50, 2013. :doi:`10.1142/S021848851340014X`
+
+    Examples
+    --------
+    >>> from mplearn.data import load
+    >>> from mplearn.stable import NiVF
+    >>> demos = load("lasa:Angle")                  # 7 tablet recordings, mm and mm/s
+    >>> model = NiVF("pquadratic", random_state=0).fit(demos)
+    >>> model.stable_
+    True
+    >>> model.predict(demos[0].x[:2]).shape         # velocities, mm/s
+    (2, 2)
     """
 
     _KIND = _KIND
