@@ -106,7 +106,7 @@ def _option_cases(folder: Path) -> list[Case]:
     boot = ["bootstrap", "--data", "words:Hello", "--out", out, "--json"]
     nivf = ["nivf", "fit", "--data", "lasa:Angle", "--n-hidden", "20", "--n-candidates", "200"]
     return [
-        Case("bootstrap --error-margin 1e-308", [*boot, "--error-margin", "1e-308"], False, "options"),
+        Case("bootstrap --precision 1e308", [*boot, "--precision", "1e308"], False, "options"),
         Case("bootstrap --scheduler bogus-address", [*boot, "--scheduler", "bogus-address"], False, "options"),
         Case("bootstrap --trials 100000", [*boot, "--trials", "100000"], False, "options"),
         Case("bootstrap --trials 1e20", [*boot, "--trials", "99999999999999999999"], False, "options"),

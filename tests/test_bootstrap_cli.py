@@ -31,9 +31,9 @@ def test_bootstrap_json_has_the_contract_fields(cli, tmp_path, toy_csv):
     assert json.loads((tmp_path / "bootstrap.json").read_text())["pmse"] == document["pmse"]
 
 
-def test_bootstrap_trials_report_means_under_the_given_error_margin(cli, toy_csv):
+def test_bootstrap_trials_report_means_under_the_given_precision(cli, toy_csv):
     status, out, err = cli("bootstrap", "--data", toy_csv, "--iterations", "2", "--trials", "2",
-                           "--jobs", "1", "--error-margin", "0.05", "--json")
+                           "--jobs", "1", "--precision", "20", "--json")
     assert status == 0, err
     document = json.loads(out)
     assert document["trials"] == 2 and len(document["trial_results"]) == 2
@@ -42,7 +42,7 @@ def test_bootstrap_trials_report_means_under_the_given_error_margin(cli, toy_csv
 
 
 @pytest.mark.parametrize("extra", [["--iterations", "0"], ["--theta", "1.5"], ["--trials", "0"],
-                                   ["--life", "0"], ["--error-margin", "-1"], ["--n-primitives", "1"]])
+                                   ["--life", "0"], ["--precision", "-1"], ["--precision", "0.5"], ["--n-primitives", "1"]])
 def test_bad_options_give_one_line_and_status_2(cli, toy_csv, extra):
     status, out, err = cli("bootstrap", "--data", toy_csv, *extra, "--json")
     assert status == 2 and out == "" and len(err.strip().splitlines()) == 1

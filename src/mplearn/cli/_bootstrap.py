@@ -20,6 +20,7 @@ from mplearn.cli._common import (
     progress,
     seed_option,
 )
+from mplearn.decompose import MAX_PRECISION
 
 
 def _demos(uri: str, demo: int | None):
@@ -60,10 +61,11 @@ def bootstrap(
                                                                             f"{default_of(Bootstrapper, 'n_primitives')})."),
         theta: float | None = typer.Option(None, "--theta", help="R^2 threshold of Eq. (8.1)."),
         life: int | None = typer.Option(None, "--life", help="gamma: initial life counter."),
-        error_margin: float | None = typer.Option(None, "--error-margin",
-                                                  help="epsilon: primitive thickness as a fraction of the "
-                                                       "drawing size (p = 1/epsilon; default "
-                                                       f"{default_of(margin_decomposer, 'error_margin')})."),
+        precision: float | None = typer.Option(None, "--precision", "-p",
+                                               help="Precision p of the cycle's decompositions, as decompose's "
+                                                    "(the thickness is the drawing size / p; Tab. 8.1's error "
+                                                    "margin epsilon is 1/p; default "
+                                                    f"{1 / default_of(margin_decomposer, 'error_margin'):g})."),
         chunks: str | None = typer.Option(None, "--chunks", help="Cut training chunks from the "
                                                                  "'demonstration' or, as Sec. 8.2.1 reads, the "
                                                                  "'reproduction'."),
@@ -87,10 +89,13 @@ def bootstrap(
         raise MplearnValueError(f"--cycle must be one of {', '.join(CYCLES)}, got {cycle!r}")
     if jobs is not None and jobs < 1:
         raise MplearnValueError(f"--jobs must be >= 1, got {jobs}")
+    if precision is not None and not 1 <= precision <= MAX_PRECISION:
+        raise MplearnValueError(f"--precision must be a number from 1 to {MAX_PRECISION:g} (the thickness is the "
+                                f"drawing size / p), got {precision:g}")
     X = [d for uri in data for d in _demos(uri, demo)]
     tests = {uri: _demos(uri, None) for uri in (test or [])}
     given = {"theta": theta, "life": life, "chunks": chunks, "n_primitives": n_primitives,
-             "decomposer": None if error_margin is None else margin_decomposer(error_margin)}
+             "decomposer": None if precision is None else margin_decomposer(1.0 / precision)}
     params: dict[str, Any] = {**CYCLES[cycle or "compact"], **{k: v for k, v in given.items() if v is not None}}
     model = Bootstrapper(iterations, **params)
     model.validate_params()
