@@ -225,6 +225,9 @@ class NiVF(Persistent, BaseEstimator):
     layer_ : HiddenLayer
     coef_ : ndarray, shape (n_hidden, d)
         The read-out ``W`` (velocities in data units, LASA mm/s).
+    candidate_learner_ : BaseEstimator
+        The candidate learner that ``lyapunov`` names (cloned), fitted: the one owner of
+        the candidate's settings within the model (its file saves them).
     lyapunov_ : QuadraticLyapunov or ELMLyapunov
     violation_ : float
         ``M`` of Eq. (3.17) of the candidate on the training data.
@@ -527,7 +530,7 @@ class NiVF(Persistent, BaseEstimator):
     def summary(self) -> dict:
         """Training statistics as a JSON-able dict."""
         self._check_fitted()
-        return {"lyapunov": lyapunov_learner(self.lyapunov).kind, "train_seconds": self.train_seconds_,
+        return {"lyapunov": self.candidate_learner_.kind, "train_seconds": self.train_seconds_,
                 "n_constraints": int(self.n_constraints_["lyapunov"] + self.n_constraints_["border"]),
                 "n_constraints_detail": {k: int(v) for k, v in self.n_constraints_.items()},
                 "violation": self.violation_, "sampling": self.sampling_,

@@ -22,7 +22,6 @@ from mplearn.stable._candidates import (
     ELMCandidate,
     FixedCandidate,
     PQuadraticCandidate,
-    lyapunov_learner,
 )
 from mplearn.stable._lyapunov import ELMLyapunov, QuadraticLyapunov
 from mplearn.stable._nivf_passes import default_epsilon
@@ -36,7 +35,7 @@ __all__ = ["nivf_document", "nivf_from_document"]
 
 def nivf_document(model: NiVF) -> tuple[dict, dict]:
     """The versioned model format (JSON metadata + arrays, no pickle)."""
-    learner = lyapunov_learner(model.lyapunov)
+    learner = model.candidate_learner_
     if model.constraint_region is not None or isinstance(learner, FixedCandidate):
         warnings.warn("constraint_region and fixed candidates are not saved; the "
                       "loaded model keeps the learned field and candidate", RuntimeWarning,
@@ -76,6 +75,7 @@ def nivf_from_document(cls: type[NiVF], meta: dict, arrays: dict) -> NiVF:
         if isinstance(params.get(key), list):
             params[key] = tuple(params[key]) if key == "bias_range" else np.asarray(params[key], dtype=float)
     model = cls(**params)
+    model.candidate_learner_ = learner
     model.layer_ = HiddenLayer.from_arrays({k[len("field_"):]: v for k, v in arrays.items()
                                             if k.startswith("field_")})
     d = check_limit("DIMS", model.layer_.n_inputs, "the number of dimensions")

@@ -50,8 +50,8 @@ def default_epsilon(n_dims: int, flat: bool = False) -> float:
 
 
 def candidate(model, X, V, box, rng):
-    """Fit the candidate learner (``lyapunov``); returns ``(L, info)``."""
-    learner = lyapunov_learner(model.lyapunov)
+    """Fit the draw's candidate learner (``candidate_learner_``); returns ``(L, info)``."""
+    learner = model.candidate_learner_
     learner.fit(X, V, box, random_state=rng, bias_range=model.bias_range, slope=model.slope,
                 n_candidates=model.n_candidates, p=model.p, max_rounds=model.max_rounds,
                 constraints_per_round=model.constraints_per_round,
@@ -60,6 +60,7 @@ def candidate(model, X, V, box, rng):
 
 def fit_draw(model, demos, rng) -> None:
     """One initialisation: candidate, hidden layer and constrained read-out (no verification)."""
+    model.candidate_learner_ = lyapunov_learner(model.lyapunov)     # the one resolution of `lyapunov` a draw makes
     d = demos[0].n_dims
     model.n_dims_ = d
     model.target_ = np.mean([demo.goal for demo in demos], axis=0)
@@ -88,7 +89,7 @@ def fit_draw(model, demos, rng) -> None:
 
     scaling = model.input_scaling
     if scaling is None:
-        scaling = 2.0 if isinstance(lyapunov_learner(model.lyapunov), ELMCandidate) else 1.0
+        scaling = 2.0 if isinstance(model.candidate_learner_, ELMCandidate) else 1.0
     model.layer_ = draw_hidden_layer(d, model.n_hidden, input_scaling=scaling,
                                     slope=model.slope, bias_range=model.bias_range,
                                     input_low=box.low, input_high=box.high, random_state=rng)
