@@ -104,3 +104,16 @@ def test_bad_inputs_raise(jshape):
         model.violation_fraction(demos, energy="cubic")
     with pytest.raises((TypeError, ValueError)):
         CLFDM().fit([])
+
+
+def test_a_saved_model_predicts_the_same_and_one_with_user_dynamics_says_why_it_cannot_be_saved(jshape, tmp_path):
+    demos, model = jshape
+    model.save(tmp_path / "clfdm.npz")
+    loaded = CLFDM.load(tmp_path / "clfdm.npz")
+    x = _points(demos, 200, 5)
+    np.testing.assert_array_equal(loaded.predict(x), model.predict(x))
+    np.testing.assert_array_equal(loaded.energy(x), model.energy(x))
+    own = CLFDM(n_asymmetric=0, dynamics=lambda u: -u, random_state=0).fit(demos)
+    with pytest.raises(ValueError, match="user's dynamics cannot be saved"):
+        own.save(tmp_path / "own.npz")
+    assert not (tmp_path / "own.npz").exists()                     # nothing half-written

@@ -1,5 +1,8 @@
 """TP-GMM (Calinon et al. 2013): EM fit, product of the frames' Gaussians, reference, spring-damper."""
 
+import io
+import zipfile
+
 import numpy as np
 import pytest
 
@@ -90,3 +93,27 @@ def test_bad_parameters_are_refused(demos, kwargs, needle):
 def test_reference_needs_a_fit():
     with pytest.raises(ValueError, match="not fitted"):
         TPGMM().reference([[0.0, 0.0]], [[0.0, 0.0]], [0.5])
+
+
+def test_a_saved_model_reproduces_the_same_reference_and_a_damaged_file_is_refused(model, demos, tmp_path):
+    path = tmp_path / "tpgmm.npz"
+    model.save(path)
+    loaded = TPGMM.load(path)
+    start, goal = demos[0].start[None], demos[0].goal[None]
+    s = np.linspace(0.0, 1.0, 50)
+    for a, b in zip(loaded.reference(start, goal, s), model.reference(start, goal, s)):
+        np.testing.assert_array_equal(a, b)
+    assert loaded.get_params() == model.get_params() and loaded.duration_ == model.duration_
+    # a covariance that is not positive definite: one clear error naming the file
+    with zipfile.ZipFile(path) as archive:
+        entries = {name: archive.read(name) for name in archive.namelist()}
+    covariances = np.load(io.BytesIO(entries["covariances.npy"]))
+    covariances[0, 0] = -np.eye(covariances.shape[-1])
+    stream = io.BytesIO()
+    np.save(stream, covariances)
+    entries["covariances.npy"] = stream.getvalue()
+    with zipfile.ZipFile(tmp_path / "bad.npz", "w") as archive:
+        for name, data in entries.items():
+            archive.writestr(name, data)
+    with pytest.raises(ValueError, match="bad.npz is a damaged TPGMM model file"):
+        TPGMM.load(tmp_path / "bad.npz")

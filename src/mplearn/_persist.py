@@ -40,7 +40,7 @@ from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._limits import check_limit, limit
 
 __all__ = ["save_model", "load_model", "read_npz", "loads_json", "array_entry", "meta_number",
-           "check_params", "pack", "unpack", "Persistent", "FORMAT_VERSION"]
+           "check_params", "pack", "unpack", "Persistent", "FORMAT_VERSION", "saved_params"]
 
 FORMAT = "mplearn"
 FORMAT_VERSION = 1
@@ -383,6 +383,19 @@ def _like(default, value) -> bool:
         return (isinstance(value, list) and len(value) <= 16
                 and all(_like(item, v) for item, v in zip(default, value)))
     return True
+
+
+def saved_params(estimator) -> dict:
+    """An estimator's hyperparameters as its file keeps them (:func:`check_params` reads them
+    back): JSON scalars, tuples and arrays as lists, a seed that is not an integer as None."""
+    out = {}
+    for name, value in estimator.get_params(deep=False).items():
+        if isinstance(value, (tuple, list, np.ndarray)):
+            value = np.asarray(value, dtype=float).tolist()
+        elif name == "random_state" and not isinstance(value, (int, np.integer)):
+            value = None
+        out[name] = value.item() if isinstance(value, np.generic) else value
+    return out
 
 
 def check_params(cls, params) -> dict:

@@ -54,7 +54,9 @@ from scipy.optimize import minimize
 
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._limits import check_limit
 from mplearn._params import POSITIVE, Interval
+from mplearn._persist import Persistent, array_entry, check_params, meta_number, saved_params
 from mplearn._threads import single_thread
 from mplearn._typing import ArrayLike, Seed, VectorField
 from mplearn.baselines._gmr import gmr_field, precision_cholesky
@@ -92,7 +94,7 @@ def _wsaqf(X, P0, P, mu):
     return V, G
 
 
-class CLFDM(BaseEstimator):
+class CLFDM(Persistent, BaseEstimator):
     """CLF-DM (Khansari-Zadeh & Billard 2014): GMR + WSAQF control Lyapunov correction.
 
     See the module docstring for the equations.
@@ -128,7 +130,15 @@ class CLFDM(BaseEstimator):
         Mean demonstrated end point.
     objective_value_, quadratic_objective_value_ : float
         ``J`` of the learned WSAQF and of the best quadratic ``x^T P^0 x``.
+    gmr_ : dict of ndarray or None
+        The GMR estimate (``log_priors`` (K,), ``means`` (K, d), ``prec_chol`` (K, d, d),
+        ``A`` (K, d, d), ``b`` (K, d); :func:`gmr_field`), None with ``dynamics``.
+
+    A model with its own GMR estimate saves and loads (:meth:`save`, :meth:`load`); one
+    with a user's ``dynamics`` cannot (a function is not data).
     """
+
+    _KIND = "CLFDM"
 
     def __init__(self, n_asymmetric: int = 3, n_components: int = 6, w: float = 1e-4,
                  rho0: float = 1.0, kappa0: float = 0.1, subsample: int = 4,
@@ -190,7 +200,7 @@ class CLFDM(BaseEstimator):
         rng = np.random.default_rng(self.random_state)
         with single_thread():
             self._learn_energy(X[keep], Vd[keep] / speed[keep, None], rng)
-            self.dynamics_ = self.dynamics if self.dynamics is not None else self._fit_gmr(X, Vd, rng)
+            self.gmr_ = None if self.dynamics is not None else self._fit_gmr(X, Vd, rng)
         return self
 
     def _fit_gmr(self, X, V, rng):
@@ -202,8 +212,8 @@ class CLFDM(BaseEstimator):
         cov = gmm.covariances_
         A = np.einsum("kij,kjl->kil", cov[:, d:, :d], np.linalg.inv(cov[:, :d, :d]))
         b = gmm.means_[:, d:] - np.einsum("kij,kj->ki", A, gmm.means_[:, :d])
-        log_pi, mu, chol = np.log(gmm.weights_), gmm.means_[:, :d], precision_cholesky(cov[:, :d, :d])
-        return lambda x: gmr_field(x, log_pi, mu, chol, A, b)
+        return {"log_priors": np.log(gmm.weights_), "means": gmm.means_[:, :d],
+                "prec_chol": precision_cholesky(cov[:, :d, :d]), "A": A, "b": b}
 
     def _learn_energy(self, X, U, rng):
         """Minimise ``J`` (scaled coordinates ``X / s``), warm-started from the quadratic."""
@@ -276,7 +286,8 @@ class CLFDM(BaseEstimator):
         x = _check_points(x, self.n_dims_)
         if len(x) == 0:
             return np.zeros((0, self.n_dims_))
-        f = np.array(self.dynamics_(x), dtype=float).reshape(x.shape)
+        estimate = gmr_field(x, **self.gmr_) if self.gmr_ is not None else self.dynamics(x)  # type: ignore[misc]
+        f = np.array(estimate, dtype=float).reshape(x.shape)
         _, G = _wsaqf(x, self.P0_, self.P_, self.mu_)
         excess = np.sum(G * f, axis=1) + self.rho(x)
         norm2 = np.sum(G * G, axis=1)
@@ -297,3 +308,40 @@ class CLFDM(BaseEstimator):
         V = np.vstack([demo.v for demo in demos])
         G = self.energy(X, gradient=True)[1] if energy == "wsaqf" else 2.0 * X
         return float(np.mean(np.sum(G * V, axis=1) > 0))
+
+    # -------------------------------------------------------------- persistence
+    def _to_document(self) -> tuple[dict, dict]:
+        """The versioned model format (JSON + arrays, see ``mplearn._persist``)."""
+        self._check_fitted()
+        if self.gmr_ is None:
+            raise MplearnValueError("a CLF-DM with a user's dynamics cannot be saved (a function is not data); "
+                                    "fit it without dynamics, or save the dynamics' own model")
+        params = {**saved_params(self), "dynamics": None}
+        fitted = {"objective_value": self.objective_value_, "quadratic_objective_value": self.quadratic_objective_value_,
+                  "scale": self.scale_}
+        return ({"params": params, "fitted": fitted},
+                {"target": self.target_, "P0": self.P0_, "P": self.P_, "mu": self.mu_,
+                 **{f"gmr_{key}": value for key, value in self.gmr_.items()}})
+
+    @classmethod
+    def _from_document(cls, meta: dict, arrays: dict) -> CLFDM:
+        """A model written by :meth:`save`; every array's shape and value is checked first."""
+        model = cls(**check_params(cls, meta["params"]))
+        target = array_entry(arrays, "target", (None,))
+        d = check_limit("DIMS", target.shape[0], "the number of dimensions")
+        model.target_, model.n_dims_ = target, d
+        model.P0_ = array_entry(arrays, "P0", (d, d))
+        model.P_ = array_entry(arrays, "P", (model.n_asymmetric, d, d))
+        model.mu_ = array_entry(arrays, "mu", (model.n_asymmetric, d))
+        np.linalg.cholesky(np.concatenate([model.P0_[None], model.P_]))   # positive definite, or LinAlgError
+        log_priors = array_entry(arrays, "gmr_log_priors", (None,))
+        K = check_limit("COMPONENTS", log_priors.shape[0], "the number of components")
+        model.gmr_ = {"log_priors": log_priors, "means": array_entry(arrays, "gmr_means", (K, d)),
+                      "prec_chol": array_entry(arrays, "gmr_prec_chol", (K, d, d)),
+                      "A": array_entry(arrays, "gmr_A", (K, d, d)), "b": array_entry(arrays, "gmr_b", (K, d))}
+        fitted = meta["fitted"]
+        model.objective_value_ = meta_number(fitted, "objective_value")
+        model.quadratic_objective_value_ = meta_number(fitted, "quadratic_objective_value")
+        model.scale_ = meta_number(fitted, "scale", positive=True)
+        return model
+

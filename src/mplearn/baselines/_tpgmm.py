@@ -33,7 +33,9 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
+from mplearn._limits import check_limit
 from mplearn._params import RANGE, Check, Interval
+from mplearn._persist import Persistent, array_entry, check_params, meta_number, saved_params
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.baselines._gmr import _logsumexp, log_gaussian, precision_cholesky
@@ -49,7 +51,7 @@ def _stiffness_range(value) -> bool:
     return RANGE.accepts(value) and value[0] > 0
 
 
-class TPGMM(BaseEstimator):
+class TPGMM(Persistent, BaseEstimator):
     """TP-GMM with start and goal frames, EM-fitted, reproduced by GMR on the phase.
 
     Parameters
@@ -83,6 +85,13 @@ class TPGMM(BaseEstimator):
     n_iter_ : int
     """
 
+    _parameter_constraints = {
+        "n_components": [Interval(int, 1, None)],
+        "stiffness": [Check(_stiffness_range, "(k_min, k_max) with 0 < k_min <= k_max")],
+    }
+
+    _KIND = "TPGMM"
+
     def __init__(self, n_components: int = 5, *, n_iter: int = 100, tol: float = 1e-6, reg: float = 1e-4,
                  stiffness: tuple[float, float] = (20.0, 400.0), n_phases: int = 100, random_state: Seed = None):
         self.n_components = n_components
@@ -103,11 +112,6 @@ class TPGMM(BaseEstimator):
             for j, origin in enumerate((demo.start, demo.goal)):
                 frames[j].append(np.column_stack([s, x - origin]))
         return np.array([np.vstack(f) for f in frames])
-
-    _parameter_constraints = {
-        "n_components": [Interval(int, 1, None)],
-        "stiffness": [Check(_stiffness_range, "(k_min, k_max) with 0 < k_min <= k_max")],
-    }
 
     @single_threaded
     def fit(self, demos: Trajectory | Sequence[Trajectory]) -> TPGMM:
@@ -194,3 +198,33 @@ class TPGMM(BaseEstimator):
         stiffness = np.einsum("...ij,...j,...kj->...ik", vectors, k, vectors)
         damping = np.einsum("...ij,...j,...kj->...ik", vectors, 2.0 * np.sqrt(k), vectors)
         return x, stiffness, damping
+
+    # -------------------------------------------------------------- persistence
+    def _to_document(self) -> tuple[dict, dict]:
+        """The versioned model format (JSON + arrays, see ``mplearn._persist``)."""
+        check_fitted(self, "priors_")
+        return ({"params": saved_params(self), "fitted": {"duration": self.duration_, "n_iter": self.n_iter_}},
+                {"priors": self.priors_, "means": self.means_, "covariances": self.covariances_})
+
+    @classmethod
+    def _from_document(cls, meta: dict, arrays: dict) -> TPGMM:
+        """A model written by :meth:`save`; every array's shape and value is checked first."""
+        params = check_params(cls, meta["params"])
+        params["stiffness"] = tuple(params.get("stiffness", (20.0, 400.0)))
+        model = cls(**params)
+        priors = array_entry(arrays, "priors", (None,))
+        K = check_limit("COMPONENTS", priors.shape[0], "the number of components")
+        means = array_entry(arrays, "means", (2, K, None))
+        D = check_limit("DIMS", means.shape[2] - 1, "the number of dimensions") + 1
+        covariances = array_entry(arrays, "covariances", (2, K, D, D))
+        if D < 2 or np.any(priors <= 0) or not np.isclose(priors.sum(), 1.0):
+            raise MplearnValueError("the priors must be positive and sum to 1, and the frames hold (phase, x)")
+        np.linalg.cholesky(covariances)     # symmetric positive definite, or LinAlgError (a damaged file)
+        model.priors_, model.means_, model.covariances_ = priors, means, covariances
+        model.precisions_ = np.linalg.inv(covariances)
+        model.product_covariances_ = np.linalg.inv(model.precisions_.sum(axis=0))
+        model.duration_ = meta_number(meta["fitted"], "duration", positive=True)
+        model.n_iter_ = meta_number(meta["fitted"], "n_iter", 0, integer=True)
+        model.n_dims_ = D - 1
+        return model
+
