@@ -30,7 +30,7 @@ register("nearest", "_my_participant:nearest_velocity", "nearest demonstrated ve
 
 models = ["linear", "nivf-p", "nearest"]
 with tempfile.TemporaryDirectory() as tmp:
-    run_benchmark(Path(tmp) / "bench", models=models, shapes=["Angle"], draws=3, jobs=1)
+    run_benchmark(Path(tmp) / "bench", models=models, shapes=["Angle"], draws=3, n_jobs=1)
     table = load_results(Path(tmp) / "bench")   # tidy: one row per model, shape, scenario, draw, measure
 means = table.groupby(["measure", "scenario", "model"])["value"].mean()
 print(means.loc["goal_distance"].unstack().round(2))

@@ -41,7 +41,7 @@ register("broken", f"{__name__}:_raising")
 def small_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "R"
     result = run_benchmark(out, models="linear,nan-field,broken", shapes=["Angle"],
-                           scenarios=["push", "target"], draws=3, jobs=1)
+                           scenarios=["push", "target"], draws=3, n_jobs=1)
     return out, result
 
 
@@ -74,17 +74,17 @@ def test_interrupted_run_resumes_without_redoing_finished_parts(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         run_benchmark(out, models="linear", shapes="Angle", scenarios="push,cont-push", draws=2,
-                      jobs=1, on_part=interrupt)
+                      n_jobs=1, on_part=interrupt)
     parts = sorted((out / "parts").rglob("*.parquet"))
     assert len(parts) == 1 and not (out / "results.parquet").exists()
     stamp = parts[0].stat().st_mtime_ns
-    again = run_benchmark(out, models="linear", shapes="Angle", scenarios="push,cont-push", draws=2, jobs=1)
+    again = run_benchmark(out, models="linear", shapes="Angle", scenarios="push,cont-push", draws=2, n_jobs=1)
     assert again["n_skipped"] == 1 and again["n_parts"] == 1
     assert parts[0].stat().st_mtime_ns == stamp
     table = load_results(out)
     assert sorted(table["scenario"].unique()) == ["cont-push", "push"]
     with pytest.raises(ValueError, match="another plan"):
-        run_benchmark(out, models="linear", shapes="Angle", scenarios="push", draws=3, jobs=1)
+        run_benchmark(out, models="linear", shapes="Angle", scenarios="push", draws=3, n_jobs=1)
 
 
 def _same_results(first, second):
@@ -98,7 +98,7 @@ def _same_results(first, second):
 
 def test_local_process_pool_gives_the_in_process_results(tmp_path, small_run):
     result = run_benchmark(tmp_path / "P", models="linear,nan-field", shapes=["Angle"],
-                           scenarios=["push", "target"], draws=3, jobs=2)
+                           scenarios=["push", "target"], draws=3, n_jobs=2)
     assert result["n_parts"] == 4
     local = load_results(small_run[0])
     _same_results(local[local["model"].isin(["linear", "nan-field"])], load_results(tmp_path / "P"))

@@ -24,7 +24,7 @@ BASE = "http://127.0.0.1"
 @pytest.fixture(scope="module")
 def served(tmp_path_factory):
     db = tmp_path_factory.mktemp("pad") / "pad.sqlite"
-    with TestClient(create_app(db, workers=1, max_runs=2), base_url=BASE) as client:
+    with TestClient(create_app(db, n_jobs=1, max_runs=2), base_url=BASE) as client:
         collection = client.post("/api/collections", json={"name": "my Hello"}).json()
         yield client, collection["id"], db
 
@@ -189,7 +189,7 @@ def test_exports_keep_every_channel_and_read_back_as_the_pads_paths(own, tmp_pat
 @pytest.fixture
 def own(tmp_path):
     """A server of this test alone (its runs do not fill the shared server's queue)."""
-    with TestClient(create_app(tmp_path / "own.sqlite", workers=1, max_runs=2), base_url=BASE) as client:
+    with TestClient(create_app(tmp_path / "own.sqlite", n_jobs=1, max_runs=2), base_url=BASE) as client:
         yield client
 
 
@@ -475,7 +475,7 @@ def test_a_restarted_server_runs_what_was_queued_and_a_cancel_stops_a_working_ru
     collection = dead.collection("c")
     recording = dead.add_recording(collection, "ab", word_strokes("ab"))
     queued = dead.add_run("dmp", collection, {"seed": 0}, [recording], 8)     # never started
-    with TestClient(create_app(db, workers=1), base_url=BASE) as client:
+    with TestClient(create_app(db, n_jobs=1), base_url=BASE) as client:
         assert client.get("/api/health").json()["runs_at_start"] == {"resumed": [queued], "interrupted": 0}
         _wait(lambda: client.get(f"/api/runs/{queued}").json()["state"] == "done")
         run = client.post(f"/api/collections/{collection}/runs", json={"kind": "bootstrap", "iterations": 200}).json()

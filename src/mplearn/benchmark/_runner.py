@@ -312,7 +312,7 @@ def _dask_client(scheduler):
                                 f"({' '.join(str(error).split())[:200]})") from None
 
 
-def _executor(scheduler, jobs, n_units):
+def _executor(scheduler, n_jobs, n_units):
     """``submit(fn, *args) -> future``, an iterator over finished futures, ``close(interrupted)``."""
     if scheduler is not None:
         from distributed import Client, as_completed
@@ -320,8 +320,8 @@ def _executor(scheduler, jobs, n_units):
         own = not isinstance(scheduler, Client)
         return ((lambda fn, *a: client.submit(fn, *a, pure=False)), as_completed,
                 (lambda interrupted: client.close()) if own else None)
-    jobs = jobs or min(os.cpu_count() or 1, max(n_units, 1))
-    if jobs <= 1:  # in this process, one unit at a time, as the results are consumed
+    n_jobs = n_jobs or min(os.cpu_count() or 1, max(n_units, 1))
+    if n_jobs <= 1:  # in this process, one unit at a time, as the results are consumed
         class _Lazy:
             def __init__(self, fn, *args):
                 self.fn, self.args = fn, args
@@ -330,7 +330,7 @@ def _executor(scheduler, jobs, n_units):
                 return self.fn(*self.args)
         return _Lazy, iter, None
     from concurrent.futures import as_completed
-    pool = new_pool(jobs)
+    pool = new_pool(n_jobs)
 
     def close(interrupted: bool) -> None:
         if interrupted:  # do not wait for the running units: kill the workers now
@@ -342,7 +342,7 @@ def _executor(scheduler, jobs, n_units):
 
 def run_benchmark(out: PathLike, models: str | Sequence[str] | None = None, shapes: Sequence[str] | None = None,
                   scenarios: Sequence[str] | None = None, draws: int = 100, seed: int = 0,
-                  scheduler: Any = None, jobs: int | None = None, on_part: Callable[..., object] | None = None) -> dict:
+                  scheduler: Any = None, n_jobs: int | None = None, on_part: Callable[..., object] | None = None) -> dict:
     """Run (or resume) the benchmark into the folder ``out``.
 
     Parameters
@@ -359,7 +359,7 @@ def run_benchmark(out: PathLike, models: str | Sequence[str] | None = None, shap
         The perturbation plan (:func:`~mplearn.benchmark.make_plan`).
     scheduler : str or distributed.Client, optional
         Run on a Dask cluster instead of local processes.
-    jobs : int, optional
+    n_jobs : int, optional
         Local worker processes (default: the number of CPUs; 1 runs in this process).
     on_part : callable, optional
         Called as ``on_part(model, shape, scenario, info)`` after each part is written.
@@ -384,11 +384,11 @@ def run_benchmark(out: PathLike, models: str | Sequence[str] | None = None, shap
     plan = make_plan(draws=draws, seed=seed)
     with folder_lock(out):
         remove_stale_temporaries(out, recursive=True)
-        return _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jobs,
+        return _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, n_jobs,
                            on_part, began)
 
 
-def _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jobs, on_part, began):
+def _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, n_jobs, on_part, began):
     settings = {"max_duration_factor": MAX_DURATION_FACTOR, "n_points": 200, "n_similarity": 50}
     manifest = _manifest(out, plan, settings)
     for key, values in (("models", models), ("shapes", shapes), ("scenarios", scenarios)):
@@ -403,7 +403,7 @@ def _run_locked(out, models, shapes, scenarios, plan, draws, seed, scheduler, jo
             skipped += len(scenarios) - len(todo)
             if todo:
                 units.append((model, shape, {s: plan.select(shape, s) for s in todo}))
-    submit, completed, close = _executor(scheduler, jobs, len(units))
+    submit, completed, close = _executor(scheduler, n_jobs, len(units))
     written, failed, train = 0, 0, {}
     interrupted = True
     try:

@@ -56,7 +56,7 @@ def bench_run(out: Path = output_option(..., "--out", "-o", help="Run folder (cr
     with progress(quiet or as_json) as bar:
         task = bar.add_task("benchmark", total=n_parts)
         result = run_benchmark(out, models=models, shapes=shapes, scenarios=scenarios, draws=draws,
-                               seed=seed, scheduler=scheduler, jobs=jobs,
+                               seed=seed, scheduler=scheduler, n_jobs=jobs,
                                on_part=lambda *args: bar.advance(task))
     lines = [f"wrote {result['results']}: {result['n_rows']} rows, plan {result['plan_hash']}",
              f"{result['n_parts']} parts computed, {result['n_skipped']} already done, "

@@ -156,7 +156,7 @@ def _write(app: FastAPI, function, *args):
     return asyncio.get_running_loop().run_in_executor(app.state.writes, functools.partial(function, *args))
 
 
-def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, max_runs: int = 8,
+def create_app(db: PathLike, *, n_jobs: int | None = None, run_slots: int = 1, max_runs: int = 8,
                allowed_hosts: Sequence[str] | None = _LOOPBACK, run_seconds: float = 900.0,
                answer_within: float | None = 2.0) -> FastAPI:
     """The pad's app on the store ``db``.
@@ -165,7 +165,7 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
     ----------
     db : str or Path
         The SQLite file (created when missing).
-    workers : int, optional
+    n_jobs : int, optional
         Decomposition worker processes (default: the CPUs, at most 4).
     run_slots : int, default 1
         Runs (bootstraps, fits) that work at the same time.
@@ -192,7 +192,7 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
     them read beside the writer), so that they never queue behind the writes.
     """
     store = Store(db, owner=uuid.uuid4().hex)
-    workers = workers or min(os.cpu_count() or 1, 4)
+    n_jobs = n_jobs or min(os.cpu_count() or 1, 4)
 
     @asynccontextmanager
     async def lifespan(app):
@@ -203,7 +203,7 @@ def create_app(db: PathLike, *, workers: int | None = None, run_slots: int = 1, 
         app.state.runner = Runner(store, run_slots, run_seconds)
         for run_id in app.state.taken_over["resumed"]:     # queued before a restart: run now
             app.state.runner.submit(run_id)
-        app.state.decompositions = Decompositions(store, app.state.writes, workers, within=answer_within)
+        app.state.decompositions = Decompositions(store, app.state.writes, n_jobs, within=answer_within)
         app.state.decompositions.warm()
         try:
             yield
