@@ -35,12 +35,12 @@ __all__ = ["BaseEstimator", "NotFittedError", "check_fitted", "clone", "is_real"
 class BaseEstimator(_SklearnEstimator):
     """scikit-learn's estimator with one way to check its hyperparameters.
 
-    A subclass declares what each parameter accepts in ``_parameter_constraints``
+    A subclass declares what each parameter accepts in ``_constraints``
     (:mod:`mplearn._params`) and the relations between parameters in
     ``_check_relations``; :meth:`validate_params` checks both, and ``fit`` calls it first.
     """
 
-    _parameter_constraints: ClassVar[dict[str, list]] = {}
+    _constraints: ClassVar[dict[str, list]] = {}
 
     def validate_params(self):
         """Check the hyperparameters without fitting; returns ``self``.
@@ -50,7 +50,7 @@ class BaseEstimator(_SklearnEstimator):
         MplearnValueError
             Naming the first parameter out of its range or at odds with another.
         """
-        validate(self, self._parameter_constraints)
+        validate(self, self._constraints)
         self._check_relations()
         return self
 

@@ -1,11 +1,12 @@
 """Hyperparameter constraints declared once per estimator and checked in one place.
 
 The shape of scikit-learn's ``_parameter_constraints`` (``utils/_param_validation.py``),
-small and raising :class:`~mplearn.MplearnValueError`: an estimator lists, per
-parameter, what it accepts, and :meth:`mplearn._estimator.BaseEstimator.validate_params`
+small and raising :class:`~mplearn.MplearnValueError`, under a name of its own
+(``_constraints``: scikit-learn's estimator checks read the other with its own
+validator): an estimator lists, per parameter, what it accepts, and :meth:`mplearn._estimator.BaseEstimator.validate_params`
 checks them all, then the relations between parameters (``_check_relations``)::
 
-    _parameter_constraints = {
+    _constraints = {
         "n_basis": [Interval(int, 2, None)],               # an integer >= 2
         "theta": [Interval(float, 0, 1, closed="neither")],  # a number in (0, 1)
         "forcing": [Options("elm", "gbf")],

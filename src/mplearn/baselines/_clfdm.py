@@ -157,7 +157,7 @@ class CLFDM(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------------ checks
-    _parameter_constraints = {
+    _constraints = {
         "n_asymmetric": [Interval(int, 0, None)], "n_components": [Interval(int, 1, None)],
         "subsample": [Interval(int, 1, None)], "max_iter": [Interval(int, 1, None)],
         "w": [Interval(float, 0, 1, closed="neither")],

@@ -496,7 +496,7 @@ class SEDS(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
-    _parameter_constraints = {
+    _constraints = {
         **{name: [Interval(int, 1, None)] for name in ("n_components", "max_iter", "subsample", "n_init", "n_restarts")},
         "objective": [Options(*_OBJECTIVES)], "init": [Options(*_INITS)], "select": [Options(*_SELECT)],
         "epsilon": [POSITIVE], "tol": [POSITIVE],

@@ -85,7 +85,7 @@ class TPGMM(Persistent, BaseEstimator):
     n_iter_ : int
     """
 
-    _parameter_constraints = {
+    _constraints = {
         "n_components": [Interval(int, 1, None)],
         "stiffness": [Check(_stiffness_range, "(k_min, k_max) with 0 < k_min <= k_max")],
     }

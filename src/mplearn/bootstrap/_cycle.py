@@ -326,7 +326,7 @@ class Bootstrapper(BaseEstimator):
         self.polish_scaling = polish_scaling
         self.random_state = random_state
 
-    _parameter_constraints = {
+    _constraints = {
         "iterations": [Interval(int, 0, None)], "life": [Interval(int, 1, None)],
         "n_hidden": [Interval(int, 2, None)], "n_steps": [Interval(int, 10, None)],
         "n_points": [Interval(int, 10, None)], "polish_rounds": [Interval(int, 0, None)],

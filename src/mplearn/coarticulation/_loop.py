@@ -278,7 +278,7 @@ class Coarticulation(BaseEstimator):
         self.epsilon = epsilon
         self.random_state = random_state
 
-    _parameter_constraints = {
+    _constraints = {
         "encoding": [Options(*ENCODINGS)], "harvest": [Options(*HARVESTS)],
         "n_epochs": [Interval(int, 1, None)], "n_rollouts": [Interval(int, 1, None)],
         "n_steps": [Interval(int, 5, None)], "n_features": [Interval(int, 2, None)],

@@ -211,8 +211,8 @@ class ExpectedCostRefinement(Coarticulation):
         self.learning_rate = learning_rate
         self.settle = settle
 
-    _parameter_constraints = {
-        **Coarticulation._parameter_constraints,
+    _constraints = {
+        **Coarticulation._constraints,
         "noise_model": [Options(*NOISE_MODELS)], "n_samples": [Interval(int, 1, None)],
         "exploration": [Interval(float, 0, _MAX_SETTING)], "min_exploration": [Interval(float, 0, _MAX_SETTING)],
         "settle": [Interval(float, 0, _MAX_SETTING)],

@@ -529,7 +529,7 @@ class Decomposer(BaseEstimator):
         self.max_iterations = max_iterations
         self.record_history = record_history
 
-    _parameter_constraints = {
+    _constraints = {
         "criterion": [Options(*CRITERIA)],
         "reach": [Interval(int, 0, None)], "n_points": [Interval(int, 3, None)],
         "min_steps": [Interval(int, 1, None)], "max_iterations": [Interval(int, 0, None)],

@@ -326,7 +326,7 @@ class DMP(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ------------------------------------------------------------ parameters
-    _parameter_constraints = {
+    _constraints = {
         "system": [Options(*SYSTEMS)],
         "forcing": [Options(*FORCINGS)],
         "regression": [Options(*REGRESSIONS)],

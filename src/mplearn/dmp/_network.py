@@ -155,7 +155,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # -------------------------------------------------------------- hidden layer
-    _parameter_constraints = {
+    _constraints = {
         "n_hidden": [Interval(int, 1, None)],
         "stiffness": [POSITIVE], "epsilon_mp": [POSITIVE], "epsilon_seq": [POSITIVE], "input_scaling": [POSITIVE],
         "start_scale": [POSITIVE, None],

@@ -79,7 +79,7 @@ class ReachingSkill(BaseEstimator):
     fit_seconds_ : float
     """
 
-    _parameter_constraints = {"source": [Options(*_SOURCES)], "n_starts": [Interval(int, 1, None)]}
+    _constraints = {"source": [Options(*_SOURCES)], "n_starts": [Interval(int, 1, None)]}
 
     def __init__(self, lyapunov: str = "elm", *, workspace: tuple[ArrayLike, ArrayLike] = THESIS_WORKSPACE,
                  starts: tuple[ArrayLike, ArrayLike] = REACHABLE_OMEGA,

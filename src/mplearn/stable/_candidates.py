@@ -139,7 +139,7 @@ class ELMCandidate(BaseEstimator):
 
     kind = "elm"
 
-    _parameter_constraints = {"n_members": [Interval(int, 1, None)]}
+    _constraints = {"n_members": [Interval(int, 1, None)]}
 
     def __init__(self, n_hidden: int = 100, epsilon: float | None = None, input_scaling: float = 4.0,
                  targets: str = "direction", n_members: int = 3):

@@ -326,7 +326,7 @@ class NiVF(Persistent, BaseEstimator):
         self.random_state = random_state
 
     # ----------------------------------------------------------------- fitting
-    _parameter_constraints = {
+    _constraints = {
         "on_unstable": [Options("warn", "raise", "ignore")],
         "epsilon": [Interval(float, MIN_RIDGE, None), None],
         "lyapunov_margin": [Interval(float, 0, None)],
