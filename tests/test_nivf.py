@@ -11,14 +11,12 @@ from mplearn.data import load
 from mplearn.elm import draw_hidden_layer, ridge_readout
 from mplearn.stable import (
     Box,
-    ConstraintType,
     ELMCandidate,
     ELMLyapunov,
     NiVF,
     QuadraticLyapunov,
     Rollout,
     UnstableModelError,
-    WhitenedReadout,
     convergence_share,
     evaluate_field,
     fit_pquadratic,
@@ -27,11 +25,12 @@ from mplearn.stable import (
     relative_spread,
     reproduce,
     rollout,
-    sample_constraints,
     trajectory_error,
     violation,
     workspace_box,
 )
+from mplearn.stable._readout import WhitenedReadout
+from mplearn.stable._sampling import ConstraintType, sample_constraints
 
 
 def lasa(shape, n_demos=3, step=5):

@@ -21,16 +21,14 @@ from mplearn.stable._measures import (
                                         velocity_error,
 )
 from mplearn.stable._nivf import LYAPUNOV_CANDIDATES, NiVF, UnstableModelError
-from mplearn.stable._readout import WhitenedReadout
-from mplearn.stable._sampling import ConstraintType, SamplingResult, sample_constraints
 from mplearn.stable._verify import convergence_share, verify_field
 from mplearn.stable._workspace import Box, lies_flat, relative_spread, workspace_box
 
-__all__ = ["Box", "ConstraintType", "ELMCandidate", "ELMLyapunov", "FixedCandidate",
+__all__ = ["Box", "ELMCandidate", "ELMLyapunov", "FixedCandidate",
            "LYAPUNOV_CANDIDATES", "NiVF", "PQuadraticCandidate", "QuadraticCandidate",
-           "QuadraticLyapunov", "Rollout", "SamplingResult", "UnstableModelError",
-           "WhitenedReadout", "controlled_velocity", "convergence_share", "evaluate_field",
+           "QuadraticLyapunov", "Rollout", "UnstableModelError",
+           "controlled_velocity", "convergence_share", "evaluate_field",
            "fit_pquadratic", "integrate_field", "learn_elm_lyapunov", "lies_flat", "lyapunov_learner", "lyapunov_violation",
-           "relative_spread", "reproduce", "rollout", "sample_constraints", "simulation_settings", "stability_ratio",
+           "relative_spread", "reproduce", "rollout", "simulation_settings", "stability_ratio",
            "training_rmse", "trajectory_error", "velocity_error", "verify_field", "violation",
            "workspace_box"]

@@ -1,6 +1,6 @@
 """One draw of an NiVF fit: the candidate, the hidden layer and the constrained read-out.
 
-Alg. 3.1 (:func:`~mplearn.stable.sample_constraints`) places the Lyapunov constraints
+Alg. 3.1 (:func:`~mplearn.stable._sampling.sample_constraints`) places the Lyapunov constraints
 (Eq. 3.8-3.11) and the workspace constraints (Eq. 3.12) of :func:`constraint_types`; then
 the passes beyond the thesis close the gaps it leaves: the worst violators of a regular
 grid (:func:`refine_scan`, :func:`refine`) and the ends of random roll-outs that miss the
