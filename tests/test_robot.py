@@ -228,12 +228,25 @@ def test_skills_must_be_fitted_and_given_recordings():
         ReachingSkill().fit([np.zeros((10, 3))])
 
 
-def test_reaching_around_the_obstacle_converges_and_the_icub_executes_it():
+def test_reaching_around_the_obstacle_converges_and_the_icub_executes_it(tmp_path):
     skill = ReachingSkill("pquadratic", n_starts=6, random_state=0).fit(obstacle_demonstrations(0, rate=25.0))
     result = skill.evaluate()
     assert result["stability_ratio"] == 1.0 and result["e_traj"] < 0.1
     assert result["ik_rmse_mm"] < 1.0 and result["joint_limit_margin_rad"] >= 0
     assert result["joint_speed_used"] <= 1 + 1e-9
+    # the saved skill runs the same motion on the robot
+    skill.save(tmp_path / "reach.npz")
+    loaded = ReachingSkill.load(tmp_path / "reach.npz")
+    starts = skill.demos_[0].x[:1]
+    np.testing.assert_array_equal(loaded.model_.predict(starts), skill.model_.predict(starts))
+    path = skill.reproduce()[0][0]
+    np.testing.assert_array_equal(loaded.execute(path)["q"], skill.execute(path)["q"])
+    from mplearn._persist import saved_params
+    assert saved_params(loaded) == saved_params(skill) and len(loaded.demos_) == len(skill.demos_)
+    own = ReachingSkill(robot=skill.robot_)
+    own.__dict__.update({k: v for k, v in vars(skill).items() if k.endswith("_")})
+    with pytest.raises(ValueError, match="robot of one's own cannot be saved"):
+        own.save(tmp_path / "own.npz")
 
 
 def test_robot_cli(cli, tmp_path, two_links, icub):

@@ -18,9 +18,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mplearn._errors import MplearnTypeError
+from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._params import Interval, Options
+from mplearn._persist import Persistent, array_entry, check_params, meta_number, saved_params
 from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike, Seed
 from mplearn.robot._icub import (
@@ -33,6 +34,7 @@ from mplearn.robot._icub import (
 )
 from mplearn.robot._ik import follow_path
 from mplearn.robot._teach import KinestheticDemo, _default_robot
+from mplearn.stable._nivf_file import nivf_document, nivf_from_document
 from mplearn.trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -44,7 +46,7 @@ _MM = 1000.0
 _SOURCES = ("joints", "marker")
 
 
-class ReachingSkill(BaseEstimator):
+class ReachingSkill(Persistent, BaseEstimator):
     """A stable reaching motion of Sec. 3.6 learned from teach-ins and run on the robot.
 
     Parameters
@@ -77,7 +79,12 @@ class ReachingSkill(BaseEstimator):
     demos_ : list of Trajectory
         The demonstrations in the task frame relative to the target (m).
     fit_seconds_ : float
+
+    A skill learned on the default robot saves and loads (:meth:`save`, :meth:`load`):
+    its field (the NiVF's own format), task frame and demonstrations.
     """
+
+    _KIND = "ReachingSkill"
 
     _constraints = {"source": [Options(*_SOURCES)], "n_starts": [Interval(int, 1, None)]}
 
@@ -221,3 +228,38 @@ class ReachingSkill(BaseEstimator):
             result["runs"] = {"demo": demo_runs, "random": random_runs, "converged": converged,
                               "executions": executions}
         return result
+
+    # -------------------------------------------------------------- persistence
+    def _to_document(self) -> tuple[dict, dict]:
+        """The versioned model format: the skill's settings and frame, its NiVF's document inside."""
+        check_fitted(self, "model_", "fit(demos)")
+        if self.robot is not None:
+            raise MplearnValueError("a skill on a robot of one's own cannot be saved (the robot is not data); "
+                                    "save the skill learned on the default iCub, or its NiVF (skill.model_.save)")
+        field_meta, field_arrays = nivf_document(self.model_)
+        arrays = {"frame": self.frame_, "origin": self.origin_,
+                  **{f"field_{key}": value for key, value in field_arrays.items()}}
+        for i, demo in enumerate(self.demos_):
+            arrays[f"demo_t_{i}"], arrays[f"demo_x_{i}"] = demo.t, demo.x
+        return {"params": saved_params(self), "field": field_meta, "fit_seconds": self.fit_seconds_}, arrays
+
+    @classmethod
+    def _from_document(cls, meta: dict, arrays: dict) -> ReachingSkill:
+        """A skill written by :meth:`save`; the field is checked as :meth:`NiVF.load` checks it."""
+        from mplearn.stable import NiVF
+        params = check_params(cls, meta["params"])
+        for key in ("workspace", "starts"):
+            if key in params:
+                params[key] = tuple(np.asarray(params[key], dtype=float))
+        skill = cls(**params)
+        skill.robot_ = _default_robot(None, rod=False)
+        skill.frame_ = array_entry(arrays, "frame", (3, 3))
+        skill.origin_ = array_entry(arrays, "origin", (3,))
+        skill.model_ = nivf_from_document(NiVF, meta["field"], {key[len("field_"):]: value for key, value
+                                                                in arrays.items() if key.startswith("field_")})
+        n = sum(key.startswith("demo_t_") for key in arrays)
+        skill.demos_ = [Trajectory(array_entry(arrays, f"demo_t_{i}", (None,)), array_entry(arrays, f"demo_x_{i}", (None, 3)))
+                        for i in range(n)]
+        skill.fit_seconds_ = meta_number(meta, "fit_seconds", 0)
+        return skill
+
