@@ -2,7 +2,8 @@
 
 A robot loop integrates ``predict`` from the robot's position, wherever it is. For each
 of the 26 single-pattern LASA shapes, each Lyapunov candidate (L_P, L_ELM) and seeds
-0-9, one NiVF is fitted (NiVF's defaults) and Euler-integrated (Eq. 3.3, the model's own
+0-9, one NiVF is fitted with each border margin (``border_margin`` 0.001, the value
+before issue 33, and 0.1, the default since; NiVF's defaults otherwise) and Euler-integrated (Eq. 3.3, the model's own
 ``sim_dt_`` and ``sim_steps_``) from two sets of 100 starts drawn with a seed the fit
 never used:
 
@@ -13,9 +14,10 @@ never used:
 Each start is integrated under ``predict`` (the default since issue 33: Alg. 4.3's
 controlled field, the learned field inside Omega and the field at the projection outside)
 and under ``predict(x, raw=True)`` (the network everywhere, the default before). A start
-has reached when it ends within ``radius`` (1 mm) of the target. Run::
+has reached when it ends within ``radius`` (1 mm) of the target. Beside the shares: the
+reproductions' E_traj (Eq. 3.22) and the fit time, so that the margin's cost shows. Run::
 
-    python experiments/nivf_predict.py [--seeds 10]
+    python experiments/nivf_predict.py [--seeds 10] [--jobs 2]
 
 and it writes ``docs/results/nivf_predict.md``.
 """
@@ -23,6 +25,7 @@ and it writes ``docs/results/nivf_predict.md``.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
 import warnings
 
@@ -30,11 +33,12 @@ import numpy as np
 
 from _results import write
 from mplearn.data import LASA_SINGLE_SHAPES, load
-from mplearn.stable import NiVF
+from mplearn.stable import NiVF, reproduce, trajectory_error
 from mplearn.stable._verify import convergence_share
 from mplearn.stable._workspace import Box
 
 CANDIDATES = {"L_P": "pquadratic", "L_ELM": "elm"}
+MARGINS = (0.001, 0.1)       # border_margin before issue 33, and the default since
 START_SEED = 1000           # the fit's own verification uses seeds 0-10
 # read from this run's tables and from a look at the fits that miss (Leaf_1, L_P, seeds 3 and 8)
 READING = (
@@ -67,52 +71,70 @@ def shares(model, seed: int) -> dict:
     return out
 
 
+def one_fit(task) -> tuple:
+    """Fit one shape, candidate, seed and border margin; its shares, E_traj and fit time."""
+    shape, name, seed, margin = task
+    demos = load(f"lasa:{shape}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = NiVF(CANDIDATES[name], border_margin=margin, random_state=seed).fit(demos)
+    row = shares(model, seed)
+    row["e_traj"] = trajectory_error(reproduce(model.predict, demos), demos)
+    row["seconds"], row["stable"] = model.train_seconds_, model.stable_
+    return task, row
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--jobs", type=int, default=2)
     seeds = range(parser.parse_args().seeds)
+    jobs = parser.parse_args().jobs
     started = time.perf_counter()
-    rows, stable = {}, {}
-    for shape in LASA_SINGLE_SHAPES:
-        demos = load(f"lasa:{shape}")
-        for name, candidate in CANDIDATES.items():
-            for seed in seeds:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    model = NiVF(candidate, random_state=seed).fit(demos)
-                rows[(shape, name, seed)] = shares(model, seed)
-                stable[(shape, name, seed)] = model.stable_
-        print(shape, f"{time.perf_counter() - started:.0f} s", flush=True)
+    tasks = [(shape, name, seed, margin) for shape in LASA_SINGLE_SHAPES for name in CANDIDATES
+             for seed in seeds for margin in MARGINS]
+    with multiprocessing.get_context("spawn").Pool(jobs) as pool:
+        rows = dict(pool.imap_unordered(one_fit, tasks, chunksize=4))
     keys = [(region, field) for region in ("in Omega", "around Omega") for field in ("predict", "raw")]
     n = len(seeds)
     lines = ["# Does `NiVF.predict` converge from wherever a user calls it?", "",
-             f"From `experiments/nivf_predict.py` (26 single-pattern LASA shapes x 2 candidates x {n} seeds, "
-             f"NiVF's defaults; {time.perf_counter() - started:.0f} s on 2 cores, one process, a plain shell). "
-             "100 starts per fit and region, drawn with seed 1000 + the fit's seed (the fit's own check uses "
-             "seeds 0-10); *in Omega*: uniform in the workspace box; *around Omega*: uniform in the box three "
-             "times as wide about the target (most starts outside the workspace). Euler steps (Eq. 3.3) of the "
-             "model's `sim_dt_` for `sim_steps_`; reached: within 1 mm of the target. `predict` is the default "
-             "since issue 33 (Alg. 4.3's controlled field); `raw` is `predict(x, raw=True)`, the network "
-             "everywhere (the default before).", "",
+             f"From `experiments/nivf_predict.py` (26 single-pattern LASA shapes x 2 candidates x {n} seeds x 2 "
+             f"border margins, NiVF's defaults otherwise; {time.perf_counter() - started:.0f} s on 2 cores, "
+             f"{jobs} fits at a time, a plain shell). 100 starts per fit and region, drawn with seed 1000 + the "
+             "fit's seed (the fit's own check uses seeds 0-10); *in Omega*: uniform in the workspace box; "
+             "*around Omega*: uniform in the box three times as wide about the target (most starts outside the "
+             "workspace). Euler steps (Eq. 3.3) of the model's `sim_dt_` for `sim_steps_`; reached: within 1 mm "
+             "of the target. `predict` is the default since issue 33 (Alg. 4.3's controlled field); `raw` is "
+             "`predict(x, raw=True)`, the network everywhere (the default before). `border_margin` is the inward "
+             "speed the workspace constraints demand on Omega's border (Eq. 3.12), in units of the median "
+             "demonstrated speed: 0.001 before issue 33, 0.1 the default since. E_traj (Eq. 3.22): "
+             "reproductions from the demonstrations' starts against the demonstrations, mean over the fits.", "",
              "## Summary", "",
-             "| candidate | fits | stable_ | " + " | ".join(f"{f} {r}: fits reaching 100 % (worst share)"
-                                                       for r, f in keys) + " |",
-             "|---|---|---|" + "---|" * len(keys)]
+             "| candidate | border margin | fits | stable_ | " + " | ".join(f"{f} {r}: fits reaching 100 % (worst)"
+                                                                     for r, f in keys)
+             + " | E_traj | median fit s |",
+             "|---|---|---|---|" + "---|" * len(keys) + "---|---|"]
     for name in CANDIDATES:
-        fits = [key for key in rows if key[1] == name]
-        cells = []
-        for key in keys:
-            values = np.array([rows[fit][key] for fit in fits])
-            cells.append(f"{np.sum(values == 1.0)} / {len(fits)} ({100 * values.min():.0f} %)")
-        lines.append(f"| {name} | {len(fits)} | {sum(stable[fit] for fit in fits)} | " + " | ".join(cells) + " |")
-    lines += ["", "## Per shape: mean share over seeds (worst seed), %", "",
-              "| shape | candidate | " + " | ".join(f"{f} {r}" for r, f in keys) + " |",
-              "|---|---|" + "---|" * len(keys)]
+        for margin in MARGINS:
+            fits = [key for key in rows if key[1] == name and key[3] == margin]
+            cells = []
+            for key in keys:
+                values = np.array([rows[fit][key] for fit in fits])
+                cells.append(f"{np.sum(values == 1.0)} / {len(fits)} ({100 * values.min():.0f} %)")
+            e_traj = np.mean([rows[fit]["e_traj"] for fit in fits])
+            seconds = np.median([rows[fit]["seconds"] for fit in fits])
+            lines.append(f"| {name} | {margin:g} | {len(fits)} | {sum(rows[fit]['stable'] for fit in fits)} | "
+                         + " | ".join(cells) + f" | {e_traj:.4f} | {seconds:.2f} |")
+    lines += ["", "## Per shape, the default border margin: mean share over seeds (worst seed), %", "",
+              "| shape | candidate | " + " | ".join(f"{f} {r}" for r, f in keys) + " | around Omega, margin 0.001 |",
+              "|---|---|" + "---|" * len(keys) + "---|"]
     for shape in LASA_SINGLE_SHAPES:
         for name in CANDIDATES:
-            values = np.array([[rows[(shape, name, seed)][key] for key in keys] for seed in seeds])
+            values = np.array([[rows[(shape, name, seed, MARGINS[-1])][key] for key in keys] for seed in seeds])
+            before = np.array([rows[(shape, name, seed, MARGINS[0])][("around Omega", "predict")] for seed in seeds])
             lines.append(f"| {shape} | {name} | " + " | ".join(
-                f"{100 * values[:, k].mean():.0f} ({100 * values[:, k].min():.0f})" for k in range(len(keys))) + " |")
+                f"{100 * values[:, k].mean():.0f} ({100 * values[:, k].min():.0f})" for k in range(len(keys)))
+                + f" | {100 * before.mean():.0f} ({100 * before.min():.0f}) |")
     lines += ["", "## Reading", "", READING]
     write("nivf_predict", lines)
 

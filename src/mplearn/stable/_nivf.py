@@ -167,6 +167,14 @@ class NiVF(Persistent, BaseEstimator):
         verification grid) as constraints; 0 switches this off (the thesis's Alg. 3.1 alone).
     border : bool, default True
         Sample the workspace constraints of Eq. (3.12).
+    border_margin : float, default 0.1
+        The inward speed those constraints demand on Omega's border, ``n^T v <= -margin``
+        in units of the median demonstrated speed (Eq. 3.12 reads ``n^T v <= 0``; 0.001
+        before issue 33). A start outside Omega moves as a border point under
+        :meth:`predict`, so this is how fast it comes back: with 0.001 it crept
+        (Leaf_1, L_P, seed 8: 36 of 100 starts around Omega had not arrived), with 0.1
+        every start of the measured fits arrived, the demonstrations' E_traj unchanged to
+        three digits (``docs/results/nivf_predict.md``).
     constraint_region : callable, optional
         ``mask = region(x)`` for absolute positions ``x`` (n, d): Lyapunov constraints
         are sampled only where it is True (Fig. 3.7).
@@ -293,7 +301,7 @@ class NiVF(Persistent, BaseEstimator):
                  slope: float | tuple[float, float] = 1.0, bias_range: float | tuple[float, float] = (-1.0, 1.0),
                  workspace_margin: float = 0.4, workspace: tuple[ArrayLike, ArrayLike] | None = None,
                  n_candidates: int = 5000, p: float = 1.0, max_rounds: int = 2000, constraints_per_round: int = 10,
-                 refine_rounds: int = 10, refine_batch: int = 2, border: bool = True,
+                 refine_rounds: int = 10, refine_batch: int = 2, border: bool = True, border_margin: float = 0.1,
                  constraint_region: Callable[[np.ndarray], ArrayLike] | None = None, fixed_point: bool = True,
                  lyapunov_margin: float = 0.003, solver: str | None = None, verify: bool = True,
                  n_starts: int = 100, radius: float = 1.0, on_unstable: str = "warn", n_draws: int | None = None,
@@ -313,6 +321,7 @@ class NiVF(Persistent, BaseEstimator):
         self.refine_rounds = refine_rounds
         self.refine_batch = refine_batch
         self.border = border
+        self.border_margin = border_margin
         self.constraint_region = constraint_region
         self.fixed_point = fixed_point
         self.lyapunov_margin = lyapunov_margin
@@ -330,6 +339,7 @@ class NiVF(Persistent, BaseEstimator):
         "on_unstable": [Options("warn", "raise", "ignore")],
         "epsilon": [Interval(float, MIN_RIDGE, None), None],
         "lyapunov_margin": [Interval(float, 0, None)],
+        "border_margin": [Interval(float, 0, None)],
         "radius": [POSITIVE],
         "constraints_per_round": [Interval(int, 1, None)],
         "n_draws": [Interval(int, 1, None), None],

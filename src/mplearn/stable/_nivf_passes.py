@@ -175,13 +175,15 @@ def constraint_types(model):
 
     types = [ConstraintType("lyapunov", draw_interior, lyapunov_score, lyapunov_rows)]
     if model.border:
+        border_margin = float(model.border_margin)
+
         def draw_border(rng, n):
             u, normals = box.sample_border(rng, n)
             return u, layer.states(u), normals
 
         def border_rows(c, i):
             u, h, normals = c
-            return output_constraint_rows(h[i:i + 1], normals[i:i + 1]), [-1e-3]
+            return output_constraint_rows(h[i:i + 1], normals[i:i + 1]), [-border_margin]
 
         types.append(ConstraintType("border", draw_border, lyapunov_score, border_rows,
                                     strict=False))
