@@ -40,20 +40,24 @@ from mplearn.stable._workspace import Box
 CANDIDATES = {"L_P": "pquadratic", "L_ELM": "elm"}
 MARGINS = (0.001, 0.1)       # border_margin before issue 33, and the default since
 START_SEED = 1000           # the fit's own verification uses seeds 0-10
-# read from this run's tables and from a look at the fits that miss (Leaf_1, L_P, seeds 3 and 8)
+# read from this run's tables and from a look at the fits that miss (Leaf_1, L_P, seeds 3 and 8, margin 0.001;
+# Khamesh, L_ELM, seeds 2 and 5, margin 0.1)
 READING = (
     "In Omega, the region the fit verifies (by a grid and 100 random starts of its own), `predict` reache"
-    "s the target from all new starts in all fits but one, where the raw field loses starts in 52 fits, s"
-    "tarts whose motion leaves Omega. Around Omega the raw field is an extrapolation: most of its fits lo"
-    "se starts. `predict` carries a start outside Omega to the border and on as a start there; where it s"
-    "till misses, the border did not bring the start home in time: at Leaf_1, L_P, seed 8, 36 starts beyo"
-    "nd the top-left corner move as the corner point, where the field is (0.013, -0.017) mm/s, the inward"
-    " speed the border constraint demands and no more (Eq. 3.12 as imposed: n^T v <= -0.001 of the median"
-    " demonstrated speed, here 16.7 mm/s), so they creep and had not arrived when the roll-out ended; at "
-    "seed 3 the field at (-18, -10.5), between the constraint's samples on the lower border, points outwa"
-    "rds by 0.01 mm/s and 2 starts stay there. What would close it: an inward speed at the border that is"
-    " a useful fraction of the demonstrated one, and the fit's repair of stuck roll-outs and its check ex"
-    "tended to starts outside Omega, so that `stable_` covers the space around it as well."
+    "s the target from every new start in 519 of 520 fits with either border margin, the raw field in 468"
+    " (0.001) and 470 (0.1): it loses starts whose motion leaves Omega. Around Omega the raw field is an "
+    "extrapolation: 58 of 520 fits bring every start home. `predict` carries a start outside Omega to the"
+    " border and on as a start there. With the border margin of 0.001 the start crept along the border: a"
+    "t Leaf_1, L_P, seed 8, 36 starts beyond the top-left corner moved at (0.013, -0.017) mm/s, the margi"
+    "n's speed (0.001 of the median demonstrated 16.7 mm/s), and had not arrived when the roll-out ended;"
+    " at seed 3 the field between the border's samples pointed outwards by 0.01 mm/s. With the default 0."
+    "1, 511 of 520 fits bring every start around Omega home within the model's own horizon (`sim_steps_`;"
+    " 467 with 0.001), at the same E_traj (0.0221 for L_P, 0.0133 for L_ELM) and fit time. The 9 fits tha"
+    "t still miss are slow, not stuck where we looked: at Khamesh, L_ELM, seeds 2 and 5, every start arri"
+    "ves within 5 times the horizon; at the horizon the late ones were inside Omega, moving at 0.2 to 25 "
+    "mm/s (the median demonstrated speed is 22 mm/s). What would close the rest: a horizon for the check "
+    "that grows with the distance from the target, and the fit's check of starts outside Omega, so that `"
+    "stable_` covers the space around it."
 )
 
 

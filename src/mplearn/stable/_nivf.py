@@ -171,10 +171,10 @@ class NiVF(Persistent, BaseEstimator):
         The inward speed those constraints demand on Omega's border, ``n^T v <= -margin``
         in units of the median demonstrated speed (Eq. 3.12 reads ``n^T v <= 0``; 0.001
         before issue 33). A start outside Omega moves as a border point under
-        :meth:`predict`, so this is how fast it comes back: with 0.001 it crept
-        (Leaf_1, L_P, seed 8: 36 of 100 starts around Omega had not arrived), with 0.1
-        every start of the measured fits arrived, the demonstrations' E_traj unchanged to
-        three digits (``docs/results/nivf_predict.md``).
+        :meth:`predict`, so this is how fast it comes back: with 0.001 it crept (26 LASA
+        shapes x 2 candidates x 10 seeds: 467 of 520 fits brought every start around
+        Omega home within their horizon), with 0.1, 511 of 520, at the same E_traj and
+        fit time (``docs/results/nivf_predict.md``).
     constraint_region : callable, optional
         ``mask = region(x)`` for absolute positions ``x`` (n, d): Lyapunov constraints
         are sampled only where it is True (Fig. 3.7).
@@ -495,13 +495,13 @@ class NiVF(Persistent, BaseEstimator):
         by samples. Outside Omega this velocity carries a start to the border point it
         projects to, and from there on it moves as a start on the border, which
         converges where the border constraints hold between their samples (they are not
-        verified) and only as fast as they demand: an inward speed of 0.001 of the
-        median demonstrated speed. Measured on the 26 LASA shapes x 10 seeds (``docs/results/nivf_predict.md``),
-        from 100 new starts in Omega this velocity reached the target in 519 of 520 fits
-        (the raw field in 468), and from starts in a box three times as wide, most of them
-        outside Omega, in 467 of 520 fits (the raw field in 62): use it, and keep the
-        robot's starts in ``workspace_`` (or widen it, ``workspace_margin``) where every
-        start must arrive.
+        verified), at least as fast as they demand (``border_margin``). Measured on the
+        26 LASA shapes x 2 candidates x 10 seeds (``docs/results/nivf_predict.md``), from
+        100 new starts in Omega this velocity reached the target in 519 of 520 fits (the
+        raw field in 470), and from starts in a box three times as wide, most of them
+        outside Omega, in 511 of 520 fits within the model's horizon (the raw field in
+        58): use it, and keep the starts that must arrive in ``workspace_`` (or widen
+        it, ``workspace_margin``).
         """
         self._check_fitted()
         if raw:
