@@ -318,3 +318,16 @@ def test_rollout_on_python_floats_equals_the_batched_numpy_rollout_bit_for_bit(m
     for a, b, c in zip(scalar, batched, floats):
         np.testing.assert_array_equal(a, b)
         np.testing.assert_array_equal(c, b)
+
+
+def test_an_unevenly_sampled_demo_is_resampled_before_its_derivatives():
+    # a pen path whose events come at uneven times, two of them 0.1 ms apart (as a pad records)
+    word = load("words:ab")[0]
+    rng = np.random.default_rng(0)
+    t = np.sort(np.concatenate([[0.0, word.duration], rng.uniform(0.0, word.duration, 150)]))
+    t = np.unique(np.round(t, 6))
+    t = np.insert(t, 40, t[40] - 1e-4)
+    uneven = Trajectory(t, np.column_stack([np.interp(t, word.t, word.x[:, d]) for d in range(2)]))
+    assert np.min(np.diff(uneven.t)) < 2e-4 and not uneven.has_recorded_derivatives
+    rmse = DMP(random_state=0).fit([uneven]).rmse([uneven])
+    assert rmse < 1.5 * DMP(random_state=0).fit([word]).rmse([word]) + 0.1     # mm; 1.55 mm without resampling

@@ -83,7 +83,7 @@ from mplearn._threads import single_threaded
 from mplearn._typing import ArrayLike
 from mplearn.dmp._canonical import phase
 from mplearn.dmp._checks import _positive
-from mplearn.dmp._dmp import demo_derivatives, reproduction_rmse, trajectory_rows, uniform_positions
+from mplearn.dmp._dmp import demo_derivatives, evenly_sampled, reproduction_rmse, trajectory_rows, uniform_positions
 from mplearn.dmp._transformation import forcing_residual, integrate, system_gains
 from mplearn.elm import OnlineReadout, logistic
 from mplearn.trajectory import Trajectory, as_trajectories
@@ -272,6 +272,7 @@ class PrimitiveNetwork(Persistent, BaseEstimator):
             if self.fit_target == "trajectory":
                 self._mp.update(*self._trajectory_rows(demo, phi))
                 continue
+            demo = evenly_sampled(demo)
             s = phase(demo.t - demo.t[0], tau, "linear")
             v, a = demo_derivatives(demo)
             target = (forcing_residual(demo.x, v, a, demo.goal, tau, K, D) / K
