@@ -37,7 +37,8 @@ from collections import Counter
 import numpy as np
 
 from mplearn._typing import PathLike
-from mplearn.serve._ink import MM_PER_PX, ink_arrays, recording_trajectory
+from mplearn.serve._ink import MM_PER_PX, ink_arrays, join_ink
+from mplearn.trajectory import Trajectory
 
 __all__ = ["CSV_COLUMNS", "EXPORT_TYPES", "collection_export", "exported_strokes"]
 
@@ -70,11 +71,16 @@ def _digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def _rows(demo: int, recording: dict) -> list[list]:
+def _ink(recording: dict) -> tuple[list[np.ndarray], list[np.ndarray], Trajectory]:
+    """A recording's strokes in mm and s (:func:`ink_arrays`) and their joined pen path, made once."""
+    positions, times = ink_arrays(recording["strokes"])
+    return positions, times, join_ink(positions, times)
+
+
+def _rows(demo: int, recording: dict, ink: tuple) -> list[list]:
     """The CSV rows of one recording: its samples and its bridges' samples, in time order."""
     strokes = recording["strokes"]
-    positions, times = ink_arrays(strokes)
-    path = recording_trajectory(strokes)
+    positions, times, path = ink
     base = [recording["id"], recording["label"]]
     rows = []
     for k, (stroke, x, t) in enumerate(zip(strokes, positions, times)):
@@ -82,28 +88,28 @@ def _rows(demo: int, recording: dict) -> list[list]:
         rows += [[demo, repr(ti), repr(xi), repr(yi), 1, k, p, stroke["pointer"], *base, repr(t_ms), repr(x_px), repr(y_px)]
                  for ti, (xi, yi), p, t_ms, x_px, y_px in zip(t.tolist(), x.tolist(), pressure, stroke["t"],
                                                               stroke["x"], stroke["y"])]
-    ink = set(np.concatenate(times).tolist())
+    recorded = set(np.concatenate(times).tolist())
     rows += [[demo, repr(t), repr(x), repr(y), 0, "", "", "", *base, "", "", ""]
-             for t, (x, y) in zip(path.t.tolist(), path.x.tolist()) if t not in ink]
+             for t, (x, y) in zip(path.t.tolist(), path.x.tolist()) if t not in recorded]
     return sorted(rows, key=lambda row: float(row[1]))
 
 
-def _csv(recordings: list[dict]) -> bytes:
+def _csv(recordings: list[dict], inks: list[tuple]) -> bytes:
     stream = io.StringIO()
     writer = csv.writer(stream, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
-    for demo, recording in enumerate(recordings):
-        writer.writerows(_rows(demo, recording))
+    for demo, (recording, ink) in enumerate(zip(recordings, inks)):
+        writer.writerows(_rows(demo, recording, ink))
     return stream.getvalue().encode()
 
 
-def _npz(recordings: list[dict], manifest: dict) -> bytes:
+def _npz(recordings: list[dict], inks: list[tuple], manifest: dict) -> bytes:
     from mplearn.io import npz_arrays
-    paths = [recording_trajectory(r["strokes"]) for r in recordings]
+    paths = [path for _, _, path in inks]
     arrays = npz_arrays(paths)
-    for i, (recording, path) in enumerate(zip(recordings, paths)):
+    for i, (recording, (_, times, path)) in enumerate(zip(recordings, inks)):
         stroke, pressure = {}, {}
-        for k, (s, t) in enumerate(zip(recording["strokes"], ink_arrays(recording["strokes"])[1])):
+        for k, (s, t) in enumerate(zip(recording["strokes"], times)):
             stroke.update(dict.fromkeys(t.tolist(), k))
             pressure.update(zip(t.tolist(), s.get("p") or [-1.0] * len(t)))
         arrays[f"stroke_{i}"] = np.array([stroke.get(t, -1) for t in path.t.tolist()])
@@ -169,12 +175,13 @@ def collection_export(collection: dict, recordings: list[dict], kind: str, n_del
     n_deleted : int
         Deleted recordings left out, for the manifest.
     """
-    manifest = _manifest(collection, recordings, n_deleted)
+    inks = [_ink(recording) for recording in recordings]      # joined once, for every file
     if kind == "csv":
-        return _csv(recordings)
+        return _csv(recordings, inks)
+    manifest = _manifest(collection, recordings, n_deleted)
     if kind == "npz":
-        return _npz(recordings, manifest)
-    files = {"recordings.csv": _csv(recordings), "recordings.npz": _npz(recordings, manifest)}
+        return _npz(recordings, inks, manifest)
+    files = {"recordings.csv": _csv(recordings, inks), "recordings.npz": _npz(recordings, inks, manifest)}
     manifest["files"] = {name: _digest(data) for name, data in files.items()}
     labels = ", ".join(f"{count} x {label or '(no label)'}" for label, count in manifest["labels"].items())
     files["manifest.json"] = json.dumps(manifest, indent=1).encode()

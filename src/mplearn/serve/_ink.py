@@ -15,7 +15,7 @@ import numpy as np
 
 from mplearn.trajectory import Trajectory
 
-__all__ = ["MM_PER_PX", "ink_arrays", "recording_trajectory", "to_pixels", "word_strokes"]
+__all__ = ["MM_PER_PX", "ink_arrays", "join_ink", "recording_trajectory", "to_pixels", "word_strokes"]
 
 MM_PER_PX = 25.4 / 96.0
 
@@ -42,8 +42,13 @@ def recording_trajectory(strokes: list[dict]) -> Trajectory:
         Positions in millimetres, shape (n_steps, 2), x right and y up; times in
         seconds from the first sample.
     """
+    return join_ink(*ink_arrays(strokes))
+
+
+def join_ink(positions: list[np.ndarray], times: list[np.ndarray]) -> Trajectory:
+    """Strokes of :func:`ink_arrays` joined into one pen path (:func:`mplearn.data.join_strokes`)."""
     from mplearn.data import join_strokes
-    x, t = join_strokes(*ink_arrays(strokes))
+    x, t = join_strokes(positions, times)
     return Trajectory(t, x)
 
 
