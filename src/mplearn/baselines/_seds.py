@@ -100,7 +100,7 @@ from scipy.optimize import minimize
 from mplearn._errors import MplearnTypeError, MplearnValueError
 from mplearn._estimator import BaseEstimator, check_fitted
 from mplearn._params import POSITIVE, Interval, Options
-from mplearn._persist import Persistent
+from mplearn._persist import Persistent, saved_params
 from mplearn._threads import single_thread
 from mplearn._typing import ArrayLike, Seed
 from mplearn.baselines._gmr import (
@@ -680,13 +680,6 @@ class SEDS(Persistent, BaseEstimator):
         return 2.0 * (np.atleast_2d(np.asarray(x, dtype=float)) - self.target_)
 
     # ------------------------------------------------------------------ persistence
-    def _params(self) -> dict:
-        return {"n_components": self.n_components, "objective": self.objective,
-                "max_iter": self.max_iter, "subsample": self.subsample, "epsilon": self.epsilon,
-                "tol": self.tol, "n_init": self.n_init, "n_restarts": self.n_restarts, "select": self.select,
-                "init": self.init,
-                "random_state": self.random_state if isinstance(self.random_state, (int, type(None))) else None}
-
     def _to_document(self) -> tuple[dict, dict]:
         """The versioned model format (JSON + arrays, see ``mplearn._persist``)."""
         self._check_fitted()
@@ -694,7 +687,7 @@ class SEDS(Persistent, BaseEstimator):
         report = {"n_iter": self.n_iter_, "objective_value": self.objective_value_,
                   "converged": self.converged_, "n_constraints": self.n_constraints_,
                   "fit_seconds": self.fit_seconds_}
-        return ({"params": self._params(), "report": report},
+        return ({"params": saved_params(self), "report": report},
                 {"target": self.target_, "priors": self.priors_, "A": self.A_,
                     "means_x": self.means_[:, :d], "cov_x": self.covariances_[:, :d, :d],
                     "cov_c": self.covariances_[:, d:, d:] - np.einsum(

@@ -15,7 +15,7 @@ import numpy as np
 
 from mplearn._errors import MplearnValueError
 from mplearn._limits import check_limit, limit
-from mplearn._persist import array_entry, check_params, meta_number
+from mplearn._persist import array_entry, check_params, meta_number, saved_params
 from mplearn.elm import HiddenLayer
 from mplearn.stable._candidates import (
     LYAPUNOV_CANDIDATES,
@@ -40,14 +40,9 @@ def nivf_document(model: NiVF) -> tuple[dict, dict]:
         warnings.warn("constraint_region and fixed candidates are not saved; the "
                       "loaded model keeps the learned field and candidate", RuntimeWarning,
                       stacklevel=2)
-    params = model.get_params(deep=False)
+    params = saved_params(model)
     del params["constraint_region"]
     params["lyapunov"] = learner.kind if learner.kind in LYAPUNOV_CANDIDATES else model.lyapunov_.kind
-    for key in ("slope", "bias_range"):
-        params[key] = np.asarray(params[key], dtype=float).tolist()
-    if model.workspace is not None:
-        params["workspace"] = [np.asarray(bound, dtype=float).tolist() for bound in model.workspace]
-    params["random_state"] = model.random_state if isinstance(model.random_state, int) else None
     params["outlier_ratio"] = float(model.outlier_ratio or 0.0)  # None (off) is saved as 0 (off)
     candidate_params = learner.get_params() if not isinstance(learner, FixedCandidate) else {}
     meta = {"params": params, "candidate": model.lyapunov_.kind, "candidate_params": candidate_params,

@@ -301,19 +301,22 @@ async function loadRecordings(selectId) {
   await loadLibraries();
 }
 
+// a button whose action's failure is said in the status line (the click stays on the button)
+function actionButton(text, title, action) {
+  const b = document.createElement("button");
+  b.textContent = text; b.title = title;
+  b.onclick = async (e) => {
+    e.stopPropagation();
+    try { await action(); } catch (error) { status(error.message, true); }
+  };
+  return b;
+}
+
 // relabel, move to another collection, delete (soft, undone by the header's "undo delete")
 function curationButtons(r) {
   const box = document.createElement("span");
   box.className = "curation";
-  const button = (text, title, action) => {
-    const b = document.createElement("button");
-    b.textContent = text; b.title = title;
-    b.onclick = async (e) => {
-      e.stopPropagation();
-      try { await action(); } catch (error) { status(error.message, true); }
-    };
-    box.append(b);
-  };
+  const button = (text, title, action) => box.append(actionButton(text, title, action));
   button("relabel", "give this recording another label", async () => {
     const label = prompt(`new label of recording ${r.id}`, r.label || "");
     if (label === null) return;
@@ -527,12 +530,7 @@ async function loadRuns() {
     text.textContent = `#${run.id} ${what}, ${run.inputs.length} recordings: ${run.state} ` +
       `${AGO(run.finished || run.started || run.created)}. ${outcomeText(run)}`;
     li.append(text);
-    const act = (label, title, action) => {
-      const b = document.createElement("button");
-      b.textContent = label; b.title = title;
-      b.onclick = async () => { try { await action(); } catch (error) { status(error.message, true); } };
-      li.append(b);
-    };
+    const act = (label, title, action) => li.append(actionButton(label, title, action));
     if (["queued", "running"].includes(run.state)) {
       act("cancel", "stop this run; nothing it made is kept", async () => {
         await api("POST", `/api/runs/${run.id}/cancel`);
