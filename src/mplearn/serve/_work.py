@@ -123,10 +123,11 @@ def decompose_recording(db_path: str, recording_id: int, library: str, settings:
     from mplearn.decompose import Decomposer
     store = _store(db_path)
     trajectory = recording_trajectory(store.recording(recording_id)["strokes"])
-    result = Decomposer(_library(library, data), **settings).fit(trajectory).result_
+    primitives = _library(library, data)         # this worker's copy: its thumbnails are computed once
+    result = Decomposer(primitives, **settings).fit(trajectory).result_
     names = [segment.primitive for segment in result.segments]
-    paths = result.library.stacked(_THUMB_POINTS)
-    used = [{"id": name, "count": names.count(name), "path": np.round(paths[result.library.index(name)], 4).tolist()}
+    paths = primitives.stacked(_THUMB_POINTS)
+    used = [{"id": name, "count": names.count(name), "path": np.round(paths[primitives.index(name)], 4).tolist()}
             for name in dict.fromkeys(names)]
     return canonical_json({**result.to_dict(), "points": to_pixels(result.segmentation_points),
                            "reproduction": to_pixels(result.reproduce(30)), "used": used,
